@@ -1,0 +1,1 @@
+"""OpenGL plumbing: the one place a context is made, and shader loading."""

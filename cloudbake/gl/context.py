@@ -1,0 +1,60 @@
+"""Headless OpenGL through EGL: the only place cloudbake creates a context.
+
+Mesa's llvmpipe serves where there is no GPU; an NVIDIA EGL device serves where there is one.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import moderngl
+
+from cloudbake.errors import CloudbakeError
+
+#: Compute shaders, SSBOs and float blending: GL 4.3 core (llvmpipe has 4.5, NVIDIA 4.6).
+REQUIRED_GL = 430
+
+
+class GLError(RuntimeError):
+    """A GL call left an error pending: a bug in cloudbake, never the user's input."""
+
+
+def create_context() -> moderngl.Context:
+    """A standalone EGL context; raises CloudbakeError if none can be made."""
+    try:
+        ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRED_GL)
+    except Exception as exc:  # noqa: BLE001 - EGL reports many different failures
+        raise CloudbakeError(
+            f"cannot create a headless OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL % 100 // 10} "
+            f"context through EGL ({exc}); install the Mesa EGL libraries "
+            "(apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri) or an NVIDIA driver"
+        ) from exc
+    return ctx
+
+
+@functools.lru_cache(maxsize=1)
+def shared_context() -> moderngl.Context:
+    """The process-wide context (creating one costs ~0.3 s on llvmpipe)."""
+    return create_context()
+
+
+def check_error(ctx: moderngl.Context, where: str) -> None:
+    """Raise GLError if a GL error is pending (ctx.error reads and clears it)."""
+    err = ctx.error
+    if err != "GL_NO_ERROR":
+        raise GLError(f"{err} after {where}")
+
+
+def renderer_info(ctx: moderngl.Context) -> dict[str, str]:
+    """Vendor, renderer and version strings, for reports and benchmark tables."""
+    return {
+        "vendor": ctx.info["GL_VENDOR"],
+        "renderer": ctx.info["GL_RENDERER"],
+        "version": ctx.info["GL_VERSION"],
+    }
+
+
+def load_shader(here: str, name: str) -> str:
+    """The text of a .glsl file beside the module `here` (pass __file__)."""
+    return (Path(here).parent / name).read_text(encoding="utf-8")

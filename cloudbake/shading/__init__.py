@@ -1,0 +1,1 @@
+"""The Harris–Lastra cloud model: light pass, eye pass, phase functions (spec/shading.md)."""

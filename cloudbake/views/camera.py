@@ -1,0 +1,63 @@
+"""Orthographic cameras fitted to a bounding sphere (spec/impostors.md, "Rendering a frame")."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.tolerances import CAMERA_MARGIN, UP_FALLBACK_DEG
+
+WORLD_UP = np.array([0.0, 1.0, 0.0])
+#: Used as "up" when the view direction is (almost) ±WORLD_UP: -Z, so a frame seen from
+#: straight above has world -Z at its top, as if the viewer had tilted up from the south.
+FALLBACK_UP = np.array([0.0, 0.0, -1.0])
+
+
+def frame_up(direction: np.ndarray) -> np.ndarray:
+    """World up projected onto the view plane of `direction` (unit, cloud → viewer)."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    reference = WORLD_UP
+    if abs(float(d @ WORLD_UP)) > np.cos(np.radians(UP_FALLBACK_DEG)):
+        reference = FALLBACK_UP
+    up = reference - (reference @ d) * d
+    return up / np.linalg.norm(up)
+
+
+def view_basis(direction: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Rows: right, up, back (= direction) of a camera looking along -direction."""
+    back = np.asarray(direction, dtype=np.float64)
+    back = back / np.linalg.norm(back)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(back, right)
+    return np.stack([right, true_up, back])
+
+
+def ortho_view_projection(
+    direction: np.ndarray,
+    up: np.ndarray,
+    centre: np.ndarray,
+    radius: float,
+    margin: float = CAMERA_MARGIN,
+) -> np.ndarray:
+    """4×4 (row-major, float64) world → clip matrix of an orthographic camera.
+
+    The camera sits at centre + direction·(radius + margin·radius) looking at the centre; its
+    view volume is the sphere's bounding box, so the sphere exactly fills the image's width
+    and height. Clip z runs from -1 (the viewer's side of the sphere) to +1 (the far side).
+    """
+    basis = view_basis(direction, up)
+    half = float(radius)
+    dist = half * (1.0 + margin)
+    view = np.eye(4)
+    view[:3, :3] = basis
+    eye = np.asarray(centre, dtype=np.float64) + basis[2] * dist
+    view[:3, 3] = -basis @ eye
+    near, far = dist - half, dist + half
+    proj = np.zeros((4, 4))
+    proj[0, 0] = 1.0 / half
+    proj[1, 1] = 1.0 / half
+    proj[2, 2] = -2.0 / (far - near)
+    proj[2, 3] = -(far + near) / (far - near)
+    proj[3, 3] = 1.0
+    return proj @ view
