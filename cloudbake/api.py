@@ -1,0 +1,87 @@
+"""The library functions behind each `cloudbake` command, and the text they print.
+
+Everything the CLI can do is one call here; the CLI only parses options and prints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from cloudbake.config import BakeOptions, load_config, resolve_options
+from cloudbake.generate import KINDS as GENERATOR_KINDS
+
+__all__ = [
+    "GENERATOR_KINDS", "options_from", "bake", "shade", "inspect", "compare", "generate", "bench",
+]
+
+
+def options_from(config_path: str | None, overrides: dict | None = None) -> BakeOptions:
+    """Options from an optional TOML file with command-line overrides on top."""
+    config = load_config(config_path) if config_path else None
+    return resolve_options(config, overrides)
+
+
+def bake(input_path: str, out: str, options: BakeOptions | None = None, *,
+         overwrite: bool = False, record_timings: bool = False,
+         show_progress: bool = False) -> dict:
+    """Bake every cloud of `input_path` into the folder `out`; the report (also report.json)."""
+    from cloudbake.bake import bake_stage
+
+    return bake_stage(input_path, out, options or BakeOptions(), overwrite=overwrite,
+                      record_timings=record_timings, show_progress=show_progress)
+
+
+def shade(input_path: str, out_layer: str, options: BakeOptions | None = None, *,
+          overwrite: bool = False) -> dict:
+    """The light pass only: write per-particle colours as a USD layer over `input_path`."""
+    from cloudbake.bake import shade_stage
+
+    return shade_stage(input_path, out_layer, options or BakeOptions(), overwrite=overwrite)
+
+
+def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
+    """What the stage holds and what a bake would choose, before anything is rendered."""
+    from cloudbake.bake import inspect_stage
+
+    return inspect_stage(input_path, options or BakeOptions())
+
+
+def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.02,
+            hardfail: float = 0.012, warn: float | None = None,
+            diff_dir: str | None = None) -> dict:
+    """Golden check of a bake folder (or one image) against a reference; the verdict."""
+    from cloudbake.compare import Thresholds, compare_paths, verdict_to_dict
+
+    thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn)
+    return verdict_to_dict(compare_paths(ref, new, thresholds, diff_dir=diff_dir))
+
+
+def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, lights: int = 1,
+             up_axis: str = "Y", meters_per_unit: float = 1.0, overwrite: bool = False) -> dict:
+    """Write a procedural cloud stage; a summary of what was written."""
+    from cloudbake.bake import generate_stage
+
+    return generate_stage(kind, out, seed=seed, particles=particles, lights=lights,
+                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
+
+
+def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
+          accuracy: bool = False, quick: bool = False, counts: list[int] | None = None,
+          echo: Callable[[str], None] = print) -> dict:
+    """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`."""
+    from cloudbake.bench.run import run_benchmarks
+
+    return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
+                          quick=quick, counts=counts, echo=echo)
+
+
+from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)
+    format_bake_report,
+    format_compare_report,
+    format_generate_report,
+    format_inspect_report,
+    format_shade_report,
+)
+
+__all__ += ["format_bake_report", "format_compare_report", "format_generate_report",
+            "format_inspect_report", "format_shade_report"]

@@ -1,0 +1,87 @@
+"""Outputs appear whole or not at all: write into a hidden sibling, then rename into place."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from cloudbake.errors import CloudbakeError
+
+
+def write_json(path: Path, document: object) -> None:
+    """Stable JSON: sorted keys, two-space indent, UTF-8, trailing newline."""
+    text = json.dumps(document, indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False)
+    path.write_text(text + "\n", encoding="utf-8")
+
+
+def file_safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "cloud"
+
+
+@contextlib.contextmanager
+def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield an empty staging folder that becomes `out` when the block succeeds.
+
+    On any exception the staging folder is removed and `out` is left as it was. An existing
+    `out` is replaced only with overwrite=True (and only once the new one is complete).
+    """
+    target = Path(out)
+    if target.exists() and not overwrite:
+        if not target.is_dir() or any(target.iterdir()):
+            raise CloudbakeError("output already exists; pass --overwrite to replace it",
+                                 file=str(target))
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
+    except OSError as exc:
+        raise CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target)) from None
+    try:
+        yield staging
+        _replace(staging, target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+@contextlib.contextmanager
+def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield a temporary path beside `out` that is renamed to `out` when the block succeeds."""
+    target = Path(out)
+    if target.exists() and not overwrite:
+        raise CloudbakeError("output already exists; pass --overwrite to replace it",
+                             file=str(target))
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
+    try:
+        fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=parent)
+    except OSError as exc:
+        raise CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target)) from None
+    os.close(fd)
+    staging = Path(name)
+    try:
+        yield staging
+        os.replace(staging, target)
+    except BaseException:
+        staging.unlink(missing_ok=True)
+        raise
+
+
+def _replace(staging: Path, target: Path) -> None:
+    os.chmod(staging, 0o755)  # mkdtemp makes it 0700
+    if target.exists():
+        old = target.with_name(f".{target.name}.old")
+        shutil.rmtree(old, ignore_errors=True)
+        os.replace(target, old)
+        os.replace(staging, target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(staging, target)

@@ -1,0 +1,74 @@
+"""Human-readable text for each command's report (the JSON form is the report itself)."""
+
+from __future__ import annotations
+
+
+def _vec(v) -> str:
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+
+def format_bake_report(report: dict) -> str:
+    lines = [f"baked {len(report['clouds'])} cloud(s) from {report['input']['file']} "
+             f"into {report['output']}"]
+    for cloud in report["clouds"]:
+        lines.append(
+            f"  {cloud['name']:<16} {cloud['particles']:>8} particles  "
+            f"{cloud['layout']} {cloud['cols']}×{cloud['rows']} frames of {cloud['tile']} px  "
+            f"atlas {cloud['atlas']['w']}×{cloud['atlas']['h']}  "
+            f"max gap {cloud['angular_coverage_deg']:.2f}°"
+            + ("  (atlas limit: zoom error accepted "
+               f"{cloud['zoom_error']:.2f}×)" if cloud["clamped"] else ""))
+    lines += [f"  note: {n}" for n in report.get("notes", [])]
+    lines += [f"  skipped {s['prim']}: {s['reason']}" for s in report.get("skipped", [])]
+    return "\n".join(lines)
+
+
+def format_shade_report(report: dict) -> str:
+    lines = [f"wrote {report['output']}: per-particle colours for "
+             f"{len(report['clouds'])} cloud(s), {len(report['lights'])} light(s)"]
+    lines += [f"  {c['prim']}: {c['particles']} particles, light-pass round trips "
+              f"{c['round_trips']}" for c in report["clouds"]]
+    lines += [f"  note: {n}" for n in report.get("notes", [])]
+    return "\n".join(lines)
+
+
+def format_inspect_report(report: dict) -> str:
+    stage = report["stage"]
+    lines = [f"{report['input']['file']}: up axis {stage['up_axis']}, "
+             f"{stage['meters_per_unit']:g} m per unit, time "
+             f"{'default' if stage.get('time') is None else stage['time']}"]
+    lines.append(f"lights ({len(stage['lights'])}):")
+    for light in stage["lights"]:
+        lines.append(f"  {light['name']:<16} {light['path'] or '(default sun)'}  "
+                     f"direction {_vec(light['direction'])}  colour {_vec(light['color'])}")
+    lines.append(f"clouds ({len(stage['clouds'])}):")
+    for cloud, plan in zip(stage["clouds"], report["plans"], strict=True):
+        lines.append(f"  {cloud['name']:<16} {cloud['path']}  {cloud['count']} particles  "
+                     f"radius {cloud['radius_range'][0]:.4g}–{cloud['radius_range'][1]:.4g} m")
+        lines.append(f"    bounds: centre {_vec(plan['bounds']['centre'])} "
+                     f"radius {plan['bounds']['radius']:.4g} m")
+        lines.append(f"    frames: {plan['layout']} {plan['cols']}×{plan['rows']}, largest gap "
+                     f"{plan['angular_coverage_deg']:.2f}° (tolerance "
+                     f"{plan['angle_tolerance_deg']:.2f}°; {plan['frames_reason']})")
+        lines.append(f"    tile: {plan['tile']} px ({plan['content']} px content, gutter "
+                     f"{plan['gutter']}); {plan['tile_reason']}")
+        lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
+                     + (f" (clamped to the limit; zoom error {plan['zoom_error']:.2f}×)"
+                        if plan["clamped"] else ""))
+    for path, why in stage.get("skipped", []):
+        lines.append(f"skipped {path}: {why}")
+    for note in stage.get("notes", []):
+        lines.append(f"note: {note}")
+    return "\n".join(lines)
+
+
+def format_compare_report(report: dict) -> str:
+    from cloudbake.compare import format_table_dict
+
+    return format_table_dict(report)
+
+
+def format_generate_report(report: dict) -> str:
+    return (f"wrote {report['output']}: {report['kind']} (seed {report['seed']}), "
+            f"{report['particles']} particles in {report['clouds']} cloud(s), "
+            f"{report['lights']} light(s)")

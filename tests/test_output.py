@@ -1,0 +1,85 @@
+"""Outputs appear whole or not at all, and nothing the user had is overwritten unasked."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cloudbake.errors import CloudbakeError
+from cloudbake.output import file_safe, staged_directory, staged_file, write_json
+
+
+def test_directory_appears_only_when_complete(tmp_path):
+    out = tmp_path / "out"
+    with staged_directory(out) as staging:
+        (staging / "a.txt").write_text("a")
+        assert not out.exists()
+    assert (out / "a.txt").read_text() == "a"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_failure_leaves_nothing_behind(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError), staged_directory(out) as staging:
+        (staging / "half.txt").write_text("half")
+        raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_existing_output_is_kept_unless_overwrite(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("precious")
+    with pytest.raises(CloudbakeError, match="--overwrite"), staged_directory(out):
+        pass
+    assert (out / "mine.txt").read_text() == "precious"
+    with staged_directory(out, overwrite=True) as staging:
+        (staging / "new.txt").write_text("new")
+    assert sorted(p.name for p in out.iterdir()) == ["new.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_failed_overwrite_keeps_the_old_output(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("precious")
+    with pytest.raises(RuntimeError), staged_directory(out, overwrite=True):
+        raise RuntimeError("boom")
+    assert (out / "mine.txt").read_text() == "precious"
+
+
+def test_unwritable_parent_is_a_clear_error(tmp_path):
+    with pytest.raises(CloudbakeError, match="parent folder does not exist"):
+        with staged_directory(tmp_path / "missing" / "out"):
+            pass
+
+
+def test_staged_file(tmp_path):
+    target = tmp_path / "layer.usda"
+    with staged_file(target) as staging:
+        staging.write_text("#usda 1.0\n")
+        assert not target.exists()
+    assert target.read_text() == "#usda 1.0\n"
+    with pytest.raises(CloudbakeError), staged_file(target):
+        pass
+    with pytest.raises(RuntimeError), staged_file(target, overwrite=True) as staging:
+        staging.write_text("half")
+        raise RuntimeError("boom")
+    assert target.read_text() == "#usda 1.0\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["layer.usda"]
+
+
+def test_json_is_stable(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    write_json(a, {"b": 1, "a": [1.5, "x"]})
+    write_json(b, {"a": [1.5, "x"], "b": 1})
+    assert a.read_bytes() == b.read_bytes()
+    assert json.loads(a.read_text()) == {"a": [1.5, "x"], "b": 1}
+    assert a.read_text().endswith("\n")
+
+
+def test_file_safe_names():
+    assert file_safe("/World/Cloud 1") == "World_Cloud_1"
+    assert file_safe("..") == "cloud"
+    assert file_safe("cumulus.v2") == "cumulus.v2"
