@@ -1,0 +1,147 @@
+"""A whole bake against its golden: every cloud, its manifest and its images (issue 6).
+
+A cloud is a subfolder holding atlas.json. Anything present on one side only is a failure that
+names it: a missing golden never passes. report.json is not compared (it holds timings).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from cloudbake.compare.images import ImageVerdict, Thresholds, compare_images
+from cloudbake.compare.manifest import manifest_difference, manifest_image_names
+from cloudbake.errors import CloudbakeError
+
+MANIFEST = "atlas.json"
+#: Compared in every cloud beside the images the manifest lists.
+PREVIEW = "preview.png"
+
+
+@dataclass(frozen=True)
+class CloudVerdict:
+    """One cloud folder: its problems (missing, manifest) and each image's verdict."""
+
+    name: str
+    passed: bool
+    problems: tuple[str, ...] = ()
+    images: tuple[ImageVerdict, ...] = ()
+
+
+@dataclass(frozen=True)
+class BakeVerdict:
+    """Two bake directories: passed only when every cloud in either passed."""
+
+    ref: str
+    new: str
+    passed: bool
+    thresholds: Thresholds
+    problems: tuple[str, ...] = ()
+    clouds: tuple[CloudVerdict, ...] = field(default_factory=tuple)
+
+
+def _cloud_names(root: Path) -> set[str]:
+    if not root.is_dir():
+        return set()
+    return {child.name for child in root.iterdir() if (child / MANIFEST).is_file()}
+
+
+def _read_manifest(path: Path) -> dict | str:
+    """The manifest, or why it cannot be used."""
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return f"{path}: unreadable manifest ({exc})"
+    return document if isinstance(document, dict) else f"{path}: manifest is not a JSON object"
+
+
+def _is_plain_file_name(name: str) -> bool:
+    """A manifest is input: its image names must not lead outside the cloud folder."""
+    return name not in ("", ".", "..") and "/" not in name and "\\" not in name
+
+
+def _compare_cloud(
+    name: str, ref_root: Path, new_root: Path, thresholds: Thresholds, diff_dir: Path | None
+) -> CloudVerdict:
+    ref_dir, new_dir = ref_root / name, new_root / name
+    missing = [
+        f"cloud {name!r} missing in {side} ({root})"
+        for side, root, folder in (("REF", ref_root, ref_dir), ("NEW", new_root, new_dir))
+        if not (folder / MANIFEST).is_file()
+    ]
+    if missing:
+        return CloudVerdict(name, False, tuple(missing))
+    problems: list[str] = []
+    manifests = [_read_manifest(folder / MANIFEST) for folder in (ref_dir, new_dir)]
+    problems += [m for m in manifests if isinstance(m, str)]
+    image_names = {PREVIEW}
+    if not problems:
+        difference = manifest_difference(*manifests)
+        if difference:
+            problems.append(f"{name}/{MANIFEST} differs at {difference}")
+        for manifest in manifests:
+            image_names.update(manifest_image_names(manifest))
+    unsafe = sorted(n for n in image_names if not _is_plain_file_name(n))
+    problems += [f"{name}/{MANIFEST}: image name {n!r} is not a plain file name" for n in unsafe]
+    images = tuple(
+        compare_images(
+            ref_dir / image,
+            new_dir / image,
+            thresholds,
+            name=f"{name}/{image}",
+            diff_dir=None if diff_dir is None else diff_dir / name,
+            diff_name=image.replace(".", "_"),
+        )
+        for image in sorted(image_names - set(unsafe))
+    )
+    passed = not problems and all(image.passed for image in images)
+    return CloudVerdict(name, passed, tuple(problems), images)
+
+
+def compare_bakes(
+    ref_dir: str | Path,
+    new_dir: str | Path,
+    thresholds: Thresholds | None = None,
+    diff_dir: str | Path | None = None,
+) -> BakeVerdict:
+    """Every cloud in either bake compared; with diff_dir, diff images go to diff_dir/<cloud>/."""
+    ref_dir, new_dir = Path(ref_dir), Path(new_dir)
+    thresholds = thresholds or Thresholds()
+    diff_root = None if diff_dir is None else Path(diff_dir)
+    problems = []
+    for side, root in (("REF", ref_dir), ("NEW", new_dir)):
+        if not root.is_dir():
+            problems.append(f"{side} bake directory missing: {root}")
+        elif not _cloud_names(root):
+            problems.append(f"{side} holds no cloud (no */{MANIFEST}): {root}")
+    clouds = tuple(
+        _compare_cloud(name, ref_dir, new_dir, thresholds, diff_root)
+        for name in sorted(_cloud_names(ref_dir) | _cloud_names(new_dir))
+    )
+    passed = not problems and all(cloud.passed for cloud in clouds)
+    return BakeVerdict(str(ref_dir), str(new_dir), passed, thresholds, tuple(problems), clouds)
+
+
+def compare_paths(
+    ref: str | Path,
+    new: str | Path,
+    thresholds: Thresholds | None = None,
+    diff_dir: str | Path | None = None,
+) -> ImageVerdict | BakeVerdict:
+    """Two bake directories or two images; a directory against a file is a usage error."""
+    ref, new = Path(ref), Path(new)
+    if not ref.exists() and not new.exists():
+        raise CloudbakeError(f"neither {ref} nor {new} exists", file=str(new))
+    kinds = {("directory" if path.is_dir() else "file") for path in (ref, new) if path.exists()}
+    if len(kinds) > 1:
+        ref_kind = "a directory" if ref.is_dir() else "a file"
+        new_kind = "a directory" if new.is_dir() else "a file"
+        raise CloudbakeError(
+            f"cannot compare {ref_kind} ({ref}) with {new_kind}: give two bake directories or "
+            "two images",
+            file=str(new),
+        )
+    if kinds == {"directory"}:
+        return compare_bakes(ref, new, thresholds, diff_dir)
+    return compare_images(ref, new, thresholds, diff_dir=diff_dir)
