@@ -106,8 +106,8 @@ def _load(path: Path) -> _Image | str:
             return f"unreadable: {path}: {image_input.geterror()}"
     finally:
         image_input.close()
-    # Read through ImageInput, not ImageBuf(path): the shared ImageCache could serve a stale copy
-    # of a file rewritten in the same process.
+    # Kept in the stored type (an 8-bit atlas stays 8-bit: a quarter of float's memory);
+    # ImageBufAlgo.compare normalises integer types to 0..1 itself.
     pixels = pixels.reshape(spec.height, spec.width, spec.nchannels)
     return _Image(
         path=path,
