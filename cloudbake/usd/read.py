@@ -119,7 +119,7 @@ def _selected_roots(stage: Usd.Stage, file: str, selection: list[str]) -> list[S
         return [Sdf.Path.absoluteRootPath]
     roots = []
     for text in selection:
-        if not (Sdf.Path.IsValidPathString(text) and Sdf.Path(text).IsAbsoluteRootOrPrimPath()):
+        if not (Sdf.Path.IsValidPathString(text) and _is_absolute_prim(Sdf.Path(text))):
             raise CloudbakeError(
                 "is not an absolute prim path (e.g. /World/cloud)", file=file, prim=text
             )
@@ -128,6 +128,10 @@ def _selected_roots(stage: Usd.Stage, file: str, selection: list[str]) -> list[S
             raise CloudbakeError("no prim at this path in the stage", file=file, prim=text)
         roots.append(root)
     return roots
+
+
+def _is_absolute_prim(path: Sdf.Path) -> bool:
+    return path.IsAbsolutePath() and path.IsAbsoluteRootOrPrimPath()
 
 
 def _collect(

@@ -36,7 +36,8 @@ def open_stage(path: str) -> Usd.Stage:
         ) from None
     if stage is None:
         raise CloudbakeError("cannot be read as USD (.usda, .usdc or .usdz)", file=path)
-    errors = stage.GetCompositionErrors()
+    # UsdStage::GetCompositionErrors is recent (pxr 23.11+); older builds cannot report them.
+    errors = getattr(stage, "GetCompositionErrors", list)()
     if errors:
         # A layer that will not open means prims are missing: baking the rest would mislead.
         raise CloudbakeError(
