@@ -1,0 +1,1 @@
+"""Atlas layout, image files, manifest, and the engine-side reference runtime (no GL)."""
