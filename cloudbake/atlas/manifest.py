@@ -1,0 +1,212 @@
+"""The atlas manifest, `atlas.json` (spec/product.md, "Output"; schemas/manifest.schema.json).
+
+Two parts: TexturePacker "JSON Hash" `frames`/`meta` that sprite loaders read as they are, and
+a `cloudbake` section with everything an impostor shader needs and nothing it must guess.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake import __version__
+from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.scene import Light
+from cloudbake.shading.model import ModelParams
+from cloudbake.views.camera import frame_up
+from cloudbake.views.layouts import Layout
+from cloudbake.views.metrics import Coverage, TileChoice
+
+SCHEMA_VERSION = 1
+#: Decimal places kept for every float, so that manifests are byte-stable across runs.
+FLOAT_DIGITS = 6
+IMAGE_FORMATS = ("png", "exr")
+BLEND_RULE = (
+    "g = direction_to_grid(view); base = clamp(floor(g), 0, (cols-2, rows-2)); (u, v) = g - "
+    "base; frames base, base + ((1, 0) if u > v else (0, 1)), base + (1, 1) with weights "
+    "(min(1-u, 1-v), |u-v|, min(u, v)) (Amplify Impostors); explicit: nearest frame"
+)
+
+
+def _round(value: float) -> float:
+    """A float at FLOAT_DIGITS places, with -0.0 written as 0.0."""
+    return round(float(value), FLOAT_DIGITS) + 0.0
+
+
+def _vector(values) -> list[float]:
+    return [_round(v) for v in np.asarray(values, dtype=np.float64).ravel()]
+
+
+def _rect(x: int, y: int, w: int, h: int) -> dict:
+    return {"x": int(x), "y": int(y), "w": int(w), "h": int(h)}
+
+
+def _packer_frames(atlas: AtlasLayout) -> dict:
+    """TexturePacker JSON-Hash frames: the content rect of every frame, row-major."""
+    frames = {}
+    for row, col in atlas.cells():
+        x, y, w, h = atlas.content_rect(row, col)
+        frames[atlas.frame_name(row, col)] = {
+            "frame": _rect(x, y, w, h),
+            "rotated": False,
+            "trimmed": False,
+            "spriteSourceSize": _rect(0, 0, w, h),
+            "sourceSize": {"w": w, "h": h},
+        }
+    return frames
+
+
+def _frame_records(layout: Layout, atlas: AtlasLayout) -> list[dict]:
+    directions = layout.frame_directions()
+    records = []
+    for row, col in atlas.cells():
+        d = directions[row, col]
+        records.append(
+            {
+                "name": atlas.frame_name(row, col),
+                "col": col,
+                "row": row,
+                "direction": _vector(d),
+                "up": _vector(frame_up(d)),
+            }
+        )
+    return records
+
+
+def _images(formats: Sequence[str], alpha: str) -> dict:
+    described = {
+        "png": ("atlas.png", {"alpha": alpha, "color_space": "sRGB", "bits": 8}),
+        "exr": (
+            "atlas.exr",
+            {"alpha": "premultiplied", "color_space": "linear", "pixel_type": "half"},
+        ),
+    }
+    return dict(described[f] for f in formats)
+
+
+def _model(model: ModelParams) -> dict:
+    return {k: _round(v) if isinstance(v, float) else v for k, v in model.to_dict().items()}
+
+
+def build_manifest(
+    *,
+    cloud_name: str,
+    cloud_prim: str,
+    centre: np.ndarray,
+    radius: float,
+    layout: Layout,
+    atlas: AtlasLayout,
+    tile: TileChoice,
+    coverage: Coverage,
+    angle_tolerance_deg: float,
+    lights: Sequence[Light],
+    model: ModelParams,
+    alpha: str = "straight",
+    formats: Sequence[str] = IMAGE_FORMATS,
+    supersample: int = 1,
+    source_up_axis: str = "Y",
+    source_meters_per_unit: float = 1.0,
+) -> dict:
+    """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable)."""
+    if (layout.cols, layout.rows) != (atlas.cols, atlas.rows):
+        raise ValueError("layout and atlas disagree on the grid size")
+    if not formats or any(f not in IMAGE_FORMATS for f in formats):
+        raise ValueError(f"formats must be drawn from {IMAGE_FORMATS}, not {formats}")
+    image = "atlas.png" if "png" in formats else "atlas.exr"
+    return {
+        "frames": _packer_frames(atlas),
+        "meta": {
+            "app": "cloudbake",
+            "version": __version__,
+            "image": image,
+            "size": {"w": atlas.width, "h": atlas.height},
+            "scale": "1",
+            "format": "RGBA8888",
+        },
+        "cloudbake": {
+            "schema_version": SCHEMA_VERSION,
+            "cloud": {"name": cloud_name, "prim": cloud_prim},
+            "layout": {
+                "name": layout.name,
+                "convention": layout.convention,
+                "cols": layout.cols,
+                "rows": layout.rows,
+                "frame_rule": layout.frame_rule,
+                "covers": layout.covers_text,
+                "blend": BLEND_RULE,
+            },
+            "tile": {
+                "cell": atlas.cell,
+                "gutter": atlas.gutter,
+                "content": atlas.content,
+                "supersample": int(supersample),
+                "mip_levels": atlas.mip_levels,
+                "uv_clamp": atlas.mip_levels == 0,
+            },
+            "frames": _frame_records(layout, atlas),
+            "bounds": {
+                "centre": _vector(centre),
+                "radius": _round(radius),
+                "units": "m",
+                "up_axis": "Y",
+                "source_up_axis": source_up_axis,
+                "source_meters_per_unit": _round(source_meters_per_unit),
+            },
+            "images": _images(formats, alpha),
+            "lights": [
+                {
+                    "name": light.name,
+                    "path": light.path,
+                    "direction": _vector(light.direction),
+                    "color": _vector(light.color),
+                }
+                for light in lights
+            ],
+            "model": _model(model),
+            "tolerances": {
+                "angle_deg": _round(angle_tolerance_deg),
+                "near_distance": _round(tile.near_distance),
+                "screen_height": int(tile.screen_height),
+                "fov_deg": _round(tile.fov_deg),
+                "max_atlas": int(tile.max_atlas),
+            },
+            "errors": {
+                "angular_coverage_deg": _round(coverage.nearest_deg),
+                "blend_coverage_deg": _round(coverage.blend_deg),
+                "method": coverage.method,
+                "required_texels": _round(tile.required_texels),
+                "zoom_error": _round(tile.zoom_error),
+                "clamped": bool(tile.clamped),
+            },
+        },
+    }
+
+
+def manifest_text(manifest: dict) -> str:
+    """The manifest as written: JSON, indent 2, keys sorted, trailing newline."""
+    return json.dumps(manifest, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def write_manifest(path: str | Path, manifest: dict) -> None:
+    Path(path).write_text(manifest_text(manifest), encoding="utf-8")
+
+
+def schema_path() -> Path:
+    """schemas/manifest.schema.json: packaged beside the code, or at the repository root."""
+    here = Path(__file__).resolve().parent.parent
+    for candidate in (here / "schemas", here.parent / "schemas"):
+        path = candidate / "manifest.schema.json"
+        if path.is_file():
+            return path
+    raise FileNotFoundError("manifest.schema.json not found beside cloudbake or at the root")
+
+
+def validate_manifest(manifest: dict) -> None:
+    """Raise jsonschema.ValidationError unless the manifest matches the schema."""
+    import jsonschema
+
+    schema = json.loads(schema_path().read_text(encoding="utf-8"))
+    jsonschema.Draft202012Validator(schema).validate(manifest)

@@ -1,0 +1,59 @@
+"""The engine side in numpy: an impostor for any view direction from an atlas and its manifest
+(spec/impostors.md, "A reference runtime"), the way engines draw it.
+
+Like Amplify Impostors without parallax offsets: the grid cell's triangle holding the view's
+grid coordinate gives three frames and barycentric weights; their content rects are blended.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.views.layouts import Layout, make_layout
+
+
+def layout_from_manifest(manifest: dict) -> Layout:
+    """The Layout a manifest's `cloudbake.layout` (and, for explicit, its frames) describes."""
+    section = manifest["cloudbake"]
+    spec = section["layout"]
+    if spec["name"] == "explicit":
+        records = sorted(section["frames"], key=lambda f: (f["row"], f["col"]))
+        frames = np.array([f["direction"] for f in records], dtype=np.float64)
+    else:
+        frames = (spec["cols"], spec["rows"])
+    layout = make_layout(spec["name"], frames, spec["convention"])
+    if (layout.cols, layout.rows) != (spec["cols"], spec["rows"]):
+        raise ValueError("the manifest's grid size does not match its layout")
+    return layout
+
+
+def frame_rects(manifest: dict) -> dict[tuple[int, int], tuple[int, int, int, int]]:
+    """(row, col) → content rect (x, y, w, h), y from the top, from the TexturePacker frames."""
+    rects = {}
+    for record in manifest["cloudbake"]["frames"]:
+        r = manifest["frames"][record["name"]]["frame"]
+        rects[(record["row"], record["col"])] = (r["x"], r["y"], r["w"], r["h"])
+    return rects
+
+
+def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarray:
+    x, y, w, h = rect
+    return atlas[y : y + h, x : x + w]
+
+
+def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray) -> np.ndarray:
+    """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
+
+    `atlas` is (H, W, 4) float as stored (blending is linear in whatever it holds: use the
+    EXR, or decoded PNG values, for physically meaningful blends).
+    """
+    layout = layout_from_manifest(manifest)
+    rects = frame_rects(manifest)
+    nodes, weights = layout.blend_frames(np.asarray(direction, dtype=np.float64).reshape(1, 3))
+    image = None
+    for (col, row), weight in zip(nodes[0], weights[0], strict=True):
+        if weight == 0.0:
+            continue
+        term = weight * frame_image(np.asarray(atlas), rects[(int(row), int(col))])
+        image = term.astype(np.float64) if image is None else image + term
+    return image.astype(np.float32)
