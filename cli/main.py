@@ -213,23 +213,27 @@ def inspect(input_path, config_path, as_json, **kw):
 @cli.command()
 @click.argument("ref", type=click.Path())
 @click.argument("new", type=click.Path())
-@click.option("--fail", "fail", type=float, default=0.004, show_default=True,
+@click.option("--fail", type=click.FloatRange(min=0), default=0.004, show_default=True,
               help="A pixel fails when a channel differs by more than this (0..1).")
-@click.option("--failpercent", type=float, default=0.02, show_default=True,
+@click.option("--failpercent", type=click.FloatRange(0, 100), default=0.02, show_default=True,
               help="The image fails when more than this percentage of pixels fail.")
-@click.option("--hardfail", type=float, default=0.012, show_default=True,
+@click.option("--hardfail", type=click.FloatRange(min=0), default=0.012, show_default=True,
               help="The image fails when any pixel differs by more than this.")
-@click.option("--warn", type=float, default=None, help="Report pixels over this difference.")
+@click.option("--warn", type=click.FloatRange(min=0), default=None,
+              help="Warn about pixels over this difference (default: 2 × --fail).")
+@click.option("--warnpercent", type=click.FloatRange(0, 100), default=None,
+              help="Warn when more than this percentage of pixels warn (default: --failpercent).")
 @click.option("--diff", "diff_dir", type=click.Path(file_okay=False),
-              help="Write amplified difference images here.")
+              help="Write amplified difference images (colour and alpha) here.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document on stdout.")
 @_fail_cleanly
-def compare(ref, new, fail, failpercent, hardfail, warn, diff_dir, as_json):
-    """Golden check: compare bake (or image) NEW against REF. Exit 0 pass, 1 fail."""
-    report = api.compare(ref, new, fail=fail, failpercent=failpercent, hardfail=hardfail,
-                         warn=warn, diff_dir=diff_dir)
-    _emit(report, as_json, False, api.format_compare_report)
-    sys.exit(0 if report["passed"] else 1)
+def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, as_json):
+    """Golden check: compare bake folder (or image) NEW against REF. Exit 0 pass, 1 fail."""
+    document, table = api.compare(ref, new, fail=fail, failpercent=failpercent,
+                                  hardfail=hardfail, warn=warn, warnpercent=warnpercent,
+                                  diff_dir=diff_dir)
+    click.echo(json.dumps(document, indent=2, sort_keys=True) if as_json else table)
+    sys.exit(0 if document["passed"] else 1)
 
 
 @cli.command()

@@ -47,13 +47,18 @@ def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
 
 
 def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.02,
-            hardfail: float = 0.012, warn: float | None = None,
-            diff_dir: str | None = None) -> dict:
-    """Golden check of a bake folder (or one image) against a reference; the verdict."""
-    from cloudbake.compare import Thresholds, compare_paths, verdict_to_dict
+            hardfail: float = 0.012, warn: float | None = None, warnpercent: float | None = None,
+            diff_dir: str | None = None) -> tuple[dict, str]:
+    """Golden check of a bake folder (or one image) against a reference.
 
-    thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn)
-    return verdict_to_dict(compare_paths(ref, new, thresholds, diff_dir=diff_dir))
+    Returns the verdict as a JSON-able document (`passed` says it all) and as a table.
+    """
+    from cloudbake.compare import Thresholds, compare_paths, format_table, verdict_to_dict
+
+    thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn,
+                            warnpercent=warnpercent)
+    verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
+    return verdict_to_dict(verdict, thresholds), format_table(verdict, thresholds)
 
 
 def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, lights: int = 1,
@@ -77,11 +82,10 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)
     format_bake_report,
-    format_compare_report,
     format_generate_report,
     format_inspect_report,
     format_shade_report,
 )
 
-__all__ += ["format_bake_report", "format_compare_report", "format_generate_report",
+__all__ += ["format_bake_report", "format_generate_report",
             "format_inspect_report", "format_shade_report"]

@@ -1,4 +1,8 @@
-"""Orchestration of a bake: stage → shading → frames → atlas → files (spec/product.md)."""
+"""Orchestration: stage → light pass → frames → atlas → files (spec/product.md).
+
+Data flows one way. Every choice is made (and every input checked) before the output folder
+is touched; the folder then appears whole or not at all.
+"""
 
 from __future__ import annotations
 
@@ -11,28 +15,33 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake import __version__
-from cloudbake.atlas.images import downsample, write_exr, write_png
+from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import build_manifest, write_manifest
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
+from cloudbake.errors import CloudbakeError
 from cloudbake.export.gltf import write_glb
 from cloudbake.gl.context import check_error, renderer_info, shared_context
-from cloudbake.output import file_safe, staged_directory, staged_file, write_json
-from cloudbake.progress import ProgressBar
+from cloudbake.output import staged_directory, staged_file, write_json
+from cloudbake.progress import ProgressBar, no_progress
 from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.shade import ShadeResult, shade
+from cloudbake.usd.describe import describe
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
-from cloudbake.views.layouts import Layout, make_layout
+from cloudbake.views.camera import frame_up
+from cloudbake.views.layouts import DEFAULT_CONVENTION, Layout, make_layout
 from cloudbake.views.metrics import (
-    DEFAULT_ANGLE_TOLERANCE,
+    DEFAULT_ANGLE_TOLERANCE_DEG,
+    Coverage,
     TileChoice,
-    angular_coverage,
     choose_frames,
     choose_tile,
+    evaluate_tile,
+    measure_coverage,
 )
 
 log = logging.getLogger("cloudbake")
@@ -40,60 +49,284 @@ log = logging.getLogger("cloudbake")
 
 @dataclass
 class CloudPlan:
-    """What a bake of one cloud will render, and the error-metric numbers behind it."""
+    """What a bake of one cloud renders, and the error-metric numbers that chose it."""
 
     layout: Layout
-    angular_coverage_deg: float
+    angle_tolerance_deg: float
+    coverage: Coverage
+    frames_reason: str
     tile: TileChoice
+    tile_reason: str
     atlas: AtlasLayout
 
 
 def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
-    """Choose frames and tile size for one cloud with Harris's metrics (spec/impostors.md)."""
-    tolerance = options.angle_tolerance or DEFAULT_ANGLE_TOLERANCE
-    if options.frames == "auto" and options.layout != "explicit":
-        layout, achieved = choose_frames(options.layout, tolerance, convention=options.convention)
+    """Frames and tile for one cloud from Harris's error metrics (spec/impostors.md)."""
+    tolerance = options.angle_tolerance or DEFAULT_ANGLE_TOLERANCE_DEG
+    convention = options.convention or DEFAULT_CONVENTION
+    if options.layout == "explicit":
+        layout = make_layout("explicit", np.array(options.directions), convention)
+        frames_reason = f"{len(options.directions)} directions listed in the config"
+    elif options.frames == "auto":
+        layout, _ = choose_frames(options.layout, tolerance, convention=convention)
+        frames_reason = "the smallest grid within the tolerance"
     else:
-        layout = make_layout(options.layout, options.directions or options.frames,
-                             convention=options.convention)
-        achieved = angular_coverage(layout)
+        layout = make_layout(options.layout, options.frames, convention)
+        frames_reason = "grid given by --frames"
     _, radius = cloud.bounding_sphere()
-    near = options.view.near_distance or 8.0 * radius
-    tile = choose_tile(radius, near, options.view.screen_height, options.view.fov,
-                       layout.cols, layout.rows, options.max_atlas, options.gutter,
-                       fixed_cell=None if options.tile == "auto" else int(options.tile))
+    view = options.view
+    if options.tile == "auto":
+        tile = choose_tile(radius, view.near_distance, view.screen_height, view.fov,
+                           layout.cols, layout.rows, options.max_atlas, options.gutter)
+        tile_reason = (f"the cloud spans {tile.required_texels:.1f} px at "
+                       f"{tile.near_distance:.4g} m on a {view.screen_height} px, "
+                       f"{view.fov:g}° screen (Harris's zoom rule, next power of two)")
+        if tile.clamped:
+            tile_reason += f"; halved to fit the {options.max_atlas} px atlas limit"
+    else:
+        tile = evaluate_tile(int(options.tile), radius, view.near_distance, view.screen_height,
+                             view.fov, options.max_atlas, options.gutter)
+        tile_reason = f"tile given by --tile; zoom error {tile.zoom_error:.2f}×"
     atlas = AtlasLayout(layout.cols, layout.rows, tile.cell, tile.gutter)
-    return CloudPlan(layout, achieved, tile, atlas)
+    if max(atlas.width, atlas.height) > options.max_atlas and options.tile != "auto":
+        raise CloudbakeError(
+            f"a {layout.cols}×{layout.rows} grid of {tile.cell} px tiles is "
+            f"{atlas.width}×{atlas.height}, over --max-atlas {options.max_atlas}",
+            prim=cloud.path)
+    return CloudPlan(layout, tolerance, measure_coverage(layout), frames_reason, tile,
+                     tile_reason, atlas)
+
+
+def frame_ups(layout: Layout) -> np.ndarray:
+    """(rows, cols, 3): each frame's up vector (world up projected onto its view plane)."""
+    directions = layout.frame_directions()
+    return np.apply_along_axis(frame_up, 2, directions)
+
+
+def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: CloudPlan,
+                 options: BakeOptions, progress=no_progress) -> np.ndarray:
+    """Every frame straight into its tile of one float framebuffer; (H, W, 4), row 0 on top."""
+    k = options.supersample
+    atlas = plan.atlas.scaled(k)
+    colour = ctx.texture((atlas.width, atlas.height), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[colour])
+    eye = EyePass(ctx, cloud, scene.lights, shaded.lit, options.model)
+    try:
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        directions, ups = plan.layout.frame_directions(), frame_ups(plan.layout)
+        for row, col in atlas.cells():
+            eye.render(fbo, atlas.gl_viewport(row, col), directions[row, col], ups[row, col])
+            progress(1)
+        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
+        check_error(ctx, f"rendering the frames of {cloud.path}")
+    finally:
+        eye.release()
+        fbo.release()
+        colour.release()
+    image = np.flipud(pixels.reshape(atlas.height, atlas.width, 4))
+    return downsample(image, k) if k > 1 else np.ascontiguousarray(image)
 
 
 def input_digest(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: CloudPlan,
-                 options: BakeOptions, progress) -> np.ndarray:
-    """All frames straight into one float framebuffer (viewport = tile); (H, W, 4), row 0 top."""
-    k = options.supersample
-    atlas = plan.atlas
-    size = (atlas.width * k, atlas.height * k)
-    colour = ctx.texture(size, 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[colour])
+def _read(input_path: str, options: BakeOptions) -> Scene:
+    scene = read_stage(input_path, list(options.prims) or None, options.time,
+                       options.default_radius)
+    for cloud in scene.clouds:  # the model's albedo applies where the stage authored none
+        if "cloudbake:albedo" not in scene.primvars_used.get(cloud.path, []):
+            cloud.albedo[:] = options.model.albedo
+    for note in scene.notes:
+        log.info("%s", note)
+    for path, why in scene.skipped:
+        log.info("skipped %s: %s", path, why)
+    return scene
+
+
+def _light_entries(scene: Scene) -> list[dict]:
+    return [{"name": light.name, "path": light.path,
+             "direction": [round(float(v), 9) for v in light.direction],
+             "color": [round(float(v), 9) for v in light.color]} for light in scene.lights]
+
+
+def _particle_colours(cloud: Cloud, shaded: ShadeResult, options: BakeOptions):
+    colour = display_colors(cloud, shaded.lit, options.model)
+    opacity = display_opacity(cloud, options.model)
+    return colour, opacity
+
+
+def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bool = False,
+               record_timings: bool = False, show_progress: bool = False) -> dict:
+    """Read → shade → bake every cloud; write the outputs of spec/product.md into `out`."""
+    started = time.perf_counter()
+    timings: dict[str, float] = {}
+    scene = _read(input_path, options)
+    plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    timings["read_and_plan"] = time.perf_counter() - started
+    ctx = shared_context()
+    clouds_report = []
+    lit, colours, opacities = {}, {}, {}
+    bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
-        eye = EyePass(ctx, cloud, scene.lights, shaded.lit, options.model)
-        directions = plan.layout.frame_directions()
-        for frame in atlas.frames():
-            x, y, w, h = atlas.gl_viewport(frame.row, frame.col)
-            d = directions[frame.row, frame.col]
-            eye.render(fbo, (x * k, y * k, w * k, h * k), d, plan.layout.frame_up(frame.row,
-                                                                                     frame.col))
-            progress(1)
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-        check_error(ctx, f"rendering the frames of {cloud.path}")
-        eye.release()
+        with staged_directory(out, overwrite=overwrite) as staging:
+            for cloud, plan in zip(scene.clouds, plans, strict=True):
+                entry, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
+                                            timings)
+                clouds_report.append(entry)
+                lit[cloud.path] = shaded.lit
+                colours[cloud.path], opacities[cloud.path] = _particle_colours(
+                    cloud, shaded, options)
+            write_shade_layer(staging / "particles.usda", scene, lit, colours, opacities)
+            timings["total"] = time.perf_counter() - started
+            report = _bake_report(input_path, scene, options, clouds_report, ctx)
+            if record_timings:
+                report["timings"] = {k: round(v, 4) for k, v in sorted(timings.items())}
+            report["outputs"] = sorted(
+                str(p.relative_to(staging)) for p in staging.rglob("*") if p.is_file()
+            ) + ["report.json"]
+            report["outputs"].sort()
+            write_json(staging / "report.json", report)
     finally:
-        fbo.release()
-        colour.release()
-    image = pixels.reshape(size[1], size[0], 4)[::-1]  # GL row 0 is the bottom
-    return downsample(image, k) if k > 1 else np.ascontiguousarray(image)
+        bar.close()
+    report = dict(report, output=str(out),
+                  timings={k: round(v, 4) for k, v in sorted(timings.items())})
+    return report
+
+
+def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeOptions,
+                staging: Path, progress, timings: dict) -> tuple[dict, ShadeResult]:
+    t0 = time.perf_counter()
+    shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
+    t1 = time.perf_counter()
+    image = render_atlas(ctx, cloud, scene, shaded, plan, options, progress)
+    t2 = time.perf_counter()
+    folder = staging / cloud.name
+    folder.mkdir()
+    centre, radius = cloud.bounding_sphere()
+    manifest = build_manifest(
+        cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
+        layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
+        angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model,
+        alpha=options.alpha, formats=options.format, supersample=options.supersample,
+        source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
+    )
+    write_manifest(folder / "atlas.json", manifest)
+    if "exr" in options.format:
+        write_exr(folder / "atlas.exr", image)
+    if "png" in options.format:
+        write_png(folder / "atlas.png", image, alpha=options.alpha)
+    colour, opacity = _particle_colours(cloud, shaded, options)
+    clipped = write_glb(folder / "particles.glb", cloud.positions,
+                        np.concatenate([colour, opacity[:, None]], axis=1), cloud.radii,
+                        name=cloud.name)
+    write_rgba8(folder / "preview.png", compose_preview(image, manifest))
+    timings[f"{cloud.name}.light_pass"] = t1 - t0
+    timings[f"{cloud.name}.frames"] = t2 - t1
+    timings[f"{cloud.name}.files"] = time.perf_counter() - t2
+    entry = {
+        "name": cloud.name, "prim": cloud.path, "particles": len(cloud),
+        "bounds": {"centre": [round(float(v), 6) for v in centre], "radius": round(radius, 6),
+                   "units": "m"},
+        "layout": plan.layout.name, "cols": plan.layout.cols, "rows": plan.layout.rows,
+        "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
+        "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
+        "angle_tolerance_deg": round(plan.angle_tolerance_deg, 6),
+        "angular_coverage_deg": round(plan.coverage.nearest_deg, 6),
+        "zoom_error": round(plan.tile.zoom_error, 6), "clamped": plan.tile.clamped,
+        "light_pass": {"method": options.method,
+                       "round_trips": [int(r) for r in shaded.round_trips]},
+        "glb_clipped_components": int(clipped),
+    }
+    return entry, shaded
+
+
+def _bake_report(input_path: str, scene: Scene, options: BakeOptions, clouds: list[dict],
+                 ctx) -> dict:
+    return {
+        "cloudbake": {"version": __version__},
+        "input": {"file": Path(input_path).name, "sha256": input_digest(input_path),
+                  "up_axis": scene.up_axis, "meters_per_unit": scene.meters_per_unit,
+                  "time": scene.time},
+        "renderer": renderer_info(ctx),
+        "settings": options.settings(),
+        "lights": _light_entries(scene),
+        "default_light": scene.default_light,
+        "clouds": clouds,
+        "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
+        "notes": list(scene.notes),
+    }
+
+
+def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
+                overwrite: bool = False) -> dict:
+    """The light pass only: write per-particle colours as a USD layer over the input."""
+    scene = _read(input_path, options)
+    ctx = shared_context()
+    lit, colours, opacities, clouds = {}, {}, {}, []
+    for cloud in scene.clouds:
+        shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
+        lit[cloud.path] = shaded.lit
+        colours[cloud.path], opacities[cloud.path] = _particle_colours(cloud, shaded, options)
+        clouds.append({"name": cloud.name, "prim": cloud.path, "particles": len(cloud),
+                       "round_trips": [int(r) for r in shaded.round_trips]})
+    with staged_file(out_layer, overwrite=overwrite) as staging:
+        write_shade_layer(staging, scene, lit, colours, opacities)
+    return {"output": str(out_layer), "input": {"file": Path(input_path).name},
+            "method": options.method, "lights": _light_entries(scene), "clouds": clouds,
+            "notes": list(scene.notes)}
+
+
+def inspect_stage(input_path: str, options: BakeOptions) -> dict:
+    """What the stage holds and what a bake would choose, and why; nothing is rendered."""
+    scene = _read(input_path, options)
+    plans = []
+    for cloud in scene.clouds:
+        plan = plan_cloud(cloud, options)
+        centre, radius = cloud.bounding_sphere()
+        plans.append({
+            "cloud": cloud.name,
+            "bounds": {"centre": [float(v) for v in centre], "radius": radius, "units": "m"},
+            "layout": plan.layout.name, "convention": plan.layout.convention,
+            "cols": plan.layout.cols, "rows": plan.layout.rows,
+            "angle_tolerance_deg": plan.angle_tolerance_deg,
+            "angular_coverage_deg": plan.coverage.nearest_deg,
+            "frames_reason": plan.frames_reason,
+            "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
+            "required_texels": plan.tile.required_texels, "near_distance": plan.tile.near_distance,
+            "zoom_error": plan.tile.zoom_error, "clamped": plan.tile.clamped,
+            "tile_reason": plan.tile_reason,
+            "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
+            "mip_levels": plan.atlas.mip_levels,
+        })
+    return {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
+
+
+#: Extra lights for `generate --lights N` beyond the generator's sun: (direction it travels,
+#: colour) — a warm low evening sun from the west, then a cool sky fill from the north.
+EXTRA_LIGHTS = (
+    ((0.93, -0.30, 0.20), (1.0, 0.62, 0.35)),
+    ((0.10, -0.60, 0.79), (0.35, 0.45, 0.65)),
+)
+
+
+def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
+                   lights: int = 1, up_axis: str = "Y", meters_per_unit: float = 1.0,
+                   overwrite: bool = False) -> dict:
+    """A procedural cloud stage (cloudbake.generate) written as UsdGeom.Points."""
+    from cloudbake.generate import generate
+    from cloudbake.scene import Light
+    from cloudbake.usd.write import write_points_stage
+
+    clouds, base = generate(kind, seed, particles)
+    chosen = list(base[:lights])
+    for i in range(max(0, lights - len(chosen))):
+        direction, colour = EXTRA_LIGHTS[i % len(EXTRA_LIGHTS)]
+        d = np.asarray(direction) / np.linalg.norm(direction)
+        chosen.append(Light(name=f"light_{i + 2}", path=f"/World/light_{i + 2}",
+                            direction=d, color=np.asarray(colour, dtype=np.float64)))
+    with staged_file(out, overwrite=overwrite) as staging:
+        write_points_stage(staging, clouds, chosen, up_axis, meters_per_unit)
+    return {"output": str(out), "kind": kind, "seed": seed, "clouds": len(clouds),
+            "particles": int(sum(len(c) for c in clouds)), "lights": len(chosen)}

@@ -39,7 +39,7 @@ class BakeOptions:
     tile: int | str = "auto"
     angle_tolerance: float | None = None  #: None: the metric's documented default
     max_atlas: int = 8192
-    gutter: int = 4
+    gutter: int = 8  #: texels each side of a frame's content, inside its cell
     supersample: int = 1
     format: tuple[str, ...] = ("png", "exr")
     alpha: str = "straight"

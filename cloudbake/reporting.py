@@ -62,12 +62,6 @@ def format_inspect_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def format_compare_report(report: dict) -> str:
-    from cloudbake.compare import format_table_dict
-
-    return format_table_dict(report)
-
-
 def format_generate_report(report: dict) -> str:
     return (f"wrote {report['output']}: {report['kind']} (seed {report['seed']}), "
             f"{report['particles']} particles in {report['clouds']} cloud(s), "
