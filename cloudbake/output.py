@@ -67,6 +67,9 @@ def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
         raise CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target)) from None
     os.close(fd)
     staging = Path(name)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o666 & ~umask)  # mkstemp makes it 0600
     try:
         yield staging
         os.replace(staging, target)
@@ -76,7 +79,9 @@ def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
 
 
 def _replace(staging: Path, target: Path) -> None:
-    os.chmod(staging, 0o755)  # mkdtemp makes it 0700
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it 0700
     if target.exists():
         old = target.with_name(f".{target.name}.old")
         shutil.rmtree(old, ignore_errors=True)
