@@ -1,0 +1,60 @@
+"""The light pass, once per directional light (spec/shading.md, "Light pass").
+
+`light_pass` picks a method; every method takes its texel ranges from light_buffer.py and
+returns I_k in the cloud's original particle order:
+
+- "exact": the sequential recurrence kept on the device (light_exact.py): one round trip;
+- "readback": the seed's way, one patch read back per particle (light_readback.py);
+- "slices": approximate, K depth slices each reading the buffer as it was before the slice.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from cloudbake.errors import CloudbakeError
+from cloudbake.scene import Cloud, Light
+from cloudbake.shading.light_exact import exact_light_pass
+from cloudbake.shading.light_readback import readback_light_pass
+from cloudbake.shading.light_slices import sliced_light_pass
+from cloudbake.shading.light_upload import sorted_particles, unsort
+from cloudbake.shading.model import ModelParams
+
+METHODS = ("exact", "readback", "slices")
+
+
+@dataclass(frozen=True)
+class LightPassResult:
+    transmittance: np.ndarray  #: (n,) float64 I_k, in the cloud's original particle order
+    round_trips: int  #: device → host read-backs the method waited for
+    method: str
+    levels: int | None  #: sequential steps on the device (None where not meaningful)
+
+
+def light_pass(
+    ctx: moderngl.Context,
+    cloud: Cloud,
+    light: Light,
+    params: ModelParams,
+    method: str = "exact",
+    *,
+    slices: int = 16,
+) -> LightPassResult:
+    """I_k of every particle of `cloud` under `light` (spec/shading.md, "Light pass")."""
+    if method not in METHODS:
+        raise CloudbakeError(f"unknown light-pass method {method!r}; choose one of {METHODS}")
+    n = len(cloud)
+    if not params.attenuation or n == 0 or cloud.bounding_sphere()[1] <= 0:
+        # No self-shadowing (or nothing that can cast a shadow): every particle sees I0 = 1.
+        return LightPassResult(np.ones(n), 0, method, None)
+    particles = sorted_particles(cloud, light, params)
+    if method == "exact":
+        values, round_trips, levels = exact_light_pass(ctx, particles)
+    elif method == "readback":
+        values, round_trips, levels = readback_light_pass(ctx, particles)
+    else:
+        values, round_trips, levels = sliced_light_pass(ctx, particles, slices)
+    return LightPassResult(unsort(values, particles.order), round_trips, method, levels)

@@ -1,0 +1,16 @@
+#version 430
+// s = opacity·(2f³ − 3f² + 1), f = r/ρ at the texel centre (spec/shading.md, "The particle model").
+flat in vec4 v_splat;  // x, y, rho, opacity
+flat in float v_colour;
+
+out vec4 frag;
+
+void main() {
+    float f = length(gl_FragCoord.xy - v_splat.xy) / v_splat.z;
+    if (f >= 1.0) {
+        discard;
+    }
+    float s = v_splat.w * ((2.0 * f - 3.0) * f * f + 1.0);
+    // Premultiplied, blended ONE, ONE_MINUS_SRC_ALPHA: dst = c·s + (1 − s)·dst.
+    frag = vec4(v_colour * s, 0.0, 0.0, s);
+}

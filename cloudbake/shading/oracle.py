@@ -1,0 +1,59 @@
+"""The light pass as the spec states it, in float64 numpy with no GL: the tests' oracle.
+
+Read it against spec/shading.md, "Light pass", steps 1–4. It shares only the geometry
+(cloudbake/shading/light_buffer.py) with the GPU methods; it is slow (a Python loop per particle)
+and meant for small clouds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.scene import Cloud, Light
+from cloudbake.shading.light_buffer import (
+    geometry_patches,
+    light_geometry,
+    particle_opacity,
+    splat_boxes,
+    splat_colors_factor,
+    splat_footprint,
+    splat_kernel,
+)
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.phase import phase_at_zero
+
+
+def oracle_transmittance(cloud: Cloud, light: Light, params: ModelParams) -> np.ndarray:
+    """I_k for every particle, in the cloud's original order (float64)."""
+    n = len(cloud)
+    if not params.attenuation or n == 0:
+        return np.ones(n)
+    geom = light_geometry(cloud, light, params)
+    if geom.texel <= 0:
+        return np.ones(n)
+    size = geom.size
+    # Step 1: the light buffer, cleared to I0 = 1; indexed [j, i] (row = up, column = right).
+    buffer = np.ones((size, size))
+    x0, x1, y0, y1 = geometry_patches(geom, params)
+    rho, weight = splat_footprint(cloud.radii, geom.texel, particle_opacity(cloud, params))
+    colour_factor = splat_colors_factor(cloud, params, phase_at_zero(params))
+    i0, i1, j0, j1 = splat_boxes(geom.x, geom.y, rho, size)
+    centres = np.arange(size) + 0.5
+    transmittance = np.empty(n)
+    # Step 2: nearest to the light first.
+    for k in geom.order:
+        # Step 3a: I_k = the mean of the buffer over the read patch.
+        intensity = buffer[y0[k]:y1[k], x0[k]:x1[k]].mean()
+        # Step 3b: store it (L_k = scatter_k · I_k · light colour is formed in colors.py).
+        transmittance[k] = intensity
+        # Step 3c: splat colour p(0)·scatter_k·I_k with opacity s = w_k·v0·(2f³ − 3f² + 1).
+        colour = colour_factor[k] * intensity
+        dx = centres[i0[k]:i1[k]] - geom.x[k]
+        dy = centres[j0[k]:j1[k]] - geom.y[k]
+        f = np.sqrt(dy[:, None] ** 2 + dx[None, :] ** 2) / rho[k]
+        s = weight[k] * params.splat_peak * splat_kernel(f)
+        window = buffer[j0[k]:j1[k], i0[k]:i1[k]]
+        # dst = c·s + (1 − s)·dst: the paper's recurrence I_(k+1) = g_k + T_k·I_k.
+        window[...] = colour * s + (1.0 - s) * window
+    return transmittance
+
