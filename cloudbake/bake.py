@@ -22,7 +22,12 @@ from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.export.gltf import write_glb
-from cloudbake.gl.context import check_error, renderer_info, shared_context
+from cloudbake.gl.context import (
+    check_error,
+    release_framebuffer,
+    renderer_info,
+    shared_context,
+)
 from cloudbake.output import staged_directory, staged_file, write_json
 from cloudbake.progress import ProgressBar, no_progress
 from cloudbake.scene import Cloud, Scene
@@ -122,8 +127,7 @@ def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: Clo
         check_error(ctx, f"rendering the frames of {cloud.path}")
     finally:
         eye.release()
-        fbo.release()
-        colour.release()
+        release_framebuffer(ctx, fbo, colour)
     image = np.flipud(pixels.reshape(atlas.height, atlas.width, 4))
     return downsample(image, k) if k > 1 else np.ascontiguousarray(image)
 
@@ -292,6 +296,7 @@ def inspect_stage(input_path: str, options: BakeOptions) -> dict:
             "cols": plan.layout.cols, "rows": plan.layout.rows,
             "angle_tolerance_deg": plan.angle_tolerance_deg,
             "angular_coverage_deg": plan.coverage.nearest_deg,
+            "blend_coverage_deg": plan.coverage.blend_deg,
             "frames_reason": plan.frames_reason,
             "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
             "required_texels": plan.tile.required_texels, "near_distance": plan.tile.near_distance,

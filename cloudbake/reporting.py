@@ -34,9 +34,9 @@ def format_shade_report(report: dict) -> str:
 
 def format_inspect_report(report: dict) -> str:
     stage = report["stage"]
-    lines = [f"{report['input']['file']}: up axis {stage['up_axis']}, "
-             f"{stage['meters_per_unit']:g} m per unit, time "
-             f"{'default' if stage.get('time') is None else stage['time']}"]
+    lines = [f"{report['input']['file']}: up axis {stage['source_up_axis']}, "
+             f"{stage['source_meters_per_unit']:g} m per unit, time {stage['time']} "
+             "(baked space: Y up, metres)"]
     lines.append(f"lights ({len(stage['lights'])}):")
     for light in stage["lights"]:
         lines.append(f"  {light['name']:<16} {light['path'] or '(default sun)'}  "
@@ -44,19 +44,21 @@ def format_inspect_report(report: dict) -> str:
     lines.append(f"clouds ({len(stage['clouds'])}):")
     for cloud, plan in zip(stage["clouds"], report["plans"], strict=True):
         lines.append(f"  {cloud['name']:<16} {cloud['path']}  {cloud['count']} particles  "
-                     f"radius {cloud['radius_range'][0]:.4g}–{cloud['radius_range'][1]:.4g} m")
+                     f"particle radius {cloud['radius']['min']:.4g}–{cloud['radius']['max']:.4g} m"
+                     + (f"  primvars: {', '.join(cloud['primvars'])}" if cloud["primvars"] else ""))
         lines.append(f"    bounds: centre {_vec(plan['bounds']['centre'])} "
                      f"radius {plan['bounds']['radius']:.4g} m")
         lines.append(f"    frames: {plan['layout']} {plan['cols']}×{plan['rows']}, largest gap "
-                     f"{plan['angular_coverage_deg']:.2f}° (tolerance "
+                     f"{plan['angular_coverage_deg']:.2f}° to the nearest frame, "
+                     f"{plan['blend_coverage_deg']:.2f}° blended (tolerance "
                      f"{plan['angle_tolerance_deg']:.2f}°; {plan['frames_reason']})")
         lines.append(f"    tile: {plan['tile']} px ({plan['content']} px content, gutter "
                      f"{plan['gutter']}); {plan['tile_reason']}")
         lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
                      + (f" (clamped to the limit; zoom error {plan['zoom_error']:.2f}×)"
                         if plan["clamped"] else ""))
-    for path, why in stage.get("skipped", []):
-        lines.append(f"skipped {path}: {why}")
+    for skipped in stage["skipped"]:
+        lines.append(f"skipped {skipped['path']}: {skipped['why']}")
     for note in stage.get("notes", []):
         lines.append(f"note: {note}")
     return "\n".join(lines)

@@ -18,3 +18,34 @@ def ctx():
     after = context.error
     assert after == "GL_NO_ERROR", f"GL error left pending by the test: {after}"
     context.disable(context.BLEND | context.DEPTH_TEST)
+
+
+@pytest.fixture
+def validate_outputs():
+    """Checks a bake folder holds every output of spec/product.md, valid against the schemas."""
+    import json
+    from pathlib import Path
+
+    from pxr import Usd
+
+    from cloudbake.schemas import validation_errors
+
+    def check(out: Path) -> dict:
+        report = json.loads((out / "report.json").read_text())
+        assert validation_errors(report, "report") == []
+        assert (out / "particles.usda").is_file()
+        assert Usd.Stage.Open(str(out / "particles.usda"))
+        for cloud in report["clouds"]:
+            folder = out / cloud["name"]
+            wanted = {"atlas.json", "particles.glb", "preview.png"}
+            wanted |= {f"atlas.{f}" for f in report["settings"]["format"]}
+            assert wanted <= {p.name for p in folder.iterdir()}, folder
+            manifest = json.loads((folder / "atlas.json").read_text())
+            assert validation_errors(manifest, "manifest") == []
+            assert manifest["meta"]["size"] == cloud["atlas"]
+        listed = set(report["outputs"])
+        on_disk = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
+        assert listed == on_disk
+        return report
+
+    return check

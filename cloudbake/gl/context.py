@@ -58,3 +58,20 @@ def renderer_info(ctx: moderngl.Context) -> dict[str, str]:
 def load_shader(here: str, name: str) -> str:
     """The text of a .glsl file beside the module `here` (pass __file__)."""
     return (Path(here).parent / name).read_text(encoding="utf-8")
+
+
+def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer, *textures) -> None:
+    """Release a framebuffer (and its textures) without leaving moderngl pointing at it.
+
+    moderngl re-binds the last framebuffer used whenever it makes a new one; once that one is
+    released the re-bind is GL_INVALID_OPERATION. So a 1×1 framebuffer kept for the context's
+    life is bound first.
+    """
+    parking = ctx.extra.get("cloudbake_parking") if isinstance(ctx.extra, dict) else None
+    if parking is None:
+        parking = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1, 1))])
+        ctx.extra = {**(ctx.extra or {}), "cloudbake_parking": parking}
+    parking.use()
+    fbo.release()
+    for texture in textures:
+        texture.release()

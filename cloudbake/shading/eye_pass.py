@@ -90,7 +90,7 @@ class EyePass:
         for binding, buffer in enumerate(self._buffers):
             buffer.bind_to_storage_buffer(binding)
         self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.n)
-        fbo.scissor = None
+        fbo.scissor = (0, 0, *fbo.size)
 
     def release(self) -> None:
         self.vao.release()
