@@ -131,6 +131,17 @@ def splat_kernel(f: np.ndarray) -> np.ndarray:
     return np.where(f < 1.0, (2.0 * f - 3.0) * f * f + 1.0, 0.0)
 
 
+#: The most light a particle may pass on forward: the splat colour factor is capped here.
+MAX_FORWARD_FACTOR = 1.0
+
+
 def splat_colors_factor(cloud: Cloud, params: ModelParams, phase_zero: float) -> np.ndarray:
-    """p(0)·scatter_k with scatter_k = albedo_k·τ·γ/(4π): the splat colour is this × I_k."""
-    return phase_zero * cloud.albedo * params.extinction * params.solid_angle / (4.0 * math.pi)
+    """min(p(0)·scatter_k, 1) with scatter_k = albedo_k·τ·γ/(4π): the splat colour is this × I_k.
+
+    Decision (stability): with Rayleigh p(0)·scatter = 0.77, but a forward-peaked phase (HG
+    g = 0.6 has p(0) = 10) makes the factor > 1, and the recurrence I ← c·s + (1 − s)·I then
+    grows without bound along the light path (seen: I ≈ 1e5 through a 1200-particle cumulus).
+    A particle cannot pass on more light than reaches it, so the factor is capped at 1.
+    """
+    factor = phase_zero * cloud.albedo * params.extinction * params.solid_angle / (4.0 * math.pi)
+    return np.minimum(factor, MAX_FORWARD_FACTOR)
