@@ -51,7 +51,8 @@ class EyePass:
         self.sort = not bare
         self.order.write(np.arange(self.n, dtype="u4").tobytes())
         dirs = np.zeros((MAX_LIGHTS, 3), dtype="f4")
-        dirs[: len(lights)] = [light.direction for light in lights]
+        for i, light in enumerate(lights):
+            dirs[i] = light.direction
         self._set("n_particles", self.n)
         self._set("n_lights", n_lights)
         self._set("light_dirs", dirs.tobytes())
