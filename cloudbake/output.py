@@ -42,7 +42,8 @@ def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Pa
     try:
         staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
     except OSError as exc:
-        raise CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target)) from None
+        raise CloudbakeError(f"cannot write the output ({exc.strerror})",
+                             file=str(target)) from None
     try:
         yield staging
         _replace(staging, target)
@@ -64,7 +65,8 @@ def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
     try:
         fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=parent)
     except OSError as exc:
-        raise CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target)) from None
+        raise CloudbakeError(f"cannot write the output ({exc.strerror})",
+                             file=str(target)) from None
     os.close(fd)
     staging = Path(name)
     umask = os.umask(0)

@@ -9,8 +9,8 @@ import pytest
 from click.testing import CliRunner
 from pxr import Usd, UsdGeom
 
-from cloudbake import __version__
 from cli.main import cli
+from cloudbake import __version__
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 #: Small bakes: the tests check structure, not resolution.
@@ -78,9 +78,11 @@ def test_bake_json_is_one_document_on_stdout(tmp_path):
 
 def test_config_file_and_command_line(tmp_path):
     config = tmp_path / "bake.toml"
-    config.write_text('[bake]\nframes = 3\ntile = 32\nformat = ["png"]\n[model]\nphase = "isotropic"\n')
+    config.write_text('[bake]\nframes = 3\ntile = 32\nformat = ["png"]\n'
+                      '[model]\nphase = "isotropic"\n')
     out = tmp_path / "o"
-    result = run("bake", EXAMPLES / "cumulus.usda", "-o", out, "--config", config, "--tile", 64, "-q")
+    result = run("bake", EXAMPLES / "cumulus.usda", "-o", out, "--config", config,
+                 "--tile", 64, "-q")
     assert result.exit_code == 0, result.output
     report = json.loads((out / "report.json").read_text())
     cloud = report["clouds"][0]

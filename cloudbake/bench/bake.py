@@ -11,8 +11,8 @@ import time
 import numpy as np
 
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.gl.context import release_framebuffer, renderer_info, shared_context
 from cloudbake.generate import generate
+from cloudbake.gl.context import release_framebuffer, renderer_info, shared_context
 from cloudbake.scene import Cloud
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams

@@ -5,5 +5,5 @@ flat in vec4 colour_opacity;
 out vec4 frag;
 
 void main() {
-    frag = vec4(0.5, 0.5, 0.5, 0.5);
+    frag = vec4(0.25, 0.25, 0.25, 0.25);
 }

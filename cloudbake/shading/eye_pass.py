@@ -101,12 +101,11 @@ class EyePass:
 
 
 def bare_billboards(ctx: moderngl.Context, cloud: Cloud, fbo: moderngl.Framebuffer,
-                    viewports: list[tuple[int, int, int, int]], directions: np.ndarray,
-                    ups: np.ndarray, params: ModelParams) -> None:
+                    viewport: tuple[int, int, int, int], direction: np.ndarray,
+                    up: np.ndarray) -> None:
     """The same billboards, unsorted, constant colour: the fill-rate floor of a bake."""
-    eye = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
+    eye = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), ModelParams(), bare=True)
     try:
-        for viewport, d, u in zip(viewports, directions, ups, strict=True):
-            eye.render(fbo, viewport, d, u)
+        eye.render(fbo, viewport, direction, up)
     finally:
         eye.release()
