@@ -1,0 +1,201 @@
+"""Render and cache the path-traced radiance/alpha references (spec/quality.md).
+
+    PYTHONPATH=. python benchmarks/render_references.py [--cache DIR] [--size N] [--spp N]
+
+renders a 300-particle cloud from a few view directions with Mitsuba 3 (cloudbake.reference.
+pathtrace) and caches each image as a float RGBA EXR, keyed by a hash of every input, in
+`.cache/references/` (gitignored). The accuracy sweep calls `load_or_render` with the same
+inputs and gets the cached image back; `reference_set()` names the standard set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib.metadata
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from cloudbake.reference.density import resolution_for, voxelize
+from cloudbake.reference.pathtrace import render_reference
+from cloudbake.reference.transmittance import alpha_image
+from cloudbake.scene import Cloud, Light, default_sun
+from cloudbake.shading.model import ModelParams
+from cloudbake.views.camera import frame_up
+
+DEFAULT_CACHE = Path(".cache/references")
+#: Bump when the rendering code changes in a way that changes the images.
+CACHE_VERSION = 1
+
+
+@dataclass(frozen=True)
+class ReferenceView:
+    """One reference image: a view direction (cloud → viewer) and the render settings."""
+
+    label: str
+    direction: tuple[float, float, float]
+    size: int = 96
+    spp: int = 512
+    phase: str = "hg"
+    g: float = 0.85
+    albedo: float | None = None
+    extra: dict = field(default_factory=dict)
+
+
+def reference_cloud(particles: int = 300, seed: int = 7) -> Cloud:
+    """A cumulus-like heap of puffs, ~1 km wide, flat-bottomed (deterministic for a seed)."""
+    rng = np.random.default_rng(seed)
+    # Puffs fill a half-ellipsoid: wide, domed on top, cut flat at the base.
+    direction = rng.normal(size=(particles, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    reach = rng.uniform(0.0, 1.0, particles) ** (1.0 / 3.0)
+    offsets = direction * reach[:, None] * np.array([500.0, 260.0, 380.0])
+    offsets[:, 1] = np.abs(offsets[:, 1])
+    radii = rng.uniform(70.0, 150.0, particles) * (1.0 - 0.4 * reach)
+    return Cloud.from_arrays("reference", offsets + np.array([0.0, 1500.0, 0.0]), radii)
+
+
+def reference_set() -> list[ReferenceView]:
+    """The standard views for the default sun: towards it, away from it, and two sides."""
+    sun = default_sun().direction
+    return [
+        ReferenceView("front-lit", tuple(-sun)),  # the sun behind the viewer
+        ReferenceView("back-lit", tuple(sun)),  # looking into the sun through the cloud
+        ReferenceView("side-x", (1.0, 0.0, 0.0)),
+        ReferenceView("side-z", (0.0, 0.0, 1.0)),
+    ]
+
+
+def cache_key(cloud: Cloud, lights: list[Light], params: ModelParams, direction, up, size: int,
+              spp: int, **options) -> str:
+    """Hex SHA-256 of every input of a render (arrays by their float64 bytes)."""
+    digest = hashlib.sha256()
+    for array in (cloud.positions, cloud.radii, cloud.opacity, cloud.density):
+        digest.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
+    for light in lights:
+        digest.update(np.asarray([*light.direction, *light.color], dtype=np.float64).tobytes())
+    settings = {"params": params.to_dict(), "direction": np.asarray(direction, float).tolist(),
+                "up": np.asarray(up, float).tolist(), "size": size, "spp": spp,
+                "options": options, "mitsuba": _installed("mitsuba"), "version": CACHE_VERSION}
+    digest.update(json.dumps(settings, sort_keys=True).encode())
+    return digest.hexdigest()[:24]
+
+
+def cache_path(cloud: Cloud, lights: list[Light], params: ModelParams, direction, up,
+               size: int, spp: int, *, cache_dir: str | Path = DEFAULT_CACHE,
+               **options) -> Path:
+    """Where the render of these inputs is cached (options as for load_or_render)."""
+    options.setdefault("resolution", resolution_for(cloud))
+    key = cache_key(cloud, lights, params, direction, up, size, spp, **options)
+    return Path(cache_dir) / f"{key}.exr"
+
+
+def _installed(package: str) -> str:
+    """The installed version of a package, "absent" if none (no import needed)."""
+    try:
+        return importlib.metadata.version(package)
+    except importlib.metadata.PackageNotFoundError:
+        return "absent"
+
+
+def load_or_render(
+    cloud: Cloud,
+    lights: list[Light],
+    params: ModelParams,
+    direction,
+    up,
+    size: int,
+    spp: int,
+    *,
+    cache_dir: str | Path = DEFAULT_CACHE,
+    **options,
+) -> np.ndarray:
+    """(size, size, 4) float32 reference from the cache, rendering and storing it if absent.
+
+    `options` go to render_reference (albedo, phase, g, resolution, max_depth, seed) and into
+    the key; `resolution` defaults to resolution_for(cloud).
+    """
+    options.setdefault("resolution", resolution_for(cloud))
+    path = cache_path(cloud, lights, params, direction, up, size, spp, cache_dir=cache_dir,
+                      **options)
+    if path.exists():
+        return read_rgba(path)
+    image = render_reference(cloud, lights, params, np.asarray(direction, float),
+                             np.asarray(up, float), size, spp, **options)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_suffix(".partial.exr")
+    write_rgba(partial, image)
+    partial.replace(path)  # a half-written file never looks like a cached reference
+    return image
+
+
+def write_rgba(path: Path, image: np.ndarray) -> None:
+    """A float32 RGBA EXR (zip), byte-identical for identical pixels."""
+    height, width, channels = image.shape
+    spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT)
+    spec.attribute("compression", "zip")
+    out = oiio.ImageOutput.create(str(path))
+    if out is None or not out.open(str(path), spec):
+        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+    ok = out.write_image(np.ascontiguousarray(image, dtype=np.float32))
+    out.close()
+    if not ok:
+        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+
+
+def read_rgba(path: Path) -> np.ndarray:
+    """The float32 (h, w, channels) pixels of an image file."""
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise OSError(f"cannot read {path}: {oiio.geterror()}")
+    pixels = inp.read_image(oiio.FLOAT)
+    inp.close()
+    return np.asarray(pixels, dtype=np.float32)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE)
+    parser.add_argument("--size", type=int, default=None, help="override every view's size")
+    parser.add_argument("--spp", type=int, default=None, help="override every view's spp")
+    args = parser.parse_args(argv)
+
+    cloud, lights, params = reference_cloud(), [default_sun()], ModelParams()
+    resolution = resolution_for(cloud)
+    start = time.perf_counter()
+    grid = voxelize(cloud, params, resolution)
+    print(f"voxelise {len(cloud)} particles at {grid.sigma_t.shape[::-1]} voxels: "
+          f"{time.perf_counter() - start:.2f} s")
+    print(f"{'view':<10} {'size':>5} {'spp':>5} {'seconds':>8} {'cached':>6} "
+          f"{'alpha mean |Δ|':>14} {'alpha max |Δ|':>13}")
+    total = 0.0
+    for view in reference_set():
+        size = args.size or view.size
+        spp = args.spp or view.spp
+        direction = np.asarray(view.direction) / np.linalg.norm(view.direction)
+        up = frame_up(direction)
+        options = dict(albedo=view.albedo, phase=view.phase, g=view.g, resolution=resolution,
+                       **view.extra)
+        cached = cache_path(cloud, lights, params, direction, up, size, spp,
+                            cache_dir=args.cache, **options).exists()
+        start = time.perf_counter()
+        image = load_or_render(cloud, lights, params, direction, up, size, spp,
+                               cache_dir=args.cache, **options)
+        seconds = time.perf_counter() - start
+        total += seconds
+        # Film alpha against the kernel oracle, box-filtered 4×4 like the film's pixels.
+        oracle = alpha_image(cloud, params, direction, up, 4 * size)
+        oracle = oracle.reshape(size, 4, size, 4).mean(axis=(1, 3))
+        delta = np.abs(image[..., 3] - oracle)
+        print(f"{view.label:<10} {size:>5} {spp:>5} {seconds:>8.2f} {str(cached):>6} "
+              f"{delta.mean():>14.4f} {delta.max():>13.4f}")
+    print(f"total {total:.1f} s; cache {args.cache}")
+
+
+if __name__ == "__main__":
+    main()
