@@ -39,8 +39,8 @@ class ReferenceView:
 
     label: str
     direction: tuple[float, float, float]
-    size: int = 96
-    spp: int = 512
+    size: int = 64
+    spp: int = 2048
     phase: str = "hg"
     g: float = 0.85
     albedo: float | None = None
@@ -61,11 +61,16 @@ def reference_cloud(particles: int = 300, seed: int = 7) -> Cloud:
 
 
 def reference_set() -> list[ReferenceView]:
-    """The standard views for the default sun: towards it, away from it, and two sides."""
+    """The standard views for the default sun: towards it, away from it, and two sides.
+
+    Views lit from the viewer's side see light back-scattered by a forward-peaked phase
+    function (rare, heavy-tailed paths): they need 4× the samples of the back-lit view.
+    """
     sun = default_sun().direction
     return [
         ReferenceView("front-lit", tuple(-sun)),  # the sun behind the viewer
-        ReferenceView("back-lit", tuple(sun)),  # looking into the sun through the cloud
+        # Looking into the sun: forward scattering, bright and quick to converge.
+        ReferenceView("back-lit", tuple(sun), spp=512),
         ReferenceView("side-x", (1.0, 0.0, 0.0)),
         ReferenceView("side-z", (0.0, 0.0, 1.0)),
     ]

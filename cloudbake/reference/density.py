@@ -3,8 +3,8 @@
 Derivation (exact inverse Abel transform, then point sampling)
 -------------------------------------------------------------
 A Harris splat is a camera-facing billboard, so the same opacity profile is seen from every
-direction (spec/shading.md, "The particle model"). The one density that reproduces it from every
-direction is spherically symmetric: σ_k(ρ), ρ the distance from the particle's centre. Along a
+direction (spec/shading.md, "The particle model"). A spherically symmetric density σ_k(ρ), ρ the
+distance from the particle's centre, projects the same way from every direction too. Along a
 ray at impact distance r its optical depth is the Abel transform
 
     D(r) = 2 ∫_r^R σ(ρ) ρ dρ / √(ρ² − r²),
@@ -19,9 +19,10 @@ becomes
 
     σ(ρ) = (6a / (π R)) ∫_0^√(1−u²) (1 − f) / (1 − a·s(f)) dt,   f = √(u² + t²).
 
-The integrand is smooth, so Gauss–Legendre quadrature evaluates it to ~1e-6 relative; it is
-tabulated once per distinct a on a uniform grid in u and interpolated linearly (σ is finite at
-the centre, σ(0) ≈ 3a/(πR) for small a, and falls as (1 − u)^1.5 at the rim). For a → 0 the
+The integrand is smooth, so 48-node Gauss–Legendre quadrature evaluates it; σ is tabulated once
+per distinct a on 1025 nodes in u and interpolated linearly (integrating the table forward along
+chords gives back −ln(1 − α) to 2e-4 relative, in the tests). σ is finite at the centre,
+σ(0) ≈ 3a/(πR) for small a, and falls as (1 − u)^1.5 at the rim. For a → 0 the
 integral has the closed form σ ≈ (6a/(πR))·(T/2 − (u²/2)·ln((1 + T)/u)), T = √(1 − u²), which
 the tests use as an independent check.
 
