@@ -130,3 +130,12 @@ def test_no_particles_gives_no_transmittance(ctx):
     empty = Cloud.from_arrays("empty", np.zeros((0, 3)), np.zeros(0))
     assert light_pass(ctx, empty, default_sun(), ModelParams()).transmittance.shape == (0,)
     assert oracle_transmittance(empty, default_sun(), ModelParams()).shape == (0,)
+
+
+def test_the_same_input_gives_bit_identical_transmittances(ctx):
+    cloud = cumulus_cloud(500, seed=6, size=100.0)
+    params = ModelParams(light_buffer=64)
+    for method in ("exact", "readback", "slices"):
+        first = light_pass(ctx, cloud, default_sun(), params, method).transmittance
+        second = light_pass(ctx, cloud, default_sun(), params, method).transmittance
+        assert first.tobytes() == second.tobytes(), method
