@@ -24,6 +24,21 @@ def file_safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "cloud"
 
 
+def _writable_parent(target: Path, exists_is_ok: bool) -> Path:
+    """The folder the staging copy goes in; refuses an existing output unless allowed."""
+    if target.exists() and not exists_is_ok:
+        raise CloudbakeError("output already exists; pass --overwrite to replace it",
+                             file=str(target))
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
+    return parent
+
+
+def _cannot_write(target: Path, exc: OSError) -> CloudbakeError:
+    return CloudbakeError(f"cannot write the output ({exc.strerror})", file=str(target))
+
+
 @contextlib.contextmanager
 def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
     """Yield an empty staging folder that becomes `out` when the block succeeds.
@@ -32,18 +47,12 @@ def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Pa
     `out` is replaced only with overwrite=True (and only once the new one is complete).
     """
     target = Path(out)
-    if target.exists() and not overwrite:
-        if not target.is_dir() or any(target.iterdir()):
-            raise CloudbakeError("output already exists; pass --overwrite to replace it",
-                                 file=str(target))
-    parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
+    empty_dir = target.is_dir() and not any(target.iterdir())
+    parent = _writable_parent(target, overwrite or empty_dir)
     try:
         staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
     except OSError as exc:
-        raise CloudbakeError(f"cannot write the output ({exc.strerror})",
-                             file=str(target)) from None
+        raise _cannot_write(target, exc) from None
     try:
         yield staging
         _replace(staging, target)
@@ -56,17 +65,11 @@ def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Pa
 def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
     """Yield a temporary path beside `out` that is renamed to `out` when the block succeeds."""
     target = Path(out)
-    if target.exists() and not overwrite:
-        raise CloudbakeError("output already exists; pass --overwrite to replace it",
-                             file=str(target))
-    parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
+    parent = _writable_parent(target, overwrite)
     try:
         fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=parent)
     except OSError as exc:
-        raise CloudbakeError(f"cannot write the output ({exc.strerror})",
-                             file=str(target)) from None
+        raise _cannot_write(target, exc) from None
     os.close(fd)
     staging = Path(name)
     umask = os.umask(0)
