@@ -9,6 +9,7 @@ from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import LIGHT_PASS_RTOL
 from cloudbake.views.camera import frame_up
 
 SUN = Light("sun", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
@@ -77,3 +78,123 @@ def test_particles_far_smaller_or_larger_than_a_texel(ctx, radius):
     image, shaded = render(ctx, cloud, ModelParams(), [0.3, 0.4, 0.8])
     assert np.isfinite(image).all() and np.isfinite(shaded.transmittance).all()
     assert 0.0 <= shaded.transmittance.min() and shaded.transmittance.max() <= 1.0 + 1e-6
+
+
+def light(direction) -> Light:
+    d = np.asarray(direction, dtype=np.float64)
+    return Light("sun", "", d / np.linalg.norm(d), np.ones(3))
+
+
+def in_range(image: np.ndarray, shaded) -> None:
+    """What holds for every case: finite, alpha and I within [0, 1], colour ≥ 0."""
+    assert np.isfinite(image).all() and np.isfinite(shaded.lit).all()
+    assert np.isfinite(shaded.transmittance).all()
+    assert shaded.transmittance.min() >= 0.0 and shaded.transmittance.max() <= 1.0 + 1e-6
+    assert image[..., 3].min() >= 0.0 and image[..., 3].max() <= 1.0 + 1e-6
+    assert image[..., :3].min() >= 0.0
+
+
+def test_a_very_dense_cloud_saturates_without_overflow(ctx):
+    """Deep stacks: 4000 puffs within one puff's radius. Alpha → 1, I → 0, nothing leaves range."""
+    rng = np.random.default_rng(2)
+    cloud = Cloud.from_arrays("dense", rng.normal(size=(4000, 3)) * 0.05, 0.5)
+    image, shaded = render(ctx, cloud, ModelParams(), [0.2, 0.3, 0.9])
+    in_range(image, shaded)
+    assert image[..., 3].max() > 0.999  # 1 − Π(1 − s): thousands of layers of s ≤ 0.4
+    # Far down the stack almost no light is left (the last tenth in light order).
+    assert np.sort(shaded.transmittance[0])[: 400].max() < 0.05
+
+
+def test_a_very_sparse_cloud_is_unshadowed(ctx):
+    """Puffs 100 radii apart: each I is nearly the unshadowed I0 = 1, each alpha a lone puff's."""
+    grid = np.stack(np.meshgrid(np.arange(6), np.arange(6), indexing="ij"), -1).reshape(-1, 2)
+    positions = np.column_stack([grid[:, 0], np.zeros(len(grid)), grid[:, 1]]) * 100.0
+    cloud = Cloud.from_arrays("sparse", positions, 1.0)
+    image, shaded = render(ctx, cloud, ModelParams(), [0, 1, 0], size=512)
+    in_range(image, shaded)
+    assert shaded.transmittance.min() > 0.97  # the read patch mostly sees clear buffer
+    assert image[..., 3].max() <= ModelParams().splat_peak + 1e-4  # no two puffs overlap on screen
+
+
+def test_particles_on_a_line_along_the_light(ctx):
+    """A column along the light, each puff exactly behind the last: the method still matches the
+    oracle. (I is not monotone down the column: deeper read patches are wider and take in
+    unshadowed buffer around the column, as spec/shading.md defines them.)"""
+    from cloudbake.shading.oracle import oracle_transmittance
+
+    positions = np.column_stack([np.zeros(40), -np.arange(40) * 0.2, np.zeros(40)])
+    cloud = Cloud.from_arrays("column", positions, 0.5)
+    image, shaded = render(ctx, cloud, ModelParams(), [1, 0, 0])
+    in_range(image, shaded)
+    transmittance = shaded.transmittance[0]  # SUN travels −y: particle 0 is nearest the light
+    assert transmittance[0] == pytest.approx(1.0, abs=1e-6) and transmittance[1] < 0.95
+    expected = oracle_transmittance(cloud, SUN, ModelParams())
+    np.testing.assert_allclose(transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+
+
+@pytest.mark.parametrize("direction", [[1, 0, 0], [0, 1, 0], [0.6, 0.0, 0.8]])
+def test_particles_on_a_plane_seen_edge_on_and_face_on(ctx, direction):
+    """A flat sheet (y = 0) seen in its own plane, from above, and edge-on at an angle."""
+    rng = np.random.default_rng(3)
+    xz = rng.uniform(-2.0, 2.0, (500, 2))
+    cloud = Cloud.from_arrays("sheet", np.column_stack([xz[:, 0], np.zeros(500), xz[:, 1]]), 0.2)
+    image, shaded = render(ctx, cloud, ModelParams(), direction)
+    in_range(image, shaded)
+    assert image[..., 3].max() > 0.3  # the sheet is drawn, not lost edge-on
+
+
+@pytest.mark.parametrize("travel", [[1.0, -1e-6, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+def test_grazing_and_horizontal_light(ctx, travel):
+    """Light at or just above the horizon: the light camera's up must not degenerate."""
+    rng = np.random.default_rng(4)
+    cloud = Cloud.from_arrays("blob", rng.normal(size=(300, 3)) * 0.5, 0.2)
+    shaded = shade(ctx, cloud, [light(travel)], ModelParams())
+    assert np.isfinite(shaded.transmittance).all() and np.isfinite(shaded.lit).all()
+    assert 0.0 <= shaded.transmittance.min() < 1.0 and shaded.transmittance.max() <= 1.0 + 1e-6
+
+
+def test_light_buffer_resolution_error_falls(ctx):
+    """I_k converge as the light buffer grows: the change from L to 2L shrinks with L."""
+    from cloudbake.shading.light_pass import light_pass
+
+    cloud = blob(400, seed=5, radius=0.25)
+    values = [light_pass(ctx, cloud, SUN, ModelParams(light_buffer=size)).transmittance
+              for size in (16, 32, 64, 128)]
+    steps = [np.abs(b - a).mean() for a, b in zip(values[:-1], values[1:], strict=True)]
+    assert steps[0] > steps[1] > steps[2]
+
+
+def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
+    """The approximate light pass: its error against exact shrinks as K grows, never > 1."""
+    from cloudbake.shading.light_pass import light_pass
+
+    cloud = blob(400, seed=6, radius=0.25)
+    params = ModelParams(light_buffer=64)
+    exact = light_pass(ctx, cloud, SUN, params).transmittance
+    errors = [np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
+                     - exact).mean() for k in (2, 8, 32, 400)]
+    assert all(e <= 1.0 for e in errors)
+    assert errors[0] > errors[1] > errors[2] > errors[3]
+    assert errors[3] < 1e-5  # one particle per slice is the exact recurrence
+
+
+def test_zero_particles_shade_to_nothing(ctx):
+    """An empty cloud in the library is empty output; in a USD stage it is an error naming the
+    prim (tests/test_usd_invalid.py::test_empty_points_prim)."""
+    empty = Cloud.from_arrays("empty", np.zeros((0, 3)), np.zeros(0))
+    shaded = shade(ctx, empty, [SUN], ModelParams())
+    assert shaded.transmittance.shape == (1, 0) and shaded.lit.shape[1] == 0
+
+
+@pytest.mark.parametrize("near_radii", [0.5, 1e-6])
+def test_viewpoint_inside_the_bounding_sphere(near_radii):
+    """An impostor cannot be seen from inside its sphere (the engine draws the particles): the
+    zoom rule is taken at the surface, says so, and the tile stays bounded."""
+    from cloudbake.views.metrics import choose_tile
+
+    radius = 250.0
+    inside = choose_tile(radius, near_distance=near_radii * radius)
+    surface = choose_tile(radius, near_distance=radius)
+    assert inside.inside_sphere and not surface.inside_sphere
+    assert inside.cell == surface.cell and inside.near_distance == radius
+    assert np.isfinite(inside.zoom_error) and inside.cell <= inside.max_atlas // 16

@@ -177,6 +177,15 @@ class TileChoice:
     screen_height: int
     fov_deg: float
     max_atlas: int
+    #: True when the nearest distance asked lies inside the bounding sphere: an impostor cannot
+    #: be shown from there (the engine draws the particles), so the rule is taken at the surface.
+    inside_sphere: bool = False
+
+
+def nearest_distance(radius: float, near_distance: float | None) -> tuple[float, bool]:
+    """(distance the zoom rule uses, whether the one asked was inside the bounding sphere)."""
+    near = DEFAULT_NEAR_RADII * radius if near_distance is None else float(near_distance)
+    return max(near, radius), near < radius
 
 
 def projected_texels(radius: float, near_distance: float, screen_height: int, fov_deg: float):
@@ -203,11 +212,12 @@ def choose_tile(
     """
     if not radius > 0 or not math.isfinite(radius):
         raise CloudbakeError(f"the cloud's bounding radius must be positive, not {radius}")
-    near = DEFAULT_NEAR_RADII * radius if near_distance is None else float(near_distance)
-    if not near > 0 or not 0 < fov_deg < 180 or screen_height < 1 or gutter < 0:
+    asked = DEFAULT_NEAR_RADII * radius if near_distance is None else float(near_distance)
+    if not asked > 0 or not 0 < fov_deg < 180 or screen_height < 1 or gutter < 0:
         raise CloudbakeError(
             "tile choice needs near distance > 0, 0 < fov < 180°, screen height ≥ 1, gutter ≥ 0"
         )
+    near, _ = nearest_distance(radius, asked)
     required = projected_texels(radius, near, screen_height, fov_deg)
     cell = 1
     while cell - 2 * gutter < max(required, 1.0):
@@ -221,7 +231,7 @@ def choose_tile(
             f"a {cols} × {rows} atlas within {max_atlas} texels leaves no room inside a "
             f"{gutter}-texel gutter; lower the frame count or the gutter, or raise --max-atlas"
         )
-    choice = evaluate_tile(cell, radius, near, screen_height, fov_deg, max_atlas, gutter)
+    choice = evaluate_tile(cell, radius, asked, screen_height, fov_deg, max_atlas, gutter)
     return replace(choice, clamped=clamped)
 
 
@@ -235,7 +245,7 @@ def evaluate_tile(
     gutter: int = DEFAULT_GUTTER,
 ) -> TileChoice:
     """The zoom error of a given cell (`--tile PX`), in the same record as `choose_tile`."""
-    near = DEFAULT_NEAR_RADII * radius if near_distance is None else float(near_distance)
+    near, inside = nearest_distance(radius, near_distance)
     content = cell - 2 * gutter
     if content < 1:
         raise CloudbakeError(f"a {cell}-texel tile has no room inside a {gutter}-texel gutter")
@@ -251,4 +261,5 @@ def evaluate_tile(
         screen_height=screen_height,
         fov_deg=float(fov_deg),
         max_atlas=max_atlas,
+        inside_sphere=inside,
     )

@@ -1,0 +1,24 @@
+"""A million particles bake within bounded memory (spec/quality.md, "huge counts").
+
+Each bake runs in a Python process of its own that reports its own peak resident set (the
+operating system's count, independent of cloudbake), so the figure is the bake's and not the
+test runner's. The bound is linear: the million-particle bake may use at most
+PER_PARTICLE_BYTES per particle above a thousand-particle bake of the same settings (measured
+on the development box: ~0.5 KiB per particle, every stage and copy included).
+"""
+
+from __future__ import annotations
+
+from cloudbake.bench.scale import bake_peak
+
+PER_PARTICLE_BYTES = 1024
+
+
+def test_a_million_particles_bake_in_linear_memory(tmp_path):
+    small = bake_peak(tmp_path, 1_000)
+    huge = bake_peak(tmp_path, 1_000_000)
+    assert (small["particles"], huge["particles"]) == (1_000, 1_000_000)
+    per_particle = (huge["peak_mib"] - small["peak_mib"]) * 2**20 / (1_000_000 - 1_000)
+    print(f"peak RSS: {small['peak_mib']:.0f} MiB at 1k, {huge['peak_mib']:.0f} MiB at 1M "
+          f"({per_particle:.0f} B per particle)")
+    assert per_particle <= PER_PARTICLE_BYTES
