@@ -63,6 +63,13 @@ def _contact_sheet(atlas: np.ndarray, height: int) -> np.ndarray:
     return _over(small, _checker(*small.shape[:2]))
 
 
+def view_over_sky(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
+                  size: int = VIEW_SIZE) -> np.ndarray:
+    """(size, size, 3) linear: the impostor reconstructed for `direction`, over the sky."""
+    view = _resize(reconstruct(atlas, manifest, direction).astype(np.float64), size)
+    return _over(view, _sky(size))
+
+
 def compose_preview(
     atlas: np.ndarray, manifest: dict, directions: np.ndarray | None = None
 ) -> np.ndarray:
@@ -82,12 +89,10 @@ def compose_preview(
     width = GAP + 3 * (VIEW_SIZE + GAP) + sheet.shape[1] + GAP
     height = GAP + max(panel, sheet.shape[0]) + GAP
     canvas = np.broadcast_to(_BACKGROUND, (height, width, 3)).copy()
-    sky = _sky(VIEW_SIZE)
     for k, d in enumerate(directions):
-        view = _resize(reconstruct(atlas, manifest, d).astype(np.float64), VIEW_SIZE)
         y = GAP + (k // 3) * (VIEW_SIZE + GAP)
         x = GAP + (k % 3) * (VIEW_SIZE + GAP)
-        canvas[y : y + VIEW_SIZE, x : x + VIEW_SIZE] = _over(view, sky)
+        canvas[y : y + VIEW_SIZE, x : x + VIEW_SIZE] = view_over_sky(atlas, manifest, d)
     x0 = GAP + 3 * (VIEW_SIZE + GAP)
     canvas[GAP : GAP + sheet.shape[0], x0 : x0 + sheet.shape[1]] = sheet
     encoded = np.rint(srgb_encode(canvas) * 255.0).astype(np.uint8)
