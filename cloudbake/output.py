@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import re
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -18,10 +17,6 @@ def write_json(path: Path, document: object) -> None:
     """Stable JSON: sorted keys, two-space indent, UTF-8, trailing newline."""
     text = json.dumps(document, indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False)
     path.write_text(text + "\n", encoding="utf-8")
-
-
-def file_safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "cloud"
 
 
 def _writable_parent(target: Path, exists_is_ok: bool) -> Path:

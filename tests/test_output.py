@@ -7,7 +7,7 @@ import json
 import pytest
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.output import file_safe, staged_directory, staged_file, write_json
+from cloudbake.output import staged_directory, staged_file, write_json
 
 
 def test_directory_appears_only_when_complete(tmp_path):
@@ -77,9 +77,3 @@ def test_json_is_stable(tmp_path):
     assert a.read_bytes() == b.read_bytes()
     assert json.loads(a.read_text()) == {"a": [1.5, "x"], "b": 1}
     assert a.read_text().endswith("\n")
-
-
-def test_file_safe_names():
-    assert file_safe("/World/Cloud 1") == "World_Cloud_1"
-    assert file_safe("..") == "cloud"
-    assert file_safe("cumulus.v2") == "cumulus.v2"
