@@ -6,6 +6,9 @@ one host round trip per particle.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import moderngl
 import numpy as np
 
@@ -43,35 +46,58 @@ def light_framebuffer(ctx: moderngl.Context, size: int) -> moderngl.Framebuffer:
     return fbo
 
 
+class SplatDraws:
+    """The light buffer and the instanced splat draw the rasterising passes share."""
+
+    def __init__(self, ctx: moderngl.Context, particles: SortedParticles) -> None:
+        self.ctx, self.particles = ctx, particles
+        self.program = light_splat_program(ctx)
+        self.splats = ctx.buffer(particles.splats.tobytes())
+        self.colours = ctx.buffer(reserve=4 * len(particles))
+        self.vao = ctx.vertex_array(self.program, [])
+        self.fbo = light_framebuffer(ctx, particles.size)
+        self.splats.bind_to_storage_buffer(0)
+        self.colours.bind_to_storage_buffer(1)
+        self.program["u_size"] = float(particles.size)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+
+    def splat(self, first: int, intensities: np.ndarray) -> None:
+        """Blend particles first … first + len − 1 (light order) lit by their I_k."""
+        last = first + len(intensities)
+        colour = (self.particles.colour_factor[first:last] * intensities).astype("f4")
+        self.colours.write(colour.tobytes(), offset=4 * first)
+        self.program["u_first"] = first
+        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(intensities))
+
+    def release(self) -> None:
+        self.ctx.disable(moderngl.BLEND)
+        for obj in (self.vao, self.splats, self.colours):
+            obj.release()
+
+
+@contextmanager
+def splat_draws(ctx: moderngl.Context, particles: SortedParticles,
+                what: str) -> Iterator[SplatDraws]:
+    """SplatDraws for one pass; checks GL errors for `what` and releases everything after."""
+    draws = SplatDraws(ctx, particles)
+    try:
+        yield draws
+        check_error(ctx, what)
+    finally:
+        draws.release()
+
+
 def readback_light_pass(
     ctx: moderngl.Context, particles: SortedParticles
 ) -> tuple[np.ndarray, int, int]:
     """(I_k in light order, round trips = n, sequential steps = n)."""
     n = len(particles)
-    size = particles.size
-    program = light_splat_program(ctx)
-    splats = ctx.buffer(particles.splats.tobytes())
-    colours = ctx.buffer(reserve=4 * n)
-    vao = ctx.vertex_array(program, [])
-    fbo = light_framebuffer(ctx, size)
     values = np.empty(n)
-    try:
-        splats.bind_to_storage_buffer(0)
-        colours.bind_to_storage_buffer(1)
-        program["u_size"] = float(size)
-        ctx.enable(moderngl.BLEND)
-        ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+    with splat_draws(ctx, particles, "the readback light pass") as draws:
         for k in range(n):
             x0, x1, y0, y1 = (int(v) for v in particles.patches[k])
-            patch = fbo.read(viewport=(x0, y0, x1 - x0, y1 - y0), components=1, dtype="f4")
+            patch = draws.fbo.read(viewport=(x0, y0, x1 - x0, y1 - y0), components=1, dtype="f4")
             values[k] = np.frombuffer(patch, dtype="f4").astype(np.float64).mean()
-            colour = np.float32(particles.colour_factor[k] * values[k])
-            colours.write(colour.tobytes(), offset=4 * k)
-            program["u_first"] = k
-            vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
-        check_error(ctx, "the readback light pass")
-    finally:
-        ctx.disable(moderngl.BLEND)
-        for obj in (vao, splats, colours):
-            obj.release()
+            draws.splat(k, values[k : k + 1])
     return values, n, n

@@ -12,8 +12,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from cloudbake.gl.context import check_error
-from cloudbake.shading.light_readback import light_framebuffer, light_splat_program
+from cloudbake.shading.light_readback import splat_draws
 from cloudbake.shading.light_upload import SortedParticles
 
 
@@ -33,29 +32,11 @@ def sliced_light_pass(
     n = len(particles)
     size = particles.size
     bounds = np.linspace(0, n, max(1, min(int(slices), n)) + 1).round().astype(np.int64)
-    program = light_splat_program(ctx)
-    splats = ctx.buffer(particles.splats.tobytes())
-    colours = ctx.buffer(reserve=4 * n)
-    vao = ctx.vertex_array(program, [])
-    fbo = light_framebuffer(ctx, size)
     values = np.empty(n)
-    try:
-        splats.bind_to_storage_buffer(0)
-        colours.bind_to_storage_buffer(1)
-        program["u_size"] = float(size)
-        ctx.enable(moderngl.BLEND)
-        ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+    with splat_draws(ctx, particles, "the sliced light pass") as draws:
         for first, last in zip(bounds[:-1], bounds[1:], strict=True):
-            raw = fbo.read(components=1, dtype="f4")
+            raw = draws.fbo.read(components=1, dtype="f4")
             buffer = np.frombuffer(raw, dtype="f4").reshape(size, size)
             values[first:last] = patch_means(buffer, particles.patches[first:last])
-            colour = (particles.colour_factor[first:last] * values[first:last]).astype("f4")
-            colours.write(colour.tobytes(), offset=4 * int(first))
-            program["u_first"] = int(first)
-            vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=int(last - first))
-        check_error(ctx, "the sliced light pass")
-    finally:
-        ctx.disable(moderngl.BLEND)
-        for obj in (vao, splats, colours):
-            obj.release()
+            draws.splat(int(first), values[first:last])
     return values, len(bounds) - 1, len(bounds) - 1
