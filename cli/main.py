@@ -74,6 +74,8 @@ def model_options(func):
                      help="Time code to read (default: the stage's default time)."),
         click.option("--method", type=click.Choice(["exact", "readback", "slices"]),
                      help="Light-pass method (default exact)."),
+        click.option("--model", "model_name", type=click.Choice(["harris", "calibrated"]),
+                     help="harris: the paper (default); calibrated: fitted to the path tracer."),
         click.option("--phase", type=click.Choice(["rayleigh", "isotropic", "henyey-greenstein"]),
                      help="Phase function of the eye pass (default rayleigh)."),
         click.option("--g", "hg_g", type=float, help="Henyey–Greenstein asymmetry g."),
@@ -118,6 +120,7 @@ def _overrides(kw: dict) -> dict:
             "fov": kw.get("fov"),
         },
         "model": {
+            "model": kw.get("model_name"),
             "phase": kw.get("phase"),
             "g": kw.get("hg_g"),
             "attenuation": kw.get("attenuation"),

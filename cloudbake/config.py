@@ -101,5 +101,5 @@ def resolve_options(config: dict | None = None, overrides: dict | None = None) -
     return BakeOptions(
         **bake,
         view=ViewOptions(**merged.get("view", {})),
-        model=ModelParams(**merged.get("model", {})),
+        model=ModelParams.named(**merged.get("model", {})),
     )

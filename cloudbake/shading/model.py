@@ -7,6 +7,20 @@ from dataclasses import asdict, dataclass
 
 PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 
+#: `--model NAME`: the parameters each model sets, under whatever the user sets explicitly.
+#: "harris" is the paper's model with SkyWorks's constants, unchanged (the defaults below).
+#: "calibrated" is the same model and light pass with three constants fitted to the Mitsuba
+#: path-traced references of benchmarks/render_references.py (HG g = 0.85, albedo 0.9, the
+#: default sun, no sky) by benchmarks/calibrate.py: each of the four views' relative RMS
+#: radiance error weighs alike; 0.37 against the paper's constants' 66 (they are ~100× too
+#: bright beside and in front of the sun, 3× too dark against it). A forward-peaked phase and a
+#: small scatter factor; the tiny ambient is the multiple-scattering fill (the references have
+#: no sky light).
+MODELS: dict[str, dict] = {
+    "harris": {},
+    "calibrated": {"phase": "henyey-greenstein", "g": 0.8, "albedo": 0.09, "ambient": 0.007},
+}
+
 
 @dataclass(frozen=True)
 class ModelParams:
@@ -28,3 +42,8 @@ class ModelParams:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    @classmethod
+    def named(cls, model: str = "harris", **overrides) -> ModelParams:
+        """The parameters of `model` (one of MODELS) with `overrides` on top."""
+        return cls(**{**MODELS[model], **overrides, "model": model})

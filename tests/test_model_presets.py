@@ -1,0 +1,64 @@
+"""`--model`: the paper's model unchanged, and the calibrated one with its fitted constants."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from cli.main import cli
+from cloudbake.config import resolve_options
+from cloudbake.shading.model import MODELS, ModelParams
+
+
+def test_harris_is_the_papers_constants():
+    assert ModelParams.named("harris") == ModelParams()
+    paper = ModelParams()
+    assert (paper.extinction, paper.albedo, paper.solid_angle, paper.splat_peak,
+            paper.ambient, paper.phase) == (80.0, 0.9, 0.09, 0.4, 0.3, "rayleigh")
+
+
+def test_calibrated_sets_its_constants_and_the_user_still_wins():
+    fitted = resolve_options(overrides={"model": {"model": "calibrated"}}).model
+    assert fitted.model == "calibrated"
+    for key, value in MODELS["calibrated"].items():
+        assert getattr(fitted, key) == value
+    tuned = resolve_options({"model": {"model": "calibrated", "g": 0.5}}).model
+    assert tuned.g == 0.5 and tuned.albedo == MODELS["calibrated"]["albedo"]
+
+
+def test_unknown_model_is_a_clear_error(tmp_path):
+    result = CliRunner().invoke(cli, ["bake", "x.usda", "-o", str(tmp_path / "o"),
+                                      "--model", "mie"])
+    assert result.exit_code == 2 and "mie" in result.output
+
+
+def test_the_manifest_records_the_model(tmp_path):
+    stage = tmp_path / "c.usda"
+    runner = CliRunner()
+    assert runner.invoke(cli, ["generate", "cumulus", "-o", str(stage), "--particles",
+                               "200"]).exit_code == 0
+    result = runner.invoke(cli, ["bake", str(stage), "-o", str(tmp_path / "out"), "--model",
+                                 "calibrated", "--frames", "2", "--tile", "32", "--quiet"])
+    assert result.exit_code == 0, result.output
+    manifest = json.loads((tmp_path / "out" / "cumulus" / "atlas.json").read_text())
+    model = manifest["cloudbake"]["model"]
+    assert model["model"] == "calibrated" and model["g"] == MODELS["calibrated"]["g"]
+
+
+def test_calibrated_is_closer_to_the_path_tracer_than_the_paper(ctx):
+    """Against the cached Mitsuba references (benchmarks/render_references.py), the fitted
+    constants must beat the paper's by a wide margin; the cache is not in the repository."""
+    from benchmarks import calibrate
+    from benchmarks.render_references import DEFAULT_CACHE
+
+    try:
+        cloud, lights, views = calibrate.references(DEFAULT_CACHE, render_missing=False)
+    except FileNotFoundError as exc:
+        pytest.skip(f"path-traced references not cached ({exc}); render them with "
+                    "benchmarks/render_references.py (needs the `reference` extra)")
+    paper = calibrate.evaluate(ctx, cloud, lights, views, ModelParams())
+    fitted = calibrate.evaluate(ctx, cloud, lights, views, ModelParams.named("calibrated"))
+    assert np.isfinite(fitted) and fitted < 0.5 and fitted < paper / 10
