@@ -12,7 +12,7 @@ PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 #: "calibrated" is the same model and light pass with three constants fitted to the Mitsuba
 #: path-traced references of benchmarks/render_references.py (HG g = 0.85, albedo 0.9, the
 #: default sun, no sky) by benchmarks/calibrate.py: each of the four views' relative RMS
-#: radiance error weighs alike; 0.37 against the paper's constants' 66 (they are ~100× too
+#: radiance error weighs alike; 0.37 against the paper's constants' 66 (they are 50–130× too
 #: bright beside and in front of the sun, 3× too dark against it). A forward-peaked phase and a
 #: small scatter factor; the tiny ambient is the multiple-scattering fill (the references have
 #: no sky light).
