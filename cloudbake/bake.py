@@ -9,7 +9,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +17,8 @@ import numpy as np
 from cloudbake import __version__
 from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest, write_manifest
+from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
+from cloudbake.atlas.pack import PACKING_METHOD, Block, Packing, fits, shelf_pack
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
@@ -67,6 +68,10 @@ class CloudPlan:
 
 def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
     """Frames and tile for one cloud from Harris's error metrics (spec/impostors.md)."""
+    k = options.supersample
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise CloudbakeError(f"--supersample must be a whole number ≥ 1, not {k!r}",
+                             prim=cloud.path)
     tolerance = options.angle_tolerance or DEFAULT_ANGLE_TOLERANCE_DEG
     convention = options.convention or DEFAULT_CONVENTION
     if options.layout == "explicit":
@@ -98,8 +103,66 @@ def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
             f"a {layout.cols}×{layout.rows} grid of {tile.cell} px tiles is "
             f"{atlas.width}×{atlas.height}, over --max-atlas {options.max_atlas}",
             prim=cloud.path)
+    _check_supersampled_size(cloud, atlas, options)
     return CloudPlan(layout, tolerance, measure_coverage(layout), frames_reason, tile,
                      tile_reason, atlas)
+
+
+def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> None:
+    """--supersample K renders the atlas at K×: that render must also stay within --max-atlas
+    (a 16384² float target is 4 GiB before read-back); an error, not a silent smaller tile."""
+    k = options.supersample
+    if k > 1 and max(atlas.width, atlas.height) * k > options.max_atlas:
+        raise CloudbakeError(
+            f"--supersample {k} renders the {atlas.width}×{atlas.height} atlas at "
+            f"{atlas.width * k}×{atlas.height * k}, over --max-atlas {options.max_atlas}; lower "
+            "--supersample, --tile or --frames, or raise --max-atlas", prim=cloud.path)
+
+
+def _halved_tile(cloud: Cloud, plan: CloudPlan, options: BakeOptions) -> CloudPlan:
+    """The plan with its cell halved, recording the zoom error accepted (as choose_tile does)."""
+    _, radius = cloud.bounding_sphere()
+    t = plan.tile
+    tile = replace(evaluate_tile(t.cell // 2, radius, t.near_distance, t.screen_height, t.fov_deg,
+                                 t.max_atlas, t.gutter), clamped=True)
+    reason = plan.tile_reason
+    if "packed atlas" not in reason:
+        reason += f"; halved to fit all clouds in one {options.max_atlas} px atlas (--pack)"
+    return replace(plan, tile=tile, tile_reason=reason,
+                   atlas=AtlasLayout(plan.layout.cols, plan.layout.rows, tile.cell, tile.gutter))
+
+
+def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
+              ) -> tuple[list[CloudPlan], Packing]:
+    """--pack: every cloud's block in one atlas within --max-atlas (atlas/pack.py).
+
+    Like the single-cloud path: with `--tile auto` the largest cell (ties: first prim path) is
+    halved until the blocks fit, and the plans record the zoom error accepted; a tile the user
+    gave is never changed, so then it is an error that names the clouds.
+    """
+    plans = list(plans)
+
+    def packing_of(current: list[CloudPlan]) -> Packing:
+        return shelf_pack([Block(c.path, p.atlas) for c, p in zip(clouds, current, strict=True)])
+
+    packing = packing_of(plans)
+    while not fits(packing, options.max_atlas):
+        shrinkable = [(-p.atlas.cell, c.path, i)
+                      for i, (c, p) in enumerate(zip(clouds, plans, strict=True))
+                      if p.atlas.cell // 2 - 2 * p.atlas.gutter >= 1]
+        if options.tile != "auto" or not shrinkable:
+            blocks = ", ".join(f"{c.path} ({p.atlas.width}×{p.atlas.height})"
+                               for c, p in zip(clouds, plans, strict=True))
+            fix = ("lower --tile or --frames, raise --max-atlas, or bake without --pack"
+                   if options.tile != "auto" else "lower --frames or --gutter, or raise "
+                   "--max-atlas, or bake without --pack")
+            raise CloudbakeError(
+                f"--pack: the clouds {blocks} need a {packing.width}×{packing.height} atlas, "
+                f"over --max-atlas {options.max_atlas}; {fix}")
+        i = min(shrinkable)[2]
+        plans[i] = _halved_tile(clouds[i], plans[i], options)
+        packing = packing_of(plans)
+    return plans, packing
 
 
 def frame_ups(layout: Layout) -> np.ndarray:
@@ -113,6 +176,11 @@ def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: Clo
     """Every frame straight into its tile of one float framebuffer; (H, W, 4), row 0 on top."""
     k = options.supersample
     atlas = plan.atlas.scaled(k)
+    limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
+    if max(atlas.width, atlas.height) > limit:
+        raise CloudbakeError(f"a {atlas.width}×{atlas.height} render is over this OpenGL's "
+                             f"{limit} px texture limit; lower --supersample, --tile or --frames",
+                             prim=cloud.path)
     colour = ctx.texture((atlas.width, atlas.height), 4, dtype="f4")
     fbo = ctx.framebuffer(color_attachments=[colour])
     eye = EyePass(ctx, cloud, scene.lights, shaded.lit, options.model)
@@ -168,6 +236,9 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     timings: dict[str, float] = {}
     scene = _read(input_path, options)
     plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    packing = None
+    if options.pack:
+        plans, packing = plan_pack(scene.clouds, plans, options)
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
     clouds_report = []
@@ -175,16 +246,21 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
         with staged_directory(out, overwrite=overwrite) as staging:
+            packed = None if packing is None else _PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
                 entry, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
-                                            timings)
+                                            timings, packed)
                 clouds_report.append(entry)
                 lit[cloud.path] = shaded.lit
                 colours[cloud.path], opacities[cloud.path] = _particle_colours(
                     cloud, shaded, options)
+            if packed is not None:
+                packed.write(staging, options)
             write_shade_layer(staging / "particles.usda", scene, lit, colours, opacities)
             timings["total"] = time.perf_counter() - started
             report = _bake_report(input_path, scene, options, clouds_report, ctx)
+            if packed is not None:
+                report["packing"] = packed.report_entry(options)
             if record_timings:
                 report["timings"] = {k: round(v, 4) for k, v in sorted(timings.items())}
             report["outputs"] = sorted(
@@ -199,8 +275,49 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     return report
 
 
+class _PackedAtlas:
+    """--pack: each cloud's atlas, rendered as it would be alone, copied into its region of
+    one image; the manifests are merged once every cloud is in."""
+
+    def __init__(self, packing: Packing):
+        self.packing = packing
+        self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
+        self.manifests: list[dict] = []
+        self.regions: list[tuple[int, int, int, int]] = []
+
+    def add(self, cloud: Cloud, image: np.ndarray, manifest: dict) -> dict:
+        """Copy one cloud's atlas in; its region as a report entry."""
+        x, y, w, h = self.packing.regions[cloud.path]
+        self.image[y : y + h, x : x + w] = image
+        self.manifests.append(manifest)
+        self.regions.append((x, y, w, h))
+        return {"x": x, "y": y, "w": w, "h": h}
+
+    def write(self, staging: Path, options: BakeOptions) -> None:
+        manifest = build_packed_manifest(self.manifests, self.regions,
+                                         (self.packing.width, self.packing.height),
+                                         PACKING_METHOD)
+        _write_atlas(staging, self.image, manifest, options)
+
+    def report_entry(self, options: BakeOptions) -> dict:
+        return {"manifest": "atlas.json",
+                "images": [f"atlas.{f}" for f in options.format],
+                "atlas": {"w": self.packing.width, "h": self.packing.height},
+                "clouds": len(self.manifests), "method": PACKING_METHOD}
+
+
+def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions) -> None:
+    """atlas.json and the atlas images of one manifest into `folder`."""
+    write_manifest(folder / "atlas.json", manifest)
+    if "exr" in options.format:
+        write_exr(folder / "atlas.exr", image)
+    if "png" in options.format:
+        write_png(folder / "atlas.png", image, alpha=options.alpha)
+
+
 def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeOptions,
-                staging: Path, progress, timings: dict) -> tuple[dict, ShadeResult]:
+                staging: Path, progress, timings: dict, packed: _PackedAtlas | None = None
+                ) -> tuple[dict, ShadeResult]:
     t0 = time.perf_counter()
     shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
     t1 = time.perf_counter()
@@ -216,11 +333,11 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
         alpha=options.alpha, formats=options.format, supersample=options.supersample,
         source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
     )
-    write_manifest(folder / "atlas.json", manifest)
-    if "exr" in options.format:
-        write_exr(folder / "atlas.exr", image)
-    if "png" in options.format:
-        write_png(folder / "atlas.png", image, alpha=options.alpha)
+    region = None
+    if packed is None:
+        _write_atlas(folder, image, manifest, options)
+    else:
+        region = packed.add(cloud, image, manifest)
     colour, opacity = _particle_colours(cloud, shaded, options)
     clipped = write_glb(folder / "particles.glb", cloud.positions,
                         np.concatenate([colour, opacity[:, None]], axis=1), cloud.radii,
@@ -243,6 +360,8 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                        "round_trips": [int(r) for r in shaded.round_trips]},
         "glb_clipped_components": int(clipped),
     }
+    if region is not None:
+        entry["region"] = region
     return entry, shaded
 
 

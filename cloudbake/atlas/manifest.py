@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake import __version__
-from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.layout import AtlasLayout, Rect
 from cloudbake.scene import Light
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
@@ -91,6 +91,113 @@ def _model(model: ModelParams) -> dict:
     return {k: _round(v) if isinstance(v, float) else v for k, v in model.to_dict().items()}
 
 
+#: `cloudbake` entries every cloud of one bake shares; a packed manifest holds them once.
+SHARED_KEYS = ("schema_version", "images", "lights", "model")
+#: Joins a cloud's name and its frame's name into a packed manifest's frame key.
+PACKED_SEPARATOR = "/"
+
+
+def shared_section(
+    *,
+    lights: Sequence[Light],
+    model: ModelParams,
+    alpha: str = "straight",
+    formats: Sequence[str] = IMAGE_FORMATS,
+) -> dict:
+    """The `cloudbake` entries of SHARED_KEYS: the same for every cloud of a bake."""
+    if not formats or any(f not in IMAGE_FORMATS for f in formats):
+        raise ValueError(f"formats must be drawn from {IMAGE_FORMATS}, not {formats}")
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "images": _images(formats, alpha),
+        "lights": [
+            {
+                "name": light.name,
+                "path": light.path,
+                "direction": _vector(light.direction),
+                "color": _vector(light.color),
+            }
+            for light in lights
+        ],
+        "model": _model(model),
+    }
+
+
+def cloud_section(
+    *,
+    cloud_name: str,
+    cloud_prim: str,
+    centre: np.ndarray,
+    radius: float,
+    layout: Layout,
+    atlas: AtlasLayout,
+    tile: TileChoice,
+    coverage: Coverage,
+    angle_tolerance_deg: float,
+    supersample: int = 1,
+    source_up_axis: str = "Y",
+    source_meters_per_unit: float = 1.0,
+) -> dict:
+    """The `cloudbake` entries of one cloud: its grid, frames, bounds, tolerances, errors."""
+    if (layout.cols, layout.rows) != (atlas.cols, atlas.rows):
+        raise ValueError("layout and atlas disagree on the grid size")
+    return {
+        "cloud": {"name": cloud_name, "prim": cloud_prim},
+        "layout": {
+            "name": layout.name,
+            "convention": layout.convention,
+            "cols": layout.cols,
+            "rows": layout.rows,
+            "frame_rule": layout.frame_rule,
+            "covers": layout.covers_text,
+            "blend": BLEND_RULE,
+        },
+        "tile": {
+            "cell": atlas.cell,
+            "gutter": atlas.gutter,
+            "content": atlas.content,
+            "supersample": int(supersample),
+            "mip_levels": atlas.mip_levels,
+            "uv_clamp": atlas.mip_levels == 0,
+        },
+        "frames": _frame_records(layout, atlas),
+        "bounds": {
+            "centre": _vector(centre),
+            "radius": _round(radius),
+            "units": "m",
+            "up_axis": "Y",
+            "source_up_axis": source_up_axis,
+            "source_meters_per_unit": _round(source_meters_per_unit),
+        },
+        "tolerances": {
+            "angle_deg": _round(angle_tolerance_deg),
+            "near_distance": _round(tile.near_distance),
+            "screen_height": int(tile.screen_height),
+            "fov_deg": _round(tile.fov_deg),
+            "max_atlas": int(tile.max_atlas),
+        },
+        "errors": {
+            "angular_coverage_deg": _round(coverage.nearest_deg),
+            "blend_coverage_deg": _round(coverage.blend_deg),
+            "method": coverage.method,
+            "required_texels": _round(tile.required_texels),
+            "zoom_error": _round(tile.zoom_error),
+            "clamped": bool(tile.clamped),
+        },
+    }
+
+
+def _meta(formats: Sequence[str], width: int, height: int) -> dict:
+    return {
+        "app": "cloudbake",
+        "version": __version__,
+        "image": "atlas.png" if "png" in formats else "atlas.exr",
+        "size": {"w": int(width), "h": int(height)},
+        "scale": "1",
+        "format": "RGBA8888",
+    }
+
+
 def build_manifest(
     *,
     cloud_name: str,
@@ -111,78 +218,81 @@ def build_manifest(
     source_meters_per_unit: float = 1.0,
 ) -> dict:
     """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable)."""
-    if (layout.cols, layout.rows) != (atlas.cols, atlas.rows):
-        raise ValueError("layout and atlas disagree on the grid size")
-    if not formats or any(f not in IMAGE_FORMATS for f in formats):
-        raise ValueError(f"formats must be drawn from {IMAGE_FORMATS}, not {formats}")
-    image = "atlas.png" if "png" in formats else "atlas.exr"
+    section = cloud_section(
+        cloud_name=cloud_name, cloud_prim=cloud_prim, centre=centre, radius=radius,
+        layout=layout, atlas=atlas, tile=tile, coverage=coverage,
+        angle_tolerance_deg=angle_tolerance_deg, supersample=supersample,
+        source_up_axis=source_up_axis, source_meters_per_unit=source_meters_per_unit,
+    )
+    shared = shared_section(lights=lights, model=model, alpha=alpha, formats=formats)
     return {
         "frames": _packer_frames(atlas),
-        "meta": {
-            "app": "cloudbake",
-            "version": __version__,
-            "image": image,
-            "size": {"w": atlas.width, "h": atlas.height},
-            "scale": "1",
-            "format": "RGBA8888",
-        },
-        "cloudbake": {
-            "schema_version": SCHEMA_VERSION,
-            "cloud": {"name": cloud_name, "prim": cloud_prim},
-            "layout": {
-                "name": layout.name,
-                "convention": layout.convention,
-                "cols": layout.cols,
-                "rows": layout.rows,
-                "frame_rule": layout.frame_rule,
-                "covers": layout.covers_text,
-                "blend": BLEND_RULE,
-            },
-            "tile": {
-                "cell": atlas.cell,
-                "gutter": atlas.gutter,
-                "content": atlas.content,
-                "supersample": int(supersample),
-                "mip_levels": atlas.mip_levels,
-                "uv_clamp": atlas.mip_levels == 0,
-            },
-            "frames": _frame_records(layout, atlas),
-            "bounds": {
-                "centre": _vector(centre),
-                "radius": _round(radius),
-                "units": "m",
-                "up_axis": "Y",
-                "source_up_axis": source_up_axis,
-                "source_meters_per_unit": _round(source_meters_per_unit),
-            },
-            "images": _images(formats, alpha),
-            "lights": [
-                {
-                    "name": light.name,
-                    "path": light.path,
-                    "direction": _vector(light.direction),
-                    "color": _vector(light.color),
-                }
-                for light in lights
-            ],
-            "model": _model(model),
-            "tolerances": {
-                "angle_deg": _round(angle_tolerance_deg),
-                "near_distance": _round(tile.near_distance),
-                "screen_height": int(tile.screen_height),
-                "fov_deg": _round(tile.fov_deg),
-                "max_atlas": int(tile.max_atlas),
-            },
-            "errors": {
-                "angular_coverage_deg": _round(coverage.nearest_deg),
-                "blend_coverage_deg": _round(coverage.blend_deg),
-                "method": coverage.method,
-                "required_texels": _round(tile.required_texels),
-                "zoom_error": _round(tile.zoom_error),
-                "clamped": bool(tile.clamped),
-            },
-        },
+        "meta": _meta(formats, atlas.width, atlas.height),
+        "cloudbake": {**shared, **section},
     }
+
+
+def is_packed(manifest: dict) -> bool:
+    """True for a `--pack` manifest (several clouds, `cloudbake.clouds`)."""
+    return "clouds" in manifest["cloudbake"]
+
+
+def _offset(rect: dict, x0: int, y0: int) -> dict:
+    return _rect(rect["x"] + x0, rect["y"] + y0, rect["w"], rect["h"])
+
+
+def build_packed_manifest(manifests: Sequence[dict], regions: Sequence[Rect], size: tuple[int, int],
+                          method: str) -> dict:
+    """One manifest for several clouds' manifests whose atlases sit at `regions` of a packed
+    atlas of `size` (w, h): frames keyed `<cloud>/<frame>`, shared entries once."""
+    if not manifests or len(manifests) != len(regions):
+        raise ValueError("one region per manifest, and at least one manifest")
+    first = manifests[0]["cloudbake"]
+    frames, clouds = {}, []
+    for manifest, (x0, y0, w, h) in zip(manifests, regions, strict=True):
+        section = manifest["cloudbake"]
+        if any(section[k] != first[k] for k in SHARED_KEYS):
+            raise ValueError(f"{section['cloud']['prim']} differs in {SHARED_KEYS} from the rest")
+        if manifest["meta"]["size"] != {"w": w, "h": h}:
+            raise ValueError(f"{section['cloud']['prim']}: its region is not its atlas' size")
+        prefix = section["cloud"]["name"] + PACKED_SEPARATOR
+        entry = {k: v for k, v in section.items() if k not in SHARED_KEYS}
+        entry["region"] = _rect(x0, y0, w, h)
+        entry["frames"] = [dict(f, name=prefix + f["name"]) for f in section["frames"]]
+        for name, record in manifest["frames"].items():
+            frames[prefix + name] = dict(record, frame=_offset(record["frame"], x0, y0))
+        clouds.append(entry)
+    meta = dict(manifests[0]["meta"], size={"w": int(size[0]), "h": int(size[1])})
+    shared = {k: first[k] for k in SHARED_KEYS}
+    return {"frames": frames, "meta": meta,
+            "cloudbake": {**shared, "packing": {"method": method}, "clouds": clouds}}
+
+
+def packed_cloud(manifest: dict, cloud: str) -> dict:
+    """The entry of `cloudbake.clouds` whose name or prim path is `cloud`."""
+    entries = manifest["cloudbake"]["clouds"]
+    for entry in entries:
+        if cloud in (entry["cloud"]["name"], entry["cloud"]["prim"]):
+            return entry
+    names = ", ".join(e["cloud"]["name"] for e in entries)
+    raise KeyError(f"no cloud {cloud!r} in this packed manifest; it holds {names}")
+
+
+def unpack_manifest(manifest: dict, cloud: str) -> dict:
+    """The manifest `cloud` would have had if baked alone (rects relative to its region)."""
+    entry = packed_cloud(manifest, cloud)
+    x0, y0, w, h = (entry["region"][k] for k in ("x", "y", "w", "h"))
+    prefix = entry["cloud"]["name"] + PACKED_SEPARATOR
+    frames = {}
+    for record in entry["frames"]:
+        packed = manifest["frames"][record["name"]]
+        own = record["name"][len(prefix):]
+        frames[own] = dict(packed, frame=_offset(packed["frame"], -x0, -y0))
+    section = {k: v for k, v in entry.items() if k != "region"}
+    section["frames"] = [dict(f, name=f["name"][len(prefix):]) for f in entry["frames"]]
+    shared = {k: manifest["cloudbake"][k] for k in SHARED_KEYS}
+    return {"frames": frames, "meta": dict(manifest["meta"], size={"w": w, "h": h}),
+            "cloudbake": {**shared, **section}}
 
 
 def manifest_text(manifest: dict) -> str:

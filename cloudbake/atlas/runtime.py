@@ -3,18 +3,42 @@
 
 Like Amplify Impostors without parallax offsets: the grid cell's triangle holding the view's
 grid coordinate gives three frames and barycentric weights; their content rects are blended.
+A packed manifest (`--pack`) holds several clouds: name the one to draw with `cloud=`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from cloudbake.atlas.manifest import is_packed, packed_cloud
 from cloudbake.views.layouts import Layout, make_layout
 
 
-def layout_from_manifest(manifest: dict) -> Layout:
-    """The Layout a manifest's `cloudbake.layout` (and, for explicit, its frames) describes."""
+def cloud_section(manifest: dict, cloud: str | None = None) -> dict:
+    """The part of `cloudbake` that describes one cloud (layout, frames, tile, bounds…).
+
+    `cloud` (name or prim path) may be left out for a single-cloud manifest, or a packed one
+    holding one cloud; a packed manifest of several clouds needs it (ValueError otherwise).
+    """
     section = manifest["cloudbake"]
+    if not is_packed(manifest):
+        if cloud is not None and cloud not in (section["cloud"]["name"], section["cloud"]["prim"]):
+            raise ValueError(f"this manifest holds {section['cloud']['name']!r}, not {cloud!r}")
+        return section
+    if cloud is None:
+        if len(section["clouds"]) == 1:
+            return section["clouds"][0]
+        names = ", ".join(c["cloud"]["name"] for c in section["clouds"])
+        raise ValueError(f"a packed manifest of several clouds needs cloud= (one of {names})")
+    try:
+        return packed_cloud(manifest, cloud)
+    except KeyError as exc:
+        raise ValueError(exc.args[0]) from None
+
+
+def layout_from_manifest(manifest: dict, cloud: str | None = None) -> Layout:
+    """The Layout a manifest's `cloudbake.layout` (and, for explicit, its frames) describes."""
+    section = cloud_section(manifest, cloud)
     spec = section["layout"]
     if spec["name"] == "explicit":
         records = sorted(section["frames"], key=lambda f: (f["row"], f["col"]))
@@ -27,10 +51,11 @@ def layout_from_manifest(manifest: dict) -> Layout:
     return layout
 
 
-def frame_rects(manifest: dict) -> dict[tuple[int, int], tuple[int, int, int, int]]:
+def frame_rects(manifest: dict, cloud: str | None = None
+                ) -> dict[tuple[int, int], tuple[int, int, int, int]]:
     """(row, col) → content rect (x, y, w, h), y from the top, from the TexturePacker frames."""
     rects = {}
-    for record in manifest["cloudbake"]["frames"]:
+    for record in cloud_section(manifest, cloud)["frames"]:
         r = manifest["frames"][record["name"]]["frame"]
         rects[(record["row"], record["col"])] = (r["x"], r["y"], r["w"], r["h"])
     return rects
@@ -41,14 +66,16 @@ def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarra
     return atlas[y : y + h, x : x + w]
 
 
-def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray) -> np.ndarray:
+def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
+                cloud: str | None = None) -> np.ndarray:
     """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
 
     `atlas` is (H, W, 4) float as stored (blending is linear in whatever it holds: use the
-    EXR, or decoded PNG values, for physically meaningful blends).
+    EXR, or decoded PNG values, for physically meaningful blends). `cloud`: which cloud of a
+    packed manifest (see cloud_section).
     """
-    layout = layout_from_manifest(manifest)
-    rects = frame_rects(manifest)
+    layout = layout_from_manifest(manifest, cloud)
+    rects = frame_rects(manifest, cloud)
     nodes, weights = layout.blend_frames(np.asarray(direction, dtype=np.float64).reshape(1, 3))
     image = None
     for (col, row), weight in zip(nodes[0], weights[0], strict=True):
