@@ -1,0 +1,292 @@
+"""`--pack`: every cloud's frames in one atlas and one manifest (spec/product.md), checked
+against each cloud's own unpacked bake of the same options."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+import subprocess
+from itertools import combinations
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cli.main import cli
+from cloudbake.atlas.images import mip_chain, read_image
+from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.manifest import unpack_manifest
+from cloudbake.atlas.pack import Block, shelf_pack
+from cloudbake.atlas.runtime import reconstruct
+from cloudbake.bake import plan_cloud, plan_pack
+from cloudbake.config import resolve_options
+from cloudbake.errors import CloudbakeError
+from cloudbake.schemas import validation_errors
+from cloudbake.usd.read import read_stage
+
+ROOT = Path(__file__).resolve().parent.parent
+TWO_LIGHTS = ROOT / "examples" / "two_lights.usda"
+#: At 4000 m on a 216 px screen the west cloud (radius 528 m) needs 49 px, more than a 64 px
+#: cell's 48 px of content, and the east one (491 m) 46 px: the two clouds get different tiles.
+OPTIONS = ["--frames", "3", "--near-distance", "4000", "--screen-height", "216"]
+CLOUDS = ("cumulus_west", "cumulus_east")
+
+
+def _bake(out: Path, *extra: str) -> Path:
+    result = CliRunner().invoke(cli, ["bake", str(TWO_LIGHTS), "-o", str(out), "-q", *OPTIONS,
+                                      *extra], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return out
+
+
+@pytest.fixture(scope="module")
+def bakes(tmp_path_factory):
+    """(packed, unpacked) bakes of the two-cloud example with the same options."""
+    root = tmp_path_factory.mktemp("pack")
+    return _bake(root / "packed", "--pack"), _bake(root / "unpacked")
+
+
+def _json(path: Path) -> dict:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _files(root: Path) -> set[str]:
+    return {str(p.relative_to(root)) for p in root.rglob("*") if p.is_file()}
+
+
+def test_one_atlas_one_manifest_and_per_cloud_particles(bakes):
+    packed, _ = bakes
+    report, manifest = _json(packed / "report.json"), _json(packed / "atlas.json")
+    assert validation_errors(report, "report") == []
+    assert validation_errors(manifest, "manifest") == []
+    expected = {"report.json", "particles.usda", "atlas.json", "atlas.png", "atlas.exr"}
+    expected |= {f"{c}/{f}" for c in CLOUDS for f in ("particles.glb", "preview.png")}
+    assert _files(packed) == expected == set(report["outputs"])
+    assert report["settings"]["pack"] is True and report["packing"]["clouds"] == 2
+    size = manifest["meta"]["size"]
+    assert report["packing"]["atlas"] == size
+    for name in ("atlas.exr", "atlas.png"):
+        assert read_image(packed / name).shape == (size["h"], size["w"], 4)
+    entries = manifest["cloudbake"]["clouds"]
+    assert [e["cloud"]["name"] for e in entries] == [c["name"] for c in report["clouds"]]
+    assert [e["tile"]["cell"] for e in entries] == [128, 64]  # the options make them differ
+    keys = [f["name"] for e in entries for f in e["frames"]]
+    assert len(keys) == len(set(keys)) == len(manifest["frames"]) == 2 * 9
+    assert set(keys) == set(manifest["frames"])
+    for entry, cloud in zip(entries, report["clouds"], strict=True):
+        assert all(k.startswith(cloud["name"] + "/frame_r") for k in
+                   (f["name"] for f in entry["frames"]))
+        assert entry["region"] == cloud["region"]
+        assert {"w": entry["region"]["w"], "h": entry["region"]["h"]} == cloud["atlas"]
+
+
+def _inside(inner: dict, outer: dict) -> bool:
+    return (outer["x"] <= inner["x"] and inner["x"] + inner["w"] <= outer["x"] + outer["w"]
+            and outer["y"] <= inner["y"] and inner["y"] + inner["h"] <= outer["y"] + outer["h"])
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return (a["x"] < b["x"] + b["w"] and b["x"] < a["x"] + a["w"]
+            and a["y"] < b["y"] + b["h"] and b["y"] < a["y"] + a["h"])
+
+
+def test_regions_are_disjoint_aligned_and_hold_their_frames(bakes):
+    manifest = _json(bakes[0] / "atlas.json")
+    size = manifest["meta"]["size"]
+    whole = {"x": 0, "y": 0, **size}
+    entries = manifest["cloudbake"]["clouds"]
+    for entry in entries:
+        region, cell = entry["region"], entry["tile"]["cell"]
+        assert _inside(region, whole)
+        assert region["x"] % cell == 0 and region["y"] % cell == 0  # mip texels stay in cells
+        for frame in entry["frames"]:
+            assert _inside(manifest["frames"][frame["name"]]["frame"], region)
+        coarsest = 2 ** (entry["tile"]["mip_levels"] - 1)
+        assert size["w"] % coarsest == 0 and size["h"] % coarsest == 0
+    for a, b in combinations(entries, 2):
+        assert not _overlap(a["region"], b["region"])
+
+
+def _crop(image: np.ndarray, region: dict) -> np.ndarray:
+    return image[region["y"] : region["y"] + region["h"], region["x"] : region["x"] + region["w"]]
+
+
+def test_each_cloud_is_its_own_unpacked_bake(bakes):
+    packed, unpacked = bakes
+    manifest = _json(packed / "atlas.json")
+    exr, png = read_image(packed / "atlas.exr"), read_image(packed / "atlas.png")
+    rng = np.random.default_rng(11)
+    views = rng.normal(size=(10, 3))
+    views[:, 1] = np.abs(views[:, 1])
+    views /= np.linalg.norm(views, axis=1, keepdims=True)
+    for entry in manifest["cloudbake"]["clouds"]:
+        name, region = entry["cloud"]["name"], entry["region"]
+        own = _json(unpacked / name / "atlas.json")
+        assert unpack_manifest(manifest, name) == own
+        own_exr = read_image(unpacked / name / "atlas.exr")
+        assert np.array_equal(_crop(exr, region), own_exr)
+        own_png, cropped = read_image(unpacked / name / "atlas.png"), _crop(png, region)
+        assert np.array_equal(cropped[..., 3], own_png[..., 3])
+        filled = own_png[..., 3] > 0  # straight colour under zero alpha is dilation fill
+        assert np.array_equal(cropped[filled], own_png[filled])
+        for d in views:
+            assert np.array_equal(reconstruct(exr, manifest, d, cloud=name),
+                                  reconstruct(own_exr, own, d))
+        for f in ("preview.png", "particles.glb"):
+            assert (packed / name / f).read_bytes() == (unpacked / name / f).read_bytes(), f
+    assert (packed / "particles.usda").read_bytes() == (unpacked / "particles.usda").read_bytes()
+
+
+def test_packed_bake_is_byte_identical(bakes, tmp_path):
+    first = bakes[0]
+    second = _bake(tmp_path / "again", "--pack")
+    assert _files(first) == _files(second)
+    for f in sorted(_files(first)):
+        assert (first / f).read_bytes() == (second / f).read_bytes(), f
+
+
+def test_reconstruct_asks_which_cloud_of_a_packed_manifest(bakes):
+    manifest = _json(bakes[0] / "atlas.json")
+    exr = read_image(bakes[0] / "atlas.exr")
+    with pytest.raises(ValueError, match="cumulus_west, cumulus_east"):
+        reconstruct(exr, manifest, np.array([0.0, 1.0, 0.0]))
+    with pytest.raises(ValueError, match="no cloud 'nimbus'"):
+        reconstruct(exr, manifest, np.array([0.0, 1.0, 0.0]), cloud="nimbus")
+    by_prim = reconstruct(exr, manifest, np.array([0.0, 1.0, 0.0]), cloud="/World/cumulus_east")
+    by_name = reconstruct(exr, manifest, np.array([0.0, 1.0, 0.0]), cloud="cumulus_east")
+    assert np.array_equal(by_prim, by_name) and by_name.shape == (48, 48, 4)
+
+
+def test_a_given_tile_over_max_atlas_fails_naming_the_clouds(tmp_path):
+    out = tmp_path / "out"
+    # Alone each 4 × 64 px block is 256 px, within the limit; side by side they are not.
+    args = ["bake", str(TWO_LIGHTS), "-o", str(out), "--frames", "4", "--tile", "64",
+            "--max-atlas", "256", "--pack"]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 1, result.output
+    message = result.stderr.strip()
+    assert len(message.splitlines()) == 1 and "Traceback" not in result.stderr
+    for text in ("/World/cumulus_west", "/World/cumulus_east", "--max-atlas 256", "--pack"):
+        assert text in message, text
+    assert not out.exists()
+
+
+def test_auto_tiles_are_halved_until_the_pack_fits():
+    scene = read_stage(str(TWO_LIGHTS), None, None, 0.5)
+    options = resolve_options(None, {"bake": {"frames": 3, "max_atlas": 384},
+                                     "view": {"near_distance": 4000.0, "screen_height": 216}})
+    alone = [plan_cloud(c, options) for c in scene.clouds]
+    assert [p.tile.cell for p in alone] == [128, 64] and not any(p.tile.clamped for p in alone)
+    plans, packing = plan_pack(scene.clouds, alone, options)
+    assert max(packing.width, packing.height) <= 384
+    west, east = plans
+    assert west.tile.cell == 64 and west.tile.clamped and "--pack" in west.tile_reason
+    assert west.tile.zoom_error == pytest.approx(west.tile.required_texels / (64 - 2 * 8))
+    assert west.tile.zoom_error > 1.0 > alone[0].tile.zoom_error
+    assert east == alone[1]  # the smaller cloud keeps its tile
+
+
+_block_sizes = st.lists(
+    st.tuples(st.integers(1, 5), st.integers(1, 5), st.sampled_from([8, 16, 32])),
+    min_size=1, max_size=6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(_block_sizes, st.randoms(use_true_random=False))
+def test_shelf_packing_is_disjoint_aligned_and_order_free(sizes, shuffle):
+    blocks = [Block(f"/c{i}", AtlasLayout(cols, rows, cell, cell // 8))
+              for i, (cols, rows, cell) in enumerate(sizes)]
+    packing = shelf_pack(blocks)
+    shuffled = list(blocks)
+    shuffle.shuffle(shuffled)
+    assert shelf_pack(shuffled) == packing
+    rects = {k: dict(zip("xywh", r, strict=True)) for k, r in packing.regions.items()}
+    whole = {"x": 0, "y": 0, "w": packing.width, "h": packing.height}
+    assert sorted(rects) == sorted(b.key for b in blocks)
+    for block in blocks:
+        rect = rects[block.key]
+        assert (rect["w"], rect["h"]) == (block.width, block.height) and _inside(rect, whole)
+        assert rect["x"] % block.atlas.cell == 0 and rect["y"] % block.atlas.cell == 0
+    for a, b in combinations(rects.values(), 2):
+        assert not _overlap(a, b)
+    area = sum(b.width * b.height for b in blocks)
+    assert packing.width * packing.height >= area
+
+
+def _bilinear(image: np.ndarray, x: float, y: float, level: int) -> np.ndarray:
+    """GL_LINEAR at a level-0 texel coordinate on mip `level`, clamp to edge."""
+    h, w = image.shape[:2]
+    tx, ty = x / 2**level - 0.5, y / 2**level - 0.5
+    x0, y0 = int(np.floor(tx)), int(np.floor(ty))
+    fx, fy = tx - x0, ty - y0
+    value = np.zeros(image.shape[-1])
+    for iy, wy in ((y0, 1 - fy), (y0 + 1, fy)):
+        for ix, wx in ((x0, 1 - fx), (x0 + 1, fx)):
+            if wx * wy > 0:
+                value += wx * wy * image[min(max(iy, 0), h - 1), min(max(ix, 0), w - 1)]
+    return value
+
+
+def test_no_frame_bleeds_across_cloud_boundaries_at_declared_mips():
+    # Blocks of different cells (32 px, 4 levels; 16 px, 3 levels), sorted to sit side by side.
+    blocks = [Block("/a", AtlasLayout(3, 2, 32, 4)), Block("/b", AtlasLayout(3, 3, 16, 2)),
+              Block("/c", AtlasLayout(1, 1, 16, 2))]
+    packing = shelf_pack(blocks)
+    rng = np.random.default_rng(5)
+    image = np.zeros((packing.height, packing.width, 3))
+    colours = {}
+    for block in blocks:  # every cell filled edge to edge with its own colour
+        x0, y0, _, _ = packing.regions[block.key]
+        for row, col in block.atlas.cells():
+            x, y, w, h = block.atlas.cell_rect(row, col)
+            colours[block.key, row, col] = rng.uniform(0.1, 0.9, size=3)
+            image[y0 + y : y0 + y + h, x0 + x : x0 + x + w] = colours[block.key, row, col]
+    chain = mip_chain(image)
+    for block in blocks:
+        assert len(chain) > block.atlas.mip_levels - 1
+        for level in range(block.atlas.mip_levels):
+            for row, col in block.atlas.cells():
+                x, y, w, h = packing.frame_rect(block.key, block.atlas, row, col)
+                for sx in np.linspace(x, x + w, 7):
+                    for sy in np.linspace(y, y + h, 7):
+                        value = _bilinear(chain[level], sx, sy, level)
+                        assert np.allclose(value, colours[block.key, row, col], atol=1e-12), (
+                            block.key, level, row, col)
+
+
+def test_pixi_reads_the_packed_manifest(bakes, tmp_path):
+    # The PixiJS loader script and where its modules live: one copy, in test_atlas_pixi.
+    spec = importlib.util.spec_from_file_location("pixi_check", Path(__file__).parent
+                                                  / "test_atlas_pixi.py")
+    pixi = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pixi)
+    node, modules = shutil.which("node"), pixi._node_modules()
+    if node is None:
+        pytest.skip("node is not on PATH: cannot run the PixiJS loader")
+    if not (modules / "pixi.js" / "lib" / "index.mjs").is_file():
+        pytest.skip(f"pixi.js not found under {modules} (set CLOUDBAKE_NODE_MODULES)")
+    (tmp_path / "load.mjs").write_text(pixi.SCRIPT)
+    result = subprocess.run([node, str(tmp_path / "load.mjs"), str(modules),
+                             str(bakes[0] / "atlas.json")],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    parsed = json.loads(result.stdout.strip().splitlines()[-1])
+    manifest = _json(bakes[0] / "atlas.json")
+    assert parsed["count"] == len(manifest["frames"]) == 18
+    for name, record in manifest["frames"].items():
+        r = record["frame"]
+        assert parsed["rects"][name] == [r["x"], r["y"], r["w"], r["h"]], name
+
+
+def test_plan_pack_refuses_clouds_that_cannot_shrink():
+    scene = read_stage(str(TWO_LIGHTS), None, None, 0.5)
+    # Alone: 4 × 16 px cells fill the 64 px limit; a halved 8 px cell has no room in its gutter.
+    options = resolve_options(None, {"bake": {"frames": 4, "max_atlas": 64, "gutter": 4}})
+    plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    assert [p.atlas.width for p in plans] == [64, 64]
+    with pytest.raises(CloudbakeError, match="/World/cumulus_west.*/World/cumulus_east"):
+        plan_pack(scene.clouds, plans, options)
