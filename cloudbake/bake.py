@@ -404,9 +404,12 @@ def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
 def inspect_stage(input_path: str, options: BakeOptions) -> dict:
     """What the stage holds and what a bake would choose, and why; nothing is rendered."""
     scene = _read(input_path, options)
+    chosen = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    packing = None
+    if options.pack:  # the tiles a packed bake would use
+        chosen, packing = plan_pack(scene.clouds, chosen, options)
     plans = []
-    for cloud in scene.clouds:
-        plan = plan_cloud(cloud, options)
+    for cloud, plan in zip(scene.clouds, chosen, strict=True):
         centre, radius = cloud.bounding_sphere()
         plans.append({
             "cloud": cloud.name,
@@ -424,7 +427,13 @@ def inspect_stage(input_path: str, options: BakeOptions) -> dict:
             "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
             "mip_levels": plan.atlas.mip_levels,
         })
-    return {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
+        if packing is not None:
+            plans[-1]["region"] = dict(zip("xywh", packing.regions[cloud.path], strict=True))
+    report = {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
+    if packing is not None:
+        report["packing"] = {"atlas": {"w": packing.width, "h": packing.height},
+                             "method": PACKING_METHOD}
+    return report
 
 
 #: Extra lights for `generate --lights N` beyond the generator's sun: (direction it travels,

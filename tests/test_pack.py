@@ -290,3 +290,15 @@ def test_plan_pack_refuses_clouds_that_cannot_shrink():
     assert [p.atlas.width for p in plans] == [64, 64]
     with pytest.raises(CloudbakeError, match="/World/cumulus_west.*/World/cumulus_east"):
         plan_pack(scene.clouds, plans, options)
+
+
+def test_inspect_shows_the_packed_choices(bakes):
+    from cloudbake import api
+
+    options = resolve_options(None, {"bake": {"frames": 3, "pack": True},
+                                     "view": {"near_distance": 4000.0, "screen_height": 216}})
+    report = api.inspect(str(TWO_LIGHTS), options)
+    manifest = _json(bakes[0] / "atlas.json")
+    assert report["packing"]["atlas"] == manifest["meta"]["size"]
+    assert [p["region"] for p in report["plans"]] == [
+        c["region"] for c in manifest["cloudbake"]["clouds"]]
