@@ -302,3 +302,36 @@ def test_inspect_shows_the_packed_choices(bakes):
     assert report["packing"]["atlas"] == manifest["meta"]["size"]
     assert [p["region"] for p in report["plans"]] == [
         c["region"] for c in manifest["cloudbake"]["clouds"]]
+
+
+def test_the_unpacked_bake_meets_the_output_fixture(bakes, validate_outputs):
+    # conftest's validate_outputs reads <cloud>/atlas.json, which a packed bake does not have.
+    report = validate_outputs(bakes[1])
+    assert [c["name"] for c in report["clouds"]] == list(CLOUDS) and "packing" not in report
+
+
+def test_the_schema_tells_packed_and_single_frame_keys_apart(bakes):
+    packed = _json(bakes[0] / "atlas.json")
+    single = _json(bakes[1] / "cumulus_west" / "atlas.json")
+    assert validation_errors(packed, "manifest") == validation_errors(single, "manifest") == []
+    key = next(iter(packed["frames"]))
+    bare = dict(packed, frames={**packed["frames"], key.split("/")[1]: packed["frames"][key]})
+    prefixed = dict(single, frames={"c/" + k: v for k, v in single["frames"].items()})
+    no_region = json.loads(json.dumps(packed))
+    del no_region["cloudbake"]["clouds"][0]["region"]
+    mixed = json.loads(json.dumps(packed))
+    mixed["cloudbake"]["cloud"] = single["cloudbake"]["cloud"]
+    for broken in (bare, prefixed, no_region, mixed):
+        assert validation_errors(broken, "manifest") != []
+
+
+def test_one_cloud_packed_needs_no_cloud_name(tmp_path):
+    out = tmp_path / "out"
+    result = CliRunner().invoke(cli, ["bake", str(ROOT / "examples" / "cumulus.usda"), "-o",
+                                      str(out), "--frames", "2", "--tile", "32", "--pack", "-q"])
+    assert result.exit_code == 0, result.output
+    manifest = _json(out / "atlas.json")
+    assert validation_errors(manifest, "manifest") == []
+    assert [c["cloud"]["name"] for c in manifest["cloudbake"]["clouds"]] == ["cumulus"]
+    view = reconstruct(read_image(out / "atlas.exr"), manifest, np.array([0.0, 1.0, 0.0]))
+    assert view.shape == (16, 16, 4) and view[..., 3].max() > 0.1
