@@ -18,7 +18,7 @@ from cloudbake import __version__
 from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
-from cloudbake.atlas.pack import PACKING_METHOD, Block, Packing, fits, shelf_pack
+from cloudbake.atlas.pack import PACKING_METHOD, Block, Packing, fits, pack_within
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
@@ -119,15 +119,16 @@ def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOpti
             "--supersample, --tile or --frames, or raise --max-atlas", prim=cloud.path)
 
 
-def _halved_tile(cloud: Cloud, plan: CloudPlan, options: BakeOptions) -> CloudPlan:
-    """The plan with its cell halved, recording the zoom error accepted (as choose_tile does)."""
+def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions) -> CloudPlan:
+    """The plan with a smaller cell, recording the zoom error accepted (as choose_tile does)."""
+    if cell == plan.atlas.cell:
+        return plan
     _, radius = cloud.bounding_sphere()
     t = plan.tile
-    tile = replace(evaluate_tile(t.cell // 2, radius, t.near_distance, t.screen_height, t.fov_deg,
+    tile = replace(evaluate_tile(cell, radius, t.near_distance, t.screen_height, t.fov_deg,
                                  t.max_atlas, t.gutter), clamped=True)
-    reason = plan.tile_reason
-    if "packed atlas" not in reason:
-        reason += f"; halved to fit all clouds in one {options.max_atlas} px atlas (--pack)"
+    reason = (f"{plan.tile_reason}; halved to {cell} px to fit all clouds in one "
+              f"{options.max_atlas} px atlas (--pack)")
     return replace(plan, tile=tile, tile_reason=reason,
                    atlas=AtlasLayout(plan.layout.cols, plan.layout.rows, tile.cell, tile.gutter))
 
@@ -140,29 +141,20 @@ def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
     halved until the blocks fit, and the plans record the zoom error accepted; a tile the user
     gave is never changed, so then it is an error that names the clouds.
     """
-    plans = list(plans)
-
-    def packing_of(current: list[CloudPlan]) -> Packing:
-        return shelf_pack([Block(c.path, p.atlas) for c, p in zip(clouds, current, strict=True)])
-
-    packing = packing_of(plans)
-    while not fits(packing, options.max_atlas):
-        shrinkable = [(-p.atlas.cell, c.path, i)
-                      for i, (c, p) in enumerate(zip(clouds, plans, strict=True))
-                      if p.atlas.cell // 2 - 2 * p.atlas.gutter >= 1]
-        if options.tile != "auto" or not shrinkable:
-            blocks = ", ".join(f"{c.path} ({p.atlas.width}×{p.atlas.height})"
-                               for c, p in zip(clouds, plans, strict=True))
-            fix = ("lower --tile or --frames, raise --max-atlas, or bake without --pack"
-                   if options.tile != "auto" else "lower --frames or --gutter, or raise "
-                   "--max-atlas, or bake without --pack")
-            raise CloudbakeError(
-                f"--pack: the clouds {blocks} need a {packing.width}×{packing.height} atlas, "
-                f"over --max-atlas {options.max_atlas}; {fix}")
-        i = min(shrinkable)[2]
-        plans[i] = _halved_tile(clouds[i], plans[i], options)
-        packing = packing_of(plans)
-    return plans, packing
+    auto = options.tile == "auto"
+    blocks, packing = pack_within([Block(c.path, p.atlas) for c, p in zip(clouds, plans,
+                                                                          strict=True)],
+                                  options.max_atlas, shrink=auto)
+    if not fits(packing, options.max_atlas):
+        sizes = ", ".join(f"{c.path} ({b.width}×{b.height})"
+                          for c, b in zip(clouds, blocks, strict=True))
+        fix = ("lower --frames or --gutter" if auto else "lower --tile or --frames")
+        raise CloudbakeError(
+            f"--pack: the clouds {sizes} need a {packing.width}×{packing.height} atlas, over "
+            f"--max-atlas {options.max_atlas}; {fix}, raise --max-atlas, or bake without --pack")
+    shrunk = [_shrunk_tile(c, p, b.atlas.cell, options)
+              for c, p, b in zip(clouds, plans, blocks, strict=True)]
+    return shrunk, packing
 
 
 def frame_ups(layout: Layout) -> np.ndarray:

@@ -20,7 +20,7 @@ from cli.main import cli
 from cloudbake.atlas.images import mip_chain, read_image
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import unpack_manifest
-from cloudbake.atlas.pack import Block, shelf_pack
+from cloudbake.atlas.pack import Block, fits, pack_within, shelf_pack
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.bake import plan_cloud, plan_pack
 from cloudbake.config import resolve_options
@@ -335,3 +335,15 @@ def test_one_cloud_packed_needs_no_cloud_name(tmp_path):
     assert [c["cloud"]["name"] for c in manifest["cloudbake"]["clouds"]] == ["cumulus"]
     view = reconstruct(read_image(out / "atlas.exr"), manifest, np.array([0.0, 1.0, 0.0]))
     assert view.shape == (16, 16, 4) and view[..., 3].max() > 0.1
+
+
+def test_pack_within_halves_the_largest_cell_first():
+    blocks = [Block("/b", AtlasLayout(2, 2, 32, 4)), Block("/a", AtlasLayout(2, 2, 64, 4))]
+    kept, packing = pack_within(blocks, 128, shrink=False)
+    assert kept == blocks and not fits(packing, 128)  # 128 + 64 texels do not fit in 128
+    shrunk, packing = pack_within(blocks, 128, shrink=True)
+    assert fits(packing, 128)
+    assert [(b.key, b.atlas.cell) for b in shrunk] == [("/b", 32), ("/a", 32)]
+    tight = [Block("/a", AtlasLayout(2, 2, 16, 4)), Block("/b", AtlasLayout(2, 2, 16, 4))]
+    stuck, packing = pack_within(tight, 32, shrink=True)  # an 8 px cell has no content
+    assert stuck == tight and not fits(packing, 32)

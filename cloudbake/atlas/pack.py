@@ -111,3 +111,22 @@ def shelf_pack(blocks: Sequence[Block]) -> Packing:
 
 def fits(packing: Packing, max_atlas: int) -> bool:
     return max(packing.width, packing.height) <= max_atlas
+
+
+def pack_within(blocks: Sequence[Block], max_atlas: int, *, shrink: bool
+                ) -> tuple[list[Block], Packing]:
+    """Shelf-pack `blocks`; with `shrink`, while the atlas is over `max_atlas`, halve the
+    largest cell (ties: the first key) that keeps content inside its gutter, and repack —
+    what metrics.choose_tile does for one cloud. Check `fits`: nothing may be left to halve."""
+    current = list(blocks)
+    packing = shelf_pack(current)
+    while shrink and not fits(packing, max_atlas):
+        halvable = [(-b.atlas.cell, b.key, i) for i, b in enumerate(current)
+                    if b.atlas.cell // 2 - 2 * b.atlas.gutter >= 1]
+        if not halvable:
+            break
+        i = min(halvable)[2]
+        a = current[i].atlas
+        current[i] = Block(current[i].key, AtlasLayout(a.cols, a.rows, a.cell // 2, a.gutter))
+        packing = shelf_pack(current)
+    return current, packing
