@@ -204,6 +204,7 @@ def shade(input_path, out, config_path, overwrite, as_json, quiet, verbose, **kw
 @click.option("--near-distance", type=float, metavar="M")
 @click.option("--screen-height", type=int, metavar="PX")
 @click.option("--fov", type=float, metavar="DEG")
+@click.option("--pack", is_flag=True, help="Show the tiles and regions of one packed atlas.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document on stdout.")
 @_fail_cleanly
 def inspect(input_path, config_path, as_json, **kw):

@@ -18,6 +18,10 @@ def format_bake_report(report: dict) -> str:
             f"max gap {cloud['angular_coverage_deg']:.2f}°"
             + ("  (atlas limit: zoom error accepted "
                f"{cloud['zoom_error']:.2f}×)" if cloud["clamped"] else ""))
+    packing = report.get("packing")
+    if packing:
+        lines.append(f"  packed into one {packing['atlas']['w']}×{packing['atlas']['h']} atlas "
+                     f"({packing['manifest']}; each cloud's block is a region of it)")
     lines += [f"  note: {n}" for n in report.get("notes", [])]
     lines += [f"  skipped {s['prim']}: {s['reason']}" for s in report.get("skipped", [])]
     return "\n".join(lines)
@@ -56,7 +60,13 @@ def format_inspect_report(report: dict) -> str:
                      f"{plan['gutter']}); {plan['tile_reason']}")
         lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
                      + (f" (clamped to the limit; zoom error {plan['zoom_error']:.2f}×)"
-                        if plan["clamped"] else ""))
+                        if plan["clamped"] else "")
+                     + (f", packed at x {plan['region']['x']}, y {plan['region']['y']}"
+                        if "region" in plan else ""))
+    if "packing" in report:
+        atlas = report["packing"]["atlas"]
+        lines.append(f"packed: one {atlas['w']}×{atlas['h']} atlas for every cloud "
+                     f"({report['packing']['method']})")
     for skipped in stage["skipped"]:
         lines.append(f"skipped {skipped['path']}: {skipped['why']}")
     for note in stage.get("notes", []):

@@ -35,11 +35,20 @@ def validate_outputs():
         assert validation_errors(report, "report") == []
         assert (out / "particles.usda").is_file()
         assert Usd.Stage.Open(str(out / "particles.usda"))
+        atlas_files = {"atlas.json"} | {f"atlas.{f}" for f in report["settings"]["format"]}
+        packing = report.get("packing")
+        if packing:  # --pack: one atlas at the top, each cloud a region of it
+            assert atlas_files <= {p.name for p in out.iterdir()}, out
+            manifest = json.loads((out / "atlas.json").read_text())
+            assert validation_errors(manifest, "manifest") == []
+            assert manifest["meta"]["size"] == packing["atlas"]
         for cloud in report["clouds"]:
             folder = out / cloud["name"]
-            wanted = {"atlas.json", "particles.glb", "preview.png"}
-            wanted |= {f"atlas.{f}" for f in report["settings"]["format"]}
+            wanted = {"particles.glb", "preview.png"} | (set() if packing else atlas_files)
             assert wanted <= {p.name for p in folder.iterdir()}, folder
+            if packing:
+                assert {"w": cloud["region"]["w"], "h": cloud["region"]["h"]} == cloud["atlas"]
+                continue
             manifest = json.loads((folder / "atlas.json").read_text())
             assert validation_errors(manifest, "manifest") == []
             assert manifest["meta"]["size"] == cloud["atlas"]

@@ -22,9 +22,9 @@ from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import unpack_manifest
 from cloudbake.atlas.pack import Block, fits, pack_within, shelf_pack
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import plan_cloud, plan_pack
 from cloudbake.config import resolve_options
 from cloudbake.errors import CloudbakeError
+from cloudbake.plan import plan_cloud, plan_pack
 from cloudbake.schemas import validation_errors
 from cloudbake.usd.read import read_stage
 
@@ -304,10 +304,10 @@ def test_inspect_shows_the_packed_choices(bakes):
         c["region"] for c in manifest["cloudbake"]["clouds"]]
 
 
-def test_the_unpacked_bake_meets_the_output_fixture(bakes, validate_outputs):
-    # conftest's validate_outputs reads <cloud>/atlas.json, which a packed bake does not have.
+def test_both_bakes_meet_the_output_fixture(bakes, validate_outputs):
     report = validate_outputs(bakes[1])
     assert [c["name"] for c in report["clouds"]] == list(CLOUDS) and "packing" not in report
+    assert validate_outputs(bakes[0])["packing"]["clouds"] == 2
 
 
 def test_the_schema_tells_packed_and_single_frame_keys_apart(bakes):
@@ -347,3 +347,44 @@ def test_pack_within_halves_the_largest_cell_first():
     tight = [Block("/a", AtlasLayout(2, 2, 16, 4)), Block("/b", AtlasLayout(2, 2, 16, 4))]
     stuck, packing = pack_within(tight, 32, shrink=True)  # an 8 px cell has no content
     assert stuck == tight and not fits(packing, 32)
+
+
+def test_compare_checks_a_packed_bake_atlas_and_every_preview(bakes, tmp_path):
+    """`cloudbake compare` on two packed bakes: the top-level atlas and each cloud's preview."""
+    from cloudbake.atlas.images import write_exr
+    from cloudbake.compare import Thresholds, compare_bakes
+    from cloudbake.compare.bakes import PACKED
+
+    packed, _ = bakes
+    new = tmp_path / "new"
+    shutil.copytree(packed, new)
+    same = compare_bakes(packed, new, Thresholds())
+    assert same.passed and [c.name for c in same.clouds] == [PACKED]
+    compared = {image.name for image in same.clouds[0].images}
+    assert compared == {f"{PACKED}/{n}" for n in ("atlas.exr", "atlas.png",
+                                                   *(f"{c}/preview.png" for c in CLOUDS))}
+    atlas = read_image(new / "atlas.exr")
+    atlas[3, 3] += 0.5  # one texel well over hardfail
+    write_exr(new / "atlas.exr", atlas)
+    (new / CLOUDS[1] / "preview.png").unlink()
+    failed = compare_bakes(packed, new, Thresholds())
+    verdicts = {image.name: image for image in failed.clouds[0].images}
+    assert not failed.passed
+    assert not verdicts[f"{PACKED}/atlas.exr"].passed
+    assert not verdicts[f"{PACKED}/{CLOUDS[1]}/preview.png"].passed
+    assert verdicts[f"{PACKED}/{CLOUDS[0]}/preview.png"].passed
+
+
+
+def test_inspect_pack_flag_and_the_bake_summary_name_the_packed_atlas(bakes):
+    manifest = _json(bakes[0] / "atlas.json")
+    size = f"{manifest['meta']['size']['w']}×{manifest['meta']['size']['h']}"
+    shown = CliRunner().invoke(cli, ["inspect", str(TWO_LIGHTS), *OPTIONS, "--pack"])
+    assert shown.exit_code == 0, shown.output
+    assert f"packed: one {size} atlas" in shown.output
+    for entry in manifest["cloudbake"]["clouds"]:
+        assert f"packed at x {entry['region']['x']}, y {entry['region']['y']}" in shown.output
+    from cloudbake.reporting import format_bake_report
+
+    report = dict(_json(bakes[0] / "report.json"), output=str(bakes[0]))
+    assert f"packed into one {size} atlas" in format_bake_report(report)

@@ -17,10 +17,11 @@ import pytest
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import plan_cloud, render_atlas
+from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
 from cloudbake.gl.context import release_framebuffer
+from cloudbake.plan import plan_cloud
 from cloudbake.scene import Scene
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.shade import shade

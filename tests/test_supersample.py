@@ -13,10 +13,11 @@ from click.testing import CliRunner
 
 from cli.main import cli
 from cloudbake.atlas.images import read_image
-from cloudbake.bake import plan_cloud, render_atlas
+from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
+from cloudbake.plan import plan_cloud
 from cloudbake.scene import Scene
 from cloudbake.shading.shade import shade
 

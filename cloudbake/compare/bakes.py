@@ -1,7 +1,9 @@
 """A whole bake against its golden: every cloud, its manifest and its images (issue 6).
 
-A cloud is a subfolder holding atlas.json. Anything present on one side only is a failure that
-names it: a missing golden never passes. report.json is not compared (it holds timings).
+A cloud is a subfolder holding atlas.json; a `--pack` bake holds one atlas.json at its top
+level for all clouds (compared as the unit "(packed)"), and each cloud's folder keeps its
+preview.png. Anything present on one side only is a failure that names it: a missing golden
+never passes. report.json is not compared (it holds timings).
 """
 
 from __future__ import annotations
@@ -41,10 +43,30 @@ class BakeVerdict:
     clouds: tuple[CloudVerdict, ...] = field(default_factory=tuple)
 
 
+#: The name a packed bake's top-level atlas goes by in verdicts: never a cloud folder's name
+#: (those are identifiers, usd/names.py).
+PACKED = "(packed)"
+
+
+def _unit_folder(root: Path, name: str) -> Path:
+    return root if name == PACKED else root / name
+
+
 def _cloud_names(root: Path) -> set[str]:
+    """Units to compare: each cloud folder holding atlas.json, and PACKED for a top-level one."""
     if not root.is_dir():
         return set()
-    return {child.name for child in root.iterdir() if (child / MANIFEST).is_file()}
+    names = {child.name for child in root.iterdir() if (child / MANIFEST).is_file()}
+    return names | ({PACKED} if (root / MANIFEST).is_file() else set())
+
+
+def _previews(name: str, manifest: dict) -> set[str]:
+    """The previews a unit owns: its own, or each packed cloud's in that cloud's folder."""
+    if name != PACKED:
+        return {PREVIEW}
+    clouds = manifest.get("cloudbake", {}).get("clouds", [])
+    names = [entry.get("cloud", {}).get("name") for entry in clouds if isinstance(entry, dict)]
+    return {f"{n}/{PREVIEW}" for n in names if isinstance(n, str) and _is_plain_file_name(n)}
 
 
 def _read_manifest(path: Path) -> dict | str:
@@ -64,7 +86,7 @@ def _is_plain_file_name(name: str) -> bool:
 def _compare_cloud(
     name: str, ref_root: Path, new_root: Path, thresholds: Thresholds, diff_dir: Path | None
 ) -> CloudVerdict:
-    ref_dir, new_dir = ref_root / name, new_root / name
+    ref_dir, new_dir = _unit_folder(ref_root, name), _unit_folder(new_root, name)
     missing = [
         f"cloud {name!r} missing in {side} ({root})"
         for side, root, folder in (("REF", ref_root, ref_dir), ("NEW", new_root, new_dir))
@@ -75,14 +97,17 @@ def _compare_cloud(
     problems: list[str] = []
     manifests = [_read_manifest(folder / MANIFEST) for folder in (ref_dir, new_dir)]
     problems += [m for m in manifests if isinstance(m, str)]
-    image_names = {PREVIEW}
+    image_names: set[str] = set() if name == PACKED else {PREVIEW}
+    previews: set[str] = set()
     if not problems:
         difference = manifest_difference(*manifests)
         if difference:
             problems.append(f"{name}/{MANIFEST} differs at {difference}")
         for manifest in manifests:
             image_names.update(manifest_image_names(manifest))
+            previews |= _previews(name, manifest)
     unsafe = sorted(n for n in image_names if not _is_plain_file_name(n))
+    image_names |= previews  # built from checked cloud names: one folder down, no further
     problems += [f"{name}/{MANIFEST}: image name {n!r} is not a plain file name" for n in unsafe]
     images = tuple(
         compare_images(
@@ -90,8 +115,8 @@ def _compare_cloud(
             new_dir / image,
             thresholds,
             name=f"{name}/{image}",
-            diff_dir=None if diff_dir is None else diff_dir / name,
-            diff_name=image.replace(".", "_"),
+            diff_dir=None if diff_dir is None else _unit_folder(diff_dir, name),
+            diff_name=image.replace(".", "_").replace("/", "_"),
         )
         for image in sorted(image_names - set(unsafe))
     )
@@ -114,7 +139,7 @@ def compare_bakes(
         if not root.is_dir():
             problems.append(f"{side} bake directory missing: {root}")
         elif not _cloud_names(root):
-            problems.append(f"{side} holds no cloud (no */{MANIFEST}): {root}")
+            problems.append(f"{side} holds no cloud (no {MANIFEST} or */{MANIFEST}): {root}")
     clouds = tuple(
         _compare_cloud(name, ref_dir, new_dir, thresholds, diff_root)
         for name in sorted(_cloud_names(ref_dir) | _cloud_names(new_dir))

@@ -1,0 +1,131 @@
+"""Planning: what a bake renders for each cloud, chosen by the error metrics before any GL.
+
+spec/impostors.md: frames from the angular tolerance, the tile from Harris's zoom rule, the
+atlas size limit; `--pack` fits every cloud's block into one atlas (atlas/pack.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.pack import Block, Packing, fits, pack_within
+from cloudbake.config import BakeOptions
+from cloudbake.errors import CloudbakeError
+from cloudbake.scene import Cloud
+from cloudbake.views.layouts import DEFAULT_CONVENTION, Layout, make_layout
+from cloudbake.views.metrics import (
+    DEFAULT_ANGLE_TOLERANCE_DEG,
+    Coverage,
+    TileChoice,
+    choose_frames,
+    choose_tile,
+    evaluate_tile,
+    measure_coverage,
+)
+
+
+@dataclass
+class CloudPlan:
+    """What a bake of one cloud renders, and the error-metric numbers that chose it."""
+
+    layout: Layout
+    angle_tolerance_deg: float
+    coverage: Coverage
+    frames_reason: str
+    tile: TileChoice
+    tile_reason: str
+    atlas: AtlasLayout
+
+
+def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
+    """Frames and tile for one cloud from Harris's error metrics (spec/impostors.md)."""
+    k = options.supersample
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise CloudbakeError(f"--supersample must be a whole number ≥ 1, not {k!r}",
+                             prim=cloud.path)
+    tolerance = options.angle_tolerance or DEFAULT_ANGLE_TOLERANCE_DEG
+    convention = options.convention or DEFAULT_CONVENTION
+    if options.layout == "explicit":
+        layout = make_layout("explicit", np.array(options.directions), convention)
+        frames_reason = f"{len(options.directions)} directions listed in the config"
+    elif options.frames == "auto":
+        layout, _ = choose_frames(options.layout, tolerance, convention=convention)
+        frames_reason = "the smallest grid within the tolerance"
+    else:
+        layout = make_layout(options.layout, options.frames, convention)
+        frames_reason = "grid given by --frames"
+    _, radius = cloud.bounding_sphere()
+    view = options.view
+    if options.tile == "auto":
+        tile = choose_tile(radius, view.near_distance, view.screen_height, view.fov,
+                           layout.cols, layout.rows, options.max_atlas, options.gutter)
+        tile_reason = (f"the cloud spans {tile.required_texels:.1f} px at "
+                       f"{tile.near_distance:.4g} m on a {view.screen_height} px, "
+                       f"{view.fov:g}° screen (Harris's zoom rule, next power of two)")
+        if tile.clamped:
+            tile_reason += f"; halved to fit the {options.max_atlas} px atlas limit"
+    else:
+        tile = evaluate_tile(int(options.tile), radius, view.near_distance, view.screen_height,
+                             view.fov, options.max_atlas, options.gutter)
+        tile_reason = f"tile given by --tile; zoom error {tile.zoom_error:.2f}×"
+    atlas = AtlasLayout(layout.cols, layout.rows, tile.cell, tile.gutter)
+    if max(atlas.width, atlas.height) > options.max_atlas and options.tile != "auto":
+        raise CloudbakeError(
+            f"a {layout.cols}×{layout.rows} grid of {tile.cell} px tiles is "
+            f"{atlas.width}×{atlas.height}, over --max-atlas {options.max_atlas}",
+            prim=cloud.path)
+    _check_supersampled_size(cloud, atlas, options)
+    return CloudPlan(layout, tolerance, measure_coverage(layout), frames_reason, tile,
+                     tile_reason, atlas)
+
+
+def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> None:
+    """--supersample K renders the atlas at K×: that render must also stay within --max-atlas
+    (a 16384² float target is 4 GiB before read-back); an error, not a silent smaller tile."""
+    k = options.supersample
+    if k > 1 and max(atlas.width, atlas.height) * k > options.max_atlas:
+        raise CloudbakeError(
+            f"--supersample {k} renders the {atlas.width}×{atlas.height} atlas at "
+            f"{atlas.width * k}×{atlas.height * k}, over --max-atlas {options.max_atlas}; lower "
+            "--supersample, --tile or --frames, or raise --max-atlas", prim=cloud.path)
+
+
+def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions) -> CloudPlan:
+    """The plan with a smaller cell, recording the zoom error accepted (as choose_tile does)."""
+    if cell == plan.atlas.cell:
+        return plan
+    _, radius = cloud.bounding_sphere()
+    t = plan.tile
+    tile = replace(evaluate_tile(cell, radius, t.near_distance, t.screen_height, t.fov_deg,
+                                 t.max_atlas, t.gutter), clamped=True)
+    reason = (f"{plan.tile_reason}; halved to {cell} px to fit all clouds in one "
+              f"{options.max_atlas} px atlas (--pack)")
+    return replace(plan, tile=tile, tile_reason=reason,
+                   atlas=AtlasLayout(plan.layout.cols, plan.layout.rows, tile.cell, tile.gutter))
+
+
+def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
+              ) -> tuple[list[CloudPlan], Packing]:
+    """--pack: every cloud's block in one atlas within --max-atlas (atlas/pack.py).
+
+    Like the single-cloud path: with `--tile auto` the largest cell (ties: first prim path) is
+    halved until the blocks fit, and the plans record the zoom error accepted; a tile the user
+    gave is never changed, so then it is an error that names the clouds.
+    """
+    auto = options.tile == "auto"
+    blocks, packing = pack_within([Block(c.path, p.atlas) for c, p in zip(clouds, plans,
+                                                                          strict=True)],
+                                  options.max_atlas, shrink=auto)
+    if not fits(packing, options.max_atlas):
+        sizes = ", ".join(f"{c.path} ({b.width}×{b.height})"
+                          for c, b in zip(clouds, blocks, strict=True))
+        fix = ("lower --frames or --gutter" if auto else "lower --tile or --frames")
+        raise CloudbakeError(
+            f"--pack: the clouds {sizes} need a {packing.width}×{packing.height} atlas, over "
+            f"--max-atlas {options.max_atlas}; {fix}, raise --max-atlas, or bake without --pack")
+    shrunk = [_shrunk_tile(c, p, b.atlas.cell, options)
+              for c, p, b in zip(clouds, plans, blocks, strict=True)]
+    return shrunk, packing
