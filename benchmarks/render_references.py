@@ -28,7 +28,8 @@ from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
 
-DEFAULT_CACHE = Path(".cache/references")
+#: The source checkout's cache (gitignored), wherever the script or the sweep is run from.
+DEFAULT_CACHE = Path(__file__).resolve().parent.parent / ".cache" / "references"
 #: Bump when the rendering code changes in a way that changes the images.
 CACHE_VERSION = 1
 
@@ -74,6 +75,49 @@ def reference_set() -> list[ReferenceView]:
         ReferenceView("side-x", (1.0, 0.0, 0.0)),
         ReferenceView("side-z", (0.0, 0.0, 1.0)),
     ]
+
+
+def reference_inputs() -> tuple[Cloud, list[Light], ModelParams]:
+    """The cloud, lights and model parameters every standard reference is rendered with."""
+    return reference_cloud(), [default_sun()], ModelParams()
+
+
+def view_options(view: ReferenceView, resolution: int) -> dict:
+    """The render_reference options of a view (they are part of its cache key)."""
+    return dict(albedo=view.albedo, phase=view.phase, g=view.g, resolution=resolution,
+                **view.extra)
+
+
+@dataclass(frozen=True)
+class CachedReference:
+    """One standard view read back from the cache."""
+
+    view: ReferenceView
+    direction: np.ndarray  #: (3,) unit, cloud → viewer
+    up: np.ndarray  #: (3,) the frame's up vector
+    image: np.ndarray  #: (size, size, 4) float32 premultiplied linear RGBA, row 0 at the top
+
+
+def cached_references(cache_dir: str | Path = DEFAULT_CACHE
+                      ) -> tuple[list[CachedReference], str | None]:
+    """The standard set from the cache, never rendering: (views, None) or ([], why not)."""
+    cloud, lights, params = reference_inputs()
+    resolution = resolution_for(cloud)
+    found = []
+    for view in reference_set():
+        direction = np.asarray(view.direction, float) / np.linalg.norm(view.direction)
+        up = frame_up(direction)
+        path = cache_path(cloud, lights, params, direction, up, view.size, view.spp,
+                          cache_dir=cache_dir, **view_options(view, resolution))
+        if not path.exists():
+            mitsuba = _installed("mitsuba")
+            why = "mitsuba is not installed" if mitsuba == "absent" else \
+                f"no cached render for mitsuba {mitsuba}"
+            return [], (f"path-traced reference '{view.label}' not in {cache_dir} ({why}): "
+                        "run PYTHONPATH=. python benchmarks/render_references.py "
+                        "(needs pip install cloudbake[reference])")
+        found.append(CachedReference(view, direction, up, read_rgba(path)))
+    return found, None
 
 
 def cache_key(cloud: Cloud, lights: list[Light], params: ModelParams, direction, up, size: int,
@@ -170,7 +214,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--spp", type=int, default=None, help="override every view's spp")
     args = parser.parse_args(argv)
 
-    cloud, lights, params = reference_cloud(), [default_sun()], ModelParams()
+    cloud, lights, params = reference_inputs()
     resolution = resolution_for(cloud)
     start = time.perf_counter()
     grid = voxelize(cloud, params, resolution)
@@ -184,8 +228,7 @@ def main(argv: list[str] | None = None) -> None:
         spp = args.spp or view.spp
         direction = np.asarray(view.direction) / np.linalg.norm(view.direction)
         up = frame_up(direction)
-        options = dict(albedo=view.albedo, phase=view.phase, g=view.g, resolution=resolution,
-                       **view.extra)
+        options = view_options(view, resolution)
         cached = cache_path(cloud, lights, params, direction, up, size, spp,
                             cache_dir=args.cache, **options).exists()
         start = time.perf_counter()

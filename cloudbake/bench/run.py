@@ -6,23 +6,62 @@ import csv
 from collections.abc import Callable
 from pathlib import Path
 
-from cloudbake.errors import CloudbakeError
+from cloudbake.bench.accuracy import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
+def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
     with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer = csv.DictWriter(handle, fieldnames=list(columns or rows[0]))
         writer.writeheader()
         writer.writerows(rows)
 
 
+def _cell(column: str, value):
+    """CSV text: empty for no value; errors to 6 significant digits, so reruns match exactly."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        timed = column in ("seconds", "time_ratio", "radiance_seconds")
+        return f"{value:.4f}" if timed else f"{value:.6g}"
+    return value
+
+
+def write_accuracy_csv(path: str | Path, result: SweepResult) -> Path:
+    """One row per setting, columns in accuracy.COLUMNS order (rows in the plan's order)."""
+    rows = [{c: _cell(c, row[c]) for c in COLUMNS} for row in result.rows]
+    _write_csv(Path(path), rows, COLUMNS)
+    return Path(path)
+
+
+def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path | None = None,
+                 echo: Callable[[str], None] = print) -> SweepResult:
+    """The sweep, its table to `echo`, and accuracy.csv plus accuracy.png in `folder`."""
+    from cloudbake.bench.accuracy import accuracy_sweep, format_accuracy_table
+    from cloudbake.gl.context import renderer_info, shared_context
+
+    result = accuracy_sweep(plan, cache_dir=references)
+    echo(format_accuracy_table(result))
+    if folder:
+        from cloudbake.bench.chart import MISSING_CHART, write_chart
+
+        echo(f"wrote {write_accuracy_csv(folder / 'accuracy.csv', result)}")
+        renderer = renderer_info(shared_context())["renderer"]
+        chart = write_chart(result, folder / "accuracy.png",
+                            subtitle=f"{renderer}; times are one run's best of {plan.repeats}")
+        echo(f"wrote {chart}" if chart else f"no chart: {MISSING_CHART}")
+    return result
+
+
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
                    accuracy: bool = False, quick: bool = False, counts: list[int] | None = None,
+                   references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print) -> dict:
-    """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`."""
-    if accuracy:
-        raise CloudbakeError("the speed–accuracy sweep (bench --accuracy) is not yet available")
-    everything = not (light_pass or bake)
+    """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
+
+    `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
+    cached path-traced references (default: the source checkout's .cache/references).
+    """
+    everything = not (light_pass or bake or accuracy)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -44,4 +83,8 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["bake"] = row
         if folder:
             _write_csv(folder / "bake.csv", [row])
+    if accuracy or everything:
+        chosen_plan = plan or (QUICK if quick else FULL)
+        results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
+                                           echo=echo)
     return results

@@ -1,0 +1,490 @@
+"""The speed–accuracy sweep (spec/quality.md, "The speed–accuracy chart").
+
+Every setting of a knob that trades speed for accuracy is timed and judged against a reference
+that does not use the method it judges:
+
+- light pass (light-buffer size L; exact, readback, slices with K): I_k against the float64
+  sequential recurrence (shading/oracle.py) at L = plan.oracle_light_buffer; the difference from
+  the recurrence at the setting's own L is recorded too (the method's error alone);
+- bake (frame count N, tile size, supersampling): the impostor atlas/runtime.reconstruct
+  rebuilds at seeded random view directions against a direct eye-pass render at that direction,
+  both shown at plan.display px; and its alpha against the numpy transmittance through the
+  particle kernels (reference/transmittance.alpha_image), which also checks the direct render;
+- radiance: the eye pass of the path-traced reference cloud, for every light-pass setting,
+  against the cached Mitsuba renders of its voxelised density (benchmarks/render_references.py).
+
+Times vary from run to run; errors do not (seeded directions, deterministic renders).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from cloudbake.atlas.images import downsample
+from cloudbake.atlas.manifest import build_manifest
+from cloudbake.atlas.runtime import reconstruct
+from cloudbake.bake import plan_cloud, render_atlas
+from cloudbake.config import BakeOptions
+from cloudbake.generate import generate
+from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.reference.transmittance import alpha_image
+from cloudbake.scene import Cloud, Light, Scene
+from cloudbake.shading.colors import lit_colors
+from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.oracle import oracle_transmittance
+from cloudbake.shading.shade import shade
+from cloudbake.views.camera import frame_up
+
+#: Sub-samples per axis of the direct renders and alpha oracle that judge a bake (box filter).
+REFERENCE_SUPERSAMPLE = 4
+#: The path tracer's film is a box filter over each pixel: the eye pass is box-filtered alike.
+RADIANCE_SUPERSAMPLE = 4
+
+#: CSV columns, in order. Errors are empty where a reference does not apply to a stage.
+COLUMNS = (
+    "stage", "knob", "setting", "method", "light_buffer", "slices", "frames", "tile",
+    "supersample", "timed", "seconds", "time_ratio",
+    "light_rel_rms", "light_max_rel_same_L",
+    "recon_rel_rms", "alpha_mean_abs", "alpha_max_abs",
+    "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
+    "radiance_rel_rms_view_scaled", "exposure_scale",
+    "pt_alpha_mean_abs", "pt_alpha_max_abs",
+)
+
+
+@dataclass(frozen=True)
+class LightSetting:
+    """One light-pass setting: method, light-buffer size L, and K for `slices`."""
+
+    method: str
+    light_buffer: int
+    slices: int | None = None
+
+    @property
+    def label(self) -> str:
+        k = f" K{self.slices}" if self.method == "slices" else ""
+        return f"{self.method}{k} L{self.light_buffer}"
+
+
+@dataclass(frozen=True)
+class BakeSetting:
+    """One bake setting: an N × N hemi-octahedral grid of `tile` px cells, supersampled k×."""
+
+    frames: int
+    tile: int
+    supersample: int = 1
+
+    @property
+    def label(self) -> str:
+        return f"N{self.frames} t{self.tile}" + (f" ss{self.supersample}"
+                                                  if self.supersample > 1 else "")
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """What a sweep measures: settings per knob, cloud, views and reference resolutions."""
+
+    name: str
+    light: tuple[tuple[str, LightSetting], ...]  #: (knob, setting)
+    bake: tuple[tuple[str, BakeSetting], ...]  #: (knob, setting); the first is the base
+    particles: int = 2000
+    seed: int = 0
+    views: int = 24  #: random view directions judging each bake
+    display: int = 256  #: px across an impostor as shown (reconstruction vs direct)
+    oracle_light_buffer: int = 1024
+    repeats: int = 3  #: each time is the best of this many runs
+    radiance: bool = True
+    #: Model options judged by the path tracer too, at the first light setting.
+    models: tuple[tuple[str, ModelParams], ...] = (
+        ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
+    )
+
+
+def _light_knobs(sizes: Sequence[int], slices: Sequence[int], base: int) -> tuple:
+    rows = [("light buffer", LightSetting("exact", size)) for size in sizes]
+    rows += [("slices K", LightSetting("slices", base, k)) for k in slices]
+    return tuple(rows + [("method", LightSetting("readback", base))])
+
+
+def _bake_knobs(base: BakeSetting, frames: Sequence[int], tiles: Sequence[int],
+                supersample: Sequence[int]) -> tuple:
+    rows = [("frames", BakeSetting(n, base.tile)) for n in frames]
+    rows += [("tile", BakeSetting(base.frames, t)) for t in tiles if t != base.tile]
+    rows += [("supersample", BakeSetting(base.frames, base.tile, k)) for k in supersample
+             if k != 1]
+    ordered = sorted(rows, key=lambda r: r[1] != base)  # the base first, else as listed
+    return tuple(ordered)
+
+
+FULL = SweepPlan(
+    "full",
+    light=_light_knobs((16, 32, 64, 128, 256, 512), (2, 4, 8, 16, 32, 64), 256),
+    bake=_bake_knobs(BakeSetting(8, 128), (4, 6, 8, 12, 16, 24), (32, 64, 128, 256), (1, 2, 4)),
+)
+QUICK = SweepPlan(
+    "quick",
+    light=_light_knobs((32, 128, 256), (4, 16), 256),
+    bake=_bake_knobs(BakeSetting(8, 64), (4, 8, 16), (32, 64, 128), (1, 2)),
+    views=8,
+    repeats=2,
+)
+
+
+RADIANCE_NOTE = (
+    "radiance: the eye pass of benchmarks/render_references.py's cloud (4 views, 64 px, ss4) "
+    "vs Mitsuba 3 volpath of its voxelised kernels (HG g = 0.85, albedo 0.9, default sun, no "
+    "sky), relative RMS per view after one least-squares exposure per setting")
+
+
+def light_base(plan: SweepPlan) -> LightSetting:
+    """The setting light-pass times are compared with: exact at the default L (else the first)."""
+    default = LightSetting("exact", ModelParams().light_buffer)
+    settings = [setting for _, setting in plan.light]
+    return default if default in settings else settings[0]
+
+
+@dataclass
+class SweepResult:
+    rows: list[dict]  #: one per setting, keys COLUMNS (None where not applicable)
+    notes: list[str] = field(default_factory=list)  #: what each error is against; what's missing
+    plan: SweepPlan | None = None
+
+
+def pareto_front(times: Sequence[float | None], errors: Sequence[float | None]) -> list[int]:
+    """Indices of the points no other point beats on both time and error, fastest first.
+
+    A point is dominated when another is no slower and no less accurate and better in one;
+    points with a missing or non-finite value take no part.
+    """
+    valid = [i for i, (t, e) in enumerate(zip(times, errors, strict=True))
+             if t is not None and e is not None and np.isfinite(t) and np.isfinite(e)]
+    front: list[int] = []
+    best = np.inf
+    for i in sorted(valid, key=lambda i: (times[i], errors[i], i)):
+        if errors[i] < best:  # faster points all had larger errors
+            front.append(i)
+            best = errors[i]
+    return front
+
+
+def relative_rms(estimate: np.ndarray, reference: np.ndarray) -> float:
+    """‖estimate − reference‖ / ‖reference‖ over every element (float64)."""
+    ref = np.asarray(reference, dtype=np.float64)
+    diff = np.asarray(estimate, dtype=np.float64) - ref
+    return float(np.sqrt(np.sum(diff * diff) / np.sum(ref * ref)))
+
+
+def radiance_errors(images: Sequence[np.ndarray], references: Sequence[np.ndarray]) -> dict:
+    """RGB radiance against the references: relative RMS per view, the views weighing alike.
+
+    e_v(s) = ‖s·C_v − P_v‖ / ‖P_v‖ and each error is √(mean_v e_v²), for
+    - radiance_rel_rms: s = 1, the model's radiance as is;
+    - radiance_rel_rms_scaled: one exposure s for all views, the least-squares minimiser
+      s = Σ⟨C_v, P_v⟩/‖P_v‖² / Σ‖C_v‖²/‖P_v‖² (the Harris–Lastra model has its own radiance
+      scale; what remains is how light changes across the cloud and between views);
+    - radiance_rel_rms_view_scaled: an exposure per view (the picture's shape alone).
+    """
+    c = [np.asarray(i, np.float64)[..., :3].ravel() for i in images]
+    p = [np.asarray(r, np.float64)[..., :3].ravel() for r in references]
+    energy = np.array([pv @ pv for pv in p])
+    cp = np.array([cv @ pv for cv, pv in zip(c, p, strict=True)])
+    cc = np.array([cv @ cv for cv in c])
+    scale = float(np.sum(cp / energy) / np.sum(cc / energy)) if np.any(cc) else 0.0
+    per_view = np.divide(cp, cc, out=np.zeros_like(cp), where=cc > 0)
+
+    def error(scales: np.ndarray) -> float:
+        squared = [np.sum((s * cv - pv) ** 2) for s, cv, pv in zip(scales, c, p, strict=True)]
+        return float(np.sqrt(np.mean(np.array(squared) / energy)))
+
+    ones = np.ones(len(c))
+    return {"radiance_rel_rms": error(ones), "radiance_rel_rms_scaled": error(scale * ones),
+            "radiance_rel_rms_view_scaled": error(per_view), "exposure_scale": scale}
+
+
+def resample_linear(image: np.ndarray, size: int) -> np.ndarray:
+    """(size, size, C): bilinear resampling on pixel centres (edges clamped), as a GPU magnifies."""
+    def axis(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x = np.clip((np.arange(size) + 0.5) * n / size - 0.5, 0.0, n - 1.0)
+        lo = np.floor(x).astype(int)
+        return lo, np.minimum(lo + 1, n - 1), (x - lo)
+
+    src = np.asarray(image, dtype=np.float64)
+    r0, r1, fr = axis(src.shape[0])
+    c0, c1, fc = axis(src.shape[1])
+    rows = src[r0] * (1 - fr)[:, None, None] + src[r1] * fr[:, None, None]
+    return rows[:, c0] * (1 - fc)[None, :, None] + rows[:, c1] * fc[None, :, None]
+
+
+def view_directions(count: int, seed: int) -> np.ndarray:
+    """(count, 3) seeded random unit directions over the upper hemisphere (the baked domain)."""
+    d = np.random.default_rng(seed).normal(size=(count, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    d[:, 1] = np.abs(d[:, 1])
+    return d
+
+
+def direct_frame(ctx: moderngl.Context, eye: EyePass, direction: np.ndarray, size: int,
+                 supersample: int = 1) -> np.ndarray:
+    """(size, size, 4) float32 premultiplied RGBA of one eye-pass frame, row 0 at the top."""
+    side = size * supersample
+    texture = ctx.texture((side, side), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[texture])
+    try:
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        eye.render(fbo, (0, 0, side, side), direction, frame_up(direction))
+        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
+    finally:
+        release_framebuffer(ctx, fbo, texture)
+    image = np.flipud(pixels.reshape(side, side, 4))  # GL rows run bottom-up
+    return downsample(image, supersample) if supersample > 1 else np.ascontiguousarray(image)
+
+
+def alpha_oracle(cloud: Cloud, params: ModelParams, direction: np.ndarray, size: int,
+                 supersample: int = 1) -> np.ndarray:
+    """(size, size) the transmittance oracle's alpha, box-filtered over s × s sub-pixels."""
+    fine = alpha_image(cloud, params, direction, frame_up(direction), size * supersample)
+    s = supersample
+    return fine.reshape(size, s, size, s).mean(axis=(1, 3)) if s > 1 else fine
+
+
+def _best_of(repeats: int, run: Callable[[], object]) -> tuple[object, float]:
+    best, result = np.inf, None
+    for _ in range(max(1, repeats)):
+        started = time.perf_counter()
+        result = run()
+        best = min(best, time.perf_counter() - started)
+    return result, best
+
+
+def _row(stage: str, knob: str, setting: str, timed: str, seconds: float, **values) -> dict:
+    row = dict.fromkeys(COLUMNS)
+    row.update(stage=stage, knob=knob, setting=setting, timed=timed, seconds=seconds, **values)
+    return row
+
+
+def _light_values(ctx, cloud: Cloud, lights: list[Light], setting: LightSetting,
+                  repeats: int, params: ModelParams | None = None) -> tuple[np.ndarray, float]:
+    """((n_lights, n) I_k of every light, best seconds for all the lights' passes)."""
+    params = params or ModelParams(light_buffer=setting.light_buffer)
+
+    def run() -> np.ndarray:
+        return np.stack([light_pass(ctx, cloud, light, params, setting.method,
+                                    slices=setting.slices or 1).transmittance
+                         for light in lights])
+    values, seconds = _best_of(repeats, run)
+    return values, seconds
+
+
+def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[dict]:
+    """One row per light-pass setting: seconds and I_k error against the oracle recurrence."""
+    reference = np.stack([oracle_transmittance(cloud, light,
+                                               ModelParams(light_buffer=plan.oracle_light_buffer))
+                          for light in lights])
+    same_l: dict[int, np.ndarray] = {}
+    rows = []
+    for knob, setting in plan.light:
+        values, seconds = _light_values(ctx, cloud, lights, setting, plan.repeats)
+        size = setting.light_buffer
+        if size not in same_l:
+            same_l[size] = np.stack([oracle_transmittance(cloud, light,
+                                                          ModelParams(light_buffer=size))
+                                     for light in lights])
+        exact = same_l[size]
+        rows.append(_row(
+            "light pass", knob, setting.label, f"light pass, {len(cloud)} particles", seconds,
+            method=setting.method, light_buffer=size, slices=setting.slices,
+            light_rel_rms=relative_rms(values, reference),
+            light_max_rel_same_L=float(np.max(np.abs(values - exact) / exact))))
+    return rows
+
+
+@dataclass
+class _Judge:
+    """What judges every bake: the view directions, direct renders and oracle alphas."""
+
+    directions: np.ndarray
+    direct: list[np.ndarray]
+    alpha: list[np.ndarray]
+
+
+def _judge(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, plan: SweepPlan) -> _Judge:
+    directions = view_directions(plan.views, plan.seed + 1)
+    s = REFERENCE_SUPERSAMPLE
+    return _Judge(directions,
+                  [direct_frame(ctx, eye, d, plan.display, s) for d in directions],
+                  [alpha_oracle(cloud, params, d, plan.display, s) for d in directions])
+
+
+def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge,
+             plan: SweepPlan) -> list[dict]:
+    """The direct eye pass's alpha against the transmittance oracle, plain and supersampled."""
+    rows = []
+    for s in (1, REFERENCE_SUPERSAMPLE):
+        deltas, seconds = [], []
+        for i, d in enumerate(judge.directions):
+            image, took = _best_of(plan.repeats, lambda d=d, s=s: direct_frame(
+                ctx, eye, d, plan.display, s))
+            oracle = judge.alpha[i] if s == REFERENCE_SUPERSAMPLE else \
+                alpha_oracle(cloud, params, d, plan.display)
+            deltas.append(np.abs(image[..., 3] - oracle))
+            seconds.append(took)
+        delta = np.stack(deltas)
+        label = f"direct {plan.display}px" + (f" ss{s}" if s > 1 else "")
+        rows.append(_row("eye pass", "supersample", label, "one direct frame", min(seconds),
+                         supersample=s, alpha_mean_abs=float(delta.mean()),
+                         alpha_max_abs=float(delta.max())))
+    return rows
+
+
+def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
+              judge: _Judge, shaded) -> list[dict]:
+    """One row per bake setting: frame-rendering seconds, reconstruction and alpha errors."""
+    scene = Scene(source="sweep", clouds=[cloud], lights=lights)
+    centre, radius = cloud.bounding_sphere()
+    rows = []
+    for knob, setting in plan.bake:
+        options = BakeOptions(frames=setting.frames, tile=setting.tile,
+                              supersample=setting.supersample)
+        cloud_plan = plan_cloud(cloud, options)
+        atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
+            ctx, cloud, scene, shaded, p, o))
+        manifest = build_manifest(
+            cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
+            layout=cloud_plan.layout, atlas=cloud_plan.atlas, tile=cloud_plan.tile,
+            coverage=cloud_plan.coverage, angle_tolerance_deg=cloud_plan.angle_tolerance_deg,
+            lights=lights, model=options.model, supersample=setting.supersample)
+        shown = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
+                 for d in judge.directions]
+        alpha = np.stack([np.abs(s[..., 3] - a) for s, a in zip(shown, judge.alpha,
+                                                                  strict=True)])
+        rows.append(_row(
+            "bake", knob, setting.label,
+            f"frames into the atlas, {setting.frames}×{setting.frames}", seconds,
+            method="exact", frames=setting.frames, tile=setting.tile,
+            supersample=setting.supersample,
+            recon_rel_rms=relative_rms(np.stack(shown), np.stack(judge.direct)),
+            alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max())))
+    return rows
+
+
+def _radiance(ctx, references, cloud: Cloud, lights: list[Light], setting: LightSetting,
+              params: ModelParams, repeats: int) -> dict:
+    """The eye pass of the reference cloud under one setting, judged by the path tracer."""
+    values, seconds = _light_values(ctx, cloud, lights, setting, repeats, params)
+    eye = EyePass(ctx, cloud, lights, lit_colors(cloud, lights, values, params), params)
+    try:
+        images = [direct_frame(ctx, eye, r.direction, r.image.shape[0], RADIANCE_SUPERSAMPLE)
+                  for r in references]
+    finally:
+        eye.release()
+    alpha = np.stack([np.abs(i[..., 3] - r.image[..., 3])
+                      for i, r in zip(images, references, strict=True)])
+    return dict(radiance_seconds=seconds,
+                **radiance_errors(images, [r.image for r in references]),
+                pt_alpha_mean_abs=float(alpha.mean()), pt_alpha_max_abs=float(alpha.max()))
+
+
+def radiance_measurements(ctx, plan: SweepPlan, cache_dir: str | Path | None
+                          ) -> tuple[dict[str, dict], list[dict], str | None]:
+    """(errors against the path tracer per light setting label, model rows, why not measured)."""
+    try:
+        from benchmarks import render_references as refs
+    except ImportError:
+        return {}, [], ("benchmarks/render_references.py is not importable (run from a source "
+                        "checkout)")
+    references, why = refs.cached_references(cache_dir or refs.DEFAULT_CACHE)
+    if why:
+        return {}, [], why
+    cloud, lights, _ = refs.reference_inputs()
+    by_label = {setting.label: _radiance(ctx, references, cloud, lights, setting,
+                                         ModelParams(light_buffer=setting.light_buffer),
+                                         plan.repeats)
+                for _, setting in plan.light}
+    base = light_base(plan)
+    models = []
+    for name, params in plan.models:
+        params = replace(params, light_buffer=base.light_buffer)
+        values = _radiance(ctx, references, cloud, lights, base, params, plan.repeats)
+        models.append(_row("model", "model option", name, f"light pass, {len(cloud)} particles",
+                           values["radiance_seconds"], method=base.method,
+                           light_buffer=base.light_buffer, **values))
+    return by_label, models, None
+
+
+def _ratios(rows: list[dict], plan: SweepPlan) -> None:
+    """time_ratio: seconds over the stage's base setting's, both timed in this run.
+
+    Light passes: over light_base's; model options (timed on the reference cloud): over
+    light_base's time on that cloud; other stages: over their first setting's.
+    """
+    base_label = light_base(plan).label
+    light = next(r for r in rows if r["stage"] == "light pass" and r["setting"] == base_label)
+    base: dict[str, float | None] = {"light pass": light["seconds"],
+                                     "model": light["radiance_seconds"]}
+    for row in rows:
+        base.setdefault(row["stage"], row["seconds"])
+        row["time_ratio"] = row["seconds"] / base[row["stage"]] if base[row["stage"]] else None
+
+
+def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = None,
+                   ctx: moderngl.Context | None = None) -> SweepResult:
+    """Run the sweep: one row per setting (COLUMNS), and notes on the references used."""
+    ctx = ctx or shared_context()
+    clouds, lights = generate("cumulus", plan.seed, plan.particles)
+    cloud = clouds[0]
+    params = ModelParams()
+    for method in ("exact", "slices", "readback"):  # compile the shaders outside the timings
+        light_pass(ctx, cloud, lights[0], params, method, slices=2)
+    rows = light_rows(ctx, cloud, lights, plan)
+    shaded = shade(ctx, cloud, lights, params)
+    eye = EyePass(ctx, cloud, lights, shaded.lit, params)
+    try:
+        judge = _judge(ctx, cloud, eye, params, plan)
+        rows += eye_rows(ctx, cloud, eye, params, judge, plan)
+    finally:
+        eye.release()
+    rows += bake_rows(ctx, cloud, lights, plan, judge, shaded)
+    notes = [
+        f"light: I_k vs the float64 sequential recurrence (shading/oracle.py) at "
+        f"L = {plan.oracle_light_buffer}; cumulus seed {plan.seed}, {len(cloud)} particles",
+        f"reconstruction: atlas/runtime.reconstruct at {plan.views} seeded random views vs a "
+        f"direct eye-pass render (ss{REFERENCE_SUPERSAMPLE}), both at {plan.display} px",
+        f"alpha: vs the numpy transmittance through the kernels (reference/transmittance.py), "
+        f"ss{REFERENCE_SUPERSAMPLE} box filter",
+    ]
+    if plan.radiance:
+        radiance, models, why = radiance_measurements(ctx, plan, cache_dir)
+        for row in rows:
+            row.update(radiance.get(row["setting"], {}) if row["stage"] == "light pass" else {})
+        rows += models
+        notes.append(f"radiance not measured: {why}" if why else RADIANCE_NOTE)
+    else:
+        notes.append("radiance not measured: switched off in this sweep plan")
+    _ratios(rows, plan)
+    return SweepResult(rows, notes, plan)
+
+
+def format_accuracy_table(result: SweepResult) -> str:
+    """The rows as a fixed-width table, then the notes."""
+    def num(value, spec: str) -> str:
+        return "—" if value is None else format(value, spec)
+
+    lines = [f"{'stage':<11} {'setting':<18} {'seconds':>8} {'×base':>6} {'light':>9} "
+             f"{'recon':>9} {'α mean':>9} {'α max':>9} {'radiance':>9} {'rad. as is':>10}"]
+    for r in result.rows:
+        lines.append(
+            f"{r['stage']:<11} {r['setting']:<18} {r['seconds']:>8.3f} "
+            f"{num(r['time_ratio'], '.2f'):>6} {num(r['light_rel_rms'], '.2e'):>9} "
+            f"{num(r['recon_rel_rms'], '.2e'):>9} {num(r['alpha_mean_abs'], '.2e'):>9} "
+            f"{num(r['alpha_max_abs'], '.2e'):>9} {num(r['radiance_rel_rms_scaled'], '.3f'):>9} "
+            f"{num(r['radiance_rel_rms'], '.3f'):>10}")
+    return "\n".join(lines + [f"note: {n}" for n in result.notes])

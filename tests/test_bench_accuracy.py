@@ -1,0 +1,192 @@
+"""The speed–accuracy sweep: Pareto front, error definitions, a tiny sweep, its CSV and chart."""
+
+from __future__ import annotations
+
+import csv
+import sys
+from dataclasses import replace
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+from click.testing import CliRunner
+
+from cli.main import cli
+from cloudbake.bench import accuracy as acc
+from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
+from cloudbake.bench.run import write_accuracy_csv
+from cloudbake.shading.reference import EYE_PASS_ATOL
+from cloudbake.tolerances import LIGHT_PASS_RTOL
+
+#: A sweep small enough for a test (~2 s on llvmpipe) that still has every kind of row.
+TINY = acc.SweepPlan(
+    "tiny",
+    light=(("light buffer", acc.LightSetting("exact", 32)),
+           ("light buffer", acc.LightSetting("exact", 64)),
+           ("slices K", acc.LightSetting("slices", 64, 4)),
+           ("method", acc.LightSetting("readback", 64))),
+    bake=(("frames", acc.BakeSetting(4, 32)), ("frames", acc.BakeSetting(16, 32))),
+    particles=150, views=4, display=64, oracle_light_buffer=128, repeats=1, radiance=False,
+)
+TIME_COLUMNS = {"seconds", "time_ratio", "radiance_seconds"}
+_RESULTS: dict[str, acc.SweepResult] = {}
+
+
+@pytest.fixture
+def tiny(ctx):
+    """The tiny sweep, run once for the module (through the ctx fixture's context)."""
+    if "tiny" not in _RESULTS:
+        _RESULTS["tiny"] = acc.accuracy_sweep(TINY, ctx=ctx)
+    return _RESULTS["tiny"]
+
+
+def _by_setting(result: acc.SweepResult) -> dict[str, dict]:
+    return {row["setting"]: row for row in result.rows}
+
+
+def test_pareto_front_of_hand_made_points():
+    times = [1.0, 2.0, 3.0, 4.0, 2.0, 5.0, None, 0.5]
+    errors = [5.0, 3.0, 4.0, 1.0, 3.5, 1.0, 0.1, float("nan")]
+    # (3, 4) is beaten by (2, 3); (2, 3.5) by (2, 3); (5, 1) by (4, 1); None and NaN ignored.
+    assert acc.pareto_front(times, errors) == [0, 1, 3]
+    assert acc.pareto_front([1.0, 1.0], [2.0, 2.0]) == [0]  # equal points: one stands for both
+    assert acc.pareto_front([], []) == []
+
+
+def test_radiance_errors_of_scaled_references():
+    rng = np.random.default_rng(0)
+    p1, p2 = rng.uniform(0.1, 1.0, (2, 5, 5, 4))
+    same = acc.radiance_errors([2.0 * p1, 2.0 * p2], [p1, p2])
+    assert same["radiance_rel_rms"] == pytest.approx(1.0)  # 2P − P = P
+    assert same["exposure_scale"] == pytest.approx(0.5)
+    assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=1e-12)
+    # Views off by 2× and 4×: s = (2 + 4) / (2² + 4²) = 0.3, errors |0.6 − 1|, |1.2 − 1|.
+    apart = acc.radiance_errors([2.0 * p1, 4.0 * p2], [p1, p2])
+    assert apart["exposure_scale"] == pytest.approx(0.3)
+    assert apart["radiance_rel_rms_scaled"] == pytest.approx(np.sqrt((0.4**2 + 0.2**2) / 2))
+    assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=1e-12)
+    assert apart["radiance_rel_rms"] == pytest.approx(np.sqrt((1.0 + 9.0) / 2))
+
+
+def test_resample_linear_reproduces_a_linear_ramp():
+    source = 8
+    x = (np.arange(source) + 0.5) / source
+    image = np.broadcast_to((2.0 + 3.0 * x)[None, :, None], (source, source, 1))
+    up = acc.resample_linear(image, 32)
+    centres = (np.arange(32) + 0.5) / 32
+    inside = (centres >= x[0]) & (centres <= x[-1])  # outside the first/last centre: clamped
+    assert np.allclose(up[5, inside, 0], 2.0 + 3.0 * centres[inside])
+    assert np.allclose(up[:, ~inside & (centres < 0.5), 0], 2.0 + 3.0 * x[0])
+
+
+def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
+    stages = [row["stage"] for row in tiny.rows]
+    assert stages.count("light pass") == len(TINY.light)
+    assert stages.count("bake") == len(TINY.bake)
+    assert stages.count("eye pass") == 2
+    rows = _by_setting(tiny)
+    # Exact and readback equal the recurrence at their own L; slices miss in-slice shadows.
+    assert rows["exact L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
+    assert rows["readback L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
+    assert rows["slices K4 L64"]["light_max_rel_same_L"] > 1e-3
+    # Against the finest oracle a finer buffer is closer, and slices add their own error.
+    assert rows["exact L64"]["light_rel_rms"] < rows["exact L32"]["light_rel_rms"]
+    assert rows["slices K4 L64"]["light_rel_rms"] > rows["exact L64"]["light_rel_rms"]
+    # More frames: a closer impostor at random views, in colour and in alpha.
+    assert rows["N16 t32"]["recon_rel_rms"] < rows["N4 t32"]["recon_rel_rms"]
+    assert rows["N16 t32"]["alpha_mean_abs"] < rows["N4 t32"]["alpha_mean_abs"]
+    for row in tiny.rows:
+        if row["stage"] == "eye pass":  # the direct render agrees with the numpy oracle
+            assert row["alpha_max_abs"] < EYE_PASS_ATOL, row
+        assert row["seconds"] > 0 and np.isfinite(row["time_ratio"])
+    assert any(n.startswith("radiance not measured") for n in tiny.notes)
+
+
+def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
+    path = write_accuracy_csv(tmp_path / "accuracy.csv", tiny)
+    with path.open(newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        assert tuple(reader.fieldnames) == acc.COLUMNS
+        rows = list(reader)
+    assert [r["setting"] for r in rows] == [r["setting"] for r in tiny.rows]
+    wanted = {"light pass": ["light_rel_rms", "light_max_rel_same_L"],
+              "bake": ["recon_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
+              "eye pass": ["alpha_mean_abs", "alpha_max_abs"]}
+    for row in rows:
+        for column in wanted[row["stage"]]:
+            assert np.isfinite(float(row[column])), (row["setting"], column)
+        assert row["radiance_rel_rms_scaled"] == ""  # no references in this plan
+
+
+def test_errors_do_not_change_between_runs(tiny, ctx, tmp_path):
+    again = acc.accuracy_sweep(TINY, ctx=ctx)
+    first = write_accuracy_csv(tmp_path / "a.csv", tiny).read_text().splitlines()
+    second = write_accuracy_csv(tmp_path / "b.csv", again).read_text().splitlines()
+    header = first[0].split(",")
+    keep = [i for i, c in enumerate(header) if c not in TIME_COLUMNS]
+
+    def untimed(lines):
+        return [[cells[i] for i in keep] for cells in csv.reader(lines)]
+
+    assert untimed(first) == untimed(second)
+
+
+def test_chart_is_a_png_oiio_reads(tiny, tmp_path):
+    pytest.importorskip("matplotlib", reason="matplotlib absent: chart not checked "
+                        "(pip install cloudbake[chart])")
+    path = write_chart(tiny, tmp_path / "accuracy.png")
+    image = oiio.ImageInput.open(str(path))
+    assert image is not None, oiio.geterror()
+    spec = image.spec()
+    image.close()
+    assert (spec.width, spec.height) == (round(FIGSIZE[0] * DPI), round(FIGSIZE[1] * DPI))
+    assert spec.nchannels in (3, 4)
+    assert path.stat().st_size < 150_000
+
+
+def test_no_matplotlib_means_no_chart(tiny, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import now raises ImportError
+    assert write_chart(tiny, tmp_path / "accuracy.png") is None
+    assert not (tmp_path / "accuracy.png").exists()
+
+
+def test_radiance_against_the_cached_path_tracer(ctx):
+    from benchmarks import render_references as refs
+
+    _, why = refs.cached_references()
+    if why:
+        print(f"skipped: {why}")
+        pytest.skip(f"no cached path-traced references: {why}")
+    plan = acc.SweepPlan("radiance", light=(("light buffer", acc.LightSetting("exact", 64)),),
+                         bake=(), particles=60, views=1, display=16,
+                         oracle_light_buffer=64, repeats=1)
+    result = acc.accuracy_sweep(plan, ctx=ctx)
+    rows = _by_setting(result)
+    light, model = rows["exact L64"], rows["harris, phase HG g0.85"]
+    for row in (light, model):
+        for column in ("radiance_rel_rms", "radiance_rel_rms_scaled",
+                       "radiance_rel_rms_view_scaled", "pt_alpha_mean_abs"):
+            assert np.isfinite(row[column]) and row[column] >= 0.0
+        # One exposure for all views cannot beat an exposure per view, nor lose to none.
+        assert row["radiance_rel_rms_view_scaled"] <= row["radiance_rel_rms_scaled"] + 1e-12
+        assert row["radiance_rel_rms_scaled"] <= row["radiance_rel_rms"] + 1e-12
+    # The path tracer's film alpha is a Monte Carlo estimate of the same kernels' alpha.
+    assert light["pt_alpha_mean_abs"] < 0.02
+
+
+def test_cli_bench_accuracy_quick_writes_csv_and_says_why_radiance_is_empty(ctx, tmp_path,
+                                                                          monkeypatch):
+    import cloudbake.bench.run as run
+
+    # The real --quick takes a minute: too slow here. An empty cache stands for CI's.
+    monkeypatch.setattr(run, "QUICK", replace(TINY, radiance=True))
+    out, empty = tmp_path / "out", tmp_path / "no-references"
+    empty.mkdir()
+    result = CliRunner().invoke(cli, ["bench", "--accuracy", "--quick", "-o", str(out),
+                                      "--references", str(empty)], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert "radiance not measured" in result.output and "not in" in result.output
+    with (out / "accuracy.csv").open(newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == len(TINY.light) + len(TINY.bake) + 2
+    assert not (out / "light_pass.csv").exists()  # --accuracy alone runs only the sweep
