@@ -25,7 +25,8 @@ TINY = acc.SweepPlan(
            ("light buffer", acc.LightSetting("exact", 64)),
            ("slices K", acc.LightSetting("slices", 64, 4)),
            ("method", acc.LightSetting("readback", 64))),
-    bake=(("frames", acc.BakeSetting(4, 32)), ("frames", acc.BakeSetting(16, 32))),
+    bake=(("frames", acc.BakeSetting(4, 32)), ("frames", acc.BakeSetting(16, 32)),
+          ("tile", acc.BakeSetting(4, 64))),
     particles=150, views=4, display=64, oracle_light_buffer=128, repeats=1, radiance=False,
 )
 TIME_COLUMNS = {"seconds", "time_ratio", "radiance_seconds"}
@@ -95,6 +96,8 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     # More frames: a closer impostor at random views, in colour and in alpha.
     assert rows["N16 t32"]["recon_rel_rms"] < rows["N4 t32"]["recon_rel_rms"]
     assert rows["N16 t32"]["alpha_mean_abs"] < rows["N4 t32"]["alpha_mean_abs"]
+    # A bigger tile: a closer frame where the runtime shows one frame alone.
+    assert rows["N4 t64"]["frame_rel_rms"] < rows["N4 t32"]["frame_rel_rms"]
     for row in tiny.rows:
         if row["stage"] == "eye pass":  # the direct render agrees with the numpy oracle
             assert row["alpha_max_abs"] < EYE_PASS_ATOL, row
@@ -110,7 +113,7 @@ def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
         rows = list(reader)
     assert [r["setting"] for r in rows] == [r["setting"] for r in tiny.rows]
     wanted = {"light pass": ["light_rel_rms", "light_max_rel_same_L"],
-              "bake": ["recon_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
+              "bake": ["recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
               "eye pass": ["alpha_mean_abs", "alpha_max_abs"]}
     for row in rows:
         for column in wanted[row["stage"]]:

@@ -8,7 +8,8 @@ that does not use the method it judges:
   the recurrence at the setting's own L is recorded too (the method's error alone);
 - bake (frame count N, tile size, supersampling): the impostor atlas/runtime.reconstruct
   rebuilds at seeded random view directions against a direct eye-pass render at that direction,
-  both shown at plan.display px; and its alpha against the numpy transmittance through the
+  both shown at plan.display px, and at seeded frame directions (one frame shown: what tile
+  size and supersampling cost alone); its alpha against the numpy transmittance through the
   particle kernels (reference/transmittance.alpha_image), which also checks the direct render;
 - radiance: the eye pass of the path-traced reference cloud, for every light-pass setting,
   against the cached Mitsuba renders of its voxelised density (benchmarks/render_references.py).
@@ -45,6 +46,8 @@ from cloudbake.views.camera import frame_up
 
 #: Sub-samples per axis of the direct renders and alpha oracle that judge a bake (box filter).
 REFERENCE_SUPERSAMPLE = 4
+#: Frame directions (seeded) at which a bake's frames alone are judged.
+FRAME_SAMPLES = 8
 #: The path tracer's film is a box filter over each pixel: the eye pass is box-filtered alike.
 RADIANCE_SUPERSAMPLE = 4
 
@@ -53,7 +56,7 @@ COLUMNS = (
     "stage", "knob", "setting", "method", "light_buffer", "slices", "frames", "tile",
     "supersample", "timed", "seconds", "time_ratio",
     "light_rel_rms", "light_max_rel_same_L",
-    "recon_rel_rms", "alpha_mean_abs", "alpha_max_abs",
+    "recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs",
     "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
     "radiance_rel_rms_view_scaled", "exposure_scale",
     "pt_alpha_mean_abs", "pt_alpha_max_abs",
@@ -309,19 +312,40 @@ def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[
 
 @dataclass
 class _Judge:
-    """What judges every bake: the view directions, direct renders and oracle alphas."""
+    """What judges every bake: view directions, direct renders (cached) and oracle alphas."""
 
+    ctx: moderngl.Context
+    eye: EyePass
+    display: int
     directions: np.ndarray
-    direct: list[np.ndarray]
     alpha: list[np.ndarray]
+    _direct: dict = field(default_factory=dict)
+
+    def keep(self, direction: np.ndarray, image: np.ndarray) -> None:
+        """Remember a direct render made elsewhere (same direction, size, supersampling)."""
+        self._direct.setdefault(tuple(np.round(direction, 12)), image)
+
+    def direct(self, direction: np.ndarray) -> np.ndarray:
+        """The direct eye-pass render at `direction`, ss REFERENCE_SUPERSAMPLE, display px."""
+        key = tuple(np.round(direction, 12))
+        if key not in self._direct:
+            self._direct[key] = direct_frame(self.ctx, self.eye, direction, self.display,
+                                             REFERENCE_SUPERSAMPLE)
+        return self._direct[key]
 
 
 def _judge(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, plan: SweepPlan) -> _Judge:
     directions = view_directions(plan.views, plan.seed + 1)
-    s = REFERENCE_SUPERSAMPLE
-    return _Judge(directions,
-                  [direct_frame(ctx, eye, d, plan.display, s) for d in directions],
-                  [alpha_oracle(cloud, params, d, plan.display, s) for d in directions])
+    alpha = [alpha_oracle(cloud, params, d, plan.display, REFERENCE_SUPERSAMPLE)
+             for d in directions]
+    return _Judge(ctx, eye, plan.display, directions, alpha)
+
+
+def frame_sample(frames: np.ndarray, count: int, seed: int) -> np.ndarray:
+    """(≤ count, 3) frame directions drawn without replacement (seeded) from (rows, cols, 3)."""
+    flat = frames.reshape(-1, 3)
+    pick = np.random.default_rng(seed).choice(len(flat), min(count, len(flat)), replace=False)
+    return flat[np.sort(pick)]
 
 
 def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge,
@@ -333,6 +357,8 @@ def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge
         for i, d in enumerate(judge.directions):
             image, took = _best_of(plan.repeats, lambda d=d, s=s: direct_frame(
                 ctx, eye, d, plan.display, s))
+            if s == REFERENCE_SUPERSAMPLE:
+                judge.keep(d, image)
             oracle = judge.alpha[i] if s == REFERENCE_SUPERSAMPLE else \
                 alpha_oracle(cloud, params, d, plan.display)
             deltas.append(np.abs(image[..., 3] - oracle))
@@ -366,12 +392,20 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                  for d in judge.directions]
         alpha = np.stack([np.abs(s[..., 3] - a) for s, a in zip(shown, judge.alpha,
                                                                   strict=True)])
+        # At frame directions the runtime shows one frame: tile and supersampling alone.
+        frames = frame_sample(cloud_plan.layout.frame_directions(), FRAME_SAMPLES,
+                              plan.seed + 2)
+        at_frames = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
+                     for d in frames]
         rows.append(_row(
             "bake", knob, setting.label,
             f"frames into the atlas, {setting.frames}×{setting.frames}", seconds,
             method="exact", frames=setting.frames, tile=setting.tile,
             supersample=setting.supersample,
-            recon_rel_rms=relative_rms(np.stack(shown), np.stack(judge.direct)),
+            recon_rel_rms=relative_rms(np.stack(shown),
+                                       np.stack([judge.direct(d) for d in judge.directions])),
+            frame_rel_rms=relative_rms(np.stack(at_frames),
+                                       np.stack([judge.direct(d) for d in frames])),
             alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max())))
     return rows
 
@@ -450,14 +484,15 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
     try:
         judge = _judge(ctx, cloud, eye, params, plan)
         rows += eye_rows(ctx, cloud, eye, params, judge, plan)
+        rows += bake_rows(ctx, cloud, lights, plan, judge, shaded)
     finally:
         eye.release()
-    rows += bake_rows(ctx, cloud, lights, plan, judge, shaded)
     notes = [
         f"light: I_k vs the float64 sequential recurrence (shading/oracle.py) at "
         f"L = {plan.oracle_light_buffer}; cumulus seed {plan.seed}, {len(cloud)} particles",
-        f"reconstruction: atlas/runtime.reconstruct at {plan.views} seeded random views vs a "
-        f"direct eye-pass render (ss{REFERENCE_SUPERSAMPLE}), both at {plan.display} px",
+        f"reconstruction: atlas/runtime.reconstruct at {plan.views} seeded random views (and "
+        f"at {FRAME_SAMPLES} seeded frame directions) vs a direct eye-pass render "
+        f"(ss{REFERENCE_SUPERSAMPLE}), both at {plan.display} px; x: seconds of render_atlas",
         f"alpha: vs the numpy transmittance through the kernels (reference/transmittance.py), "
         f"ss{REFERENCE_SUPERSAMPLE} box filter",
     ]
@@ -478,11 +513,11 @@ def format_accuracy_table(result: SweepResult) -> str:
     def num(value, spec: str) -> str:
         return "—" if value is None else format(value, spec)
 
-    lines = [f"{'stage':<11} {'setting':<18} {'seconds':>8} {'×base':>6} {'light':>9} "
+    lines = [f"{'stage':<11} {'setting':<24} {'seconds':>8} {'×base':>6} {'light':>9} "
              f"{'recon':>9} {'α mean':>9} {'α max':>9} {'radiance':>9} {'rad. as is':>10}"]
     for r in result.rows:
         lines.append(
-            f"{r['stage']:<11} {r['setting']:<18} {r['seconds']:>8.3f} "
+            f"{r['stage']:<11} {r['setting']:<24} {r['seconds']:>8.3f} "
             f"{num(r['time_ratio'], '.2f'):>6} {num(r['light_rel_rms'], '.2e'):>9} "
             f"{num(r['recon_rel_rms'], '.2e'):>9} {num(r['alpha_mean_abs'], '.2e'):>9} "
             f"{num(r['alpha_max_abs'], '.2e'):>9} {num(r['radiance_rel_rms_scaled'], '.3f'):>9} "

@@ -6,6 +6,7 @@ Agg backend, so a machine without it still gets the CSV.
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,7 +18,7 @@ MISSING_CHART = "the chart needs matplotlib: pip install cloudbake[chart]"
 #: Use a log axis when the values span more than this ratio.
 LOG_SPAN = 10.0
 #: Small enough for the README (≤ 150 KB), large enough to read the labels.
-FIGSIZE, DPI = (11.0, 8.5), 84
+FIGSIZE, DPI = (11.0, 12.5), 80
 MARKERS = {"exact": "o", "slices": "^", "readback": "s", "frames": "o", "tile": "s",
            "supersample": "D", "model option": "*"}
 
@@ -41,6 +42,9 @@ PANELS = (
     Panel("impostor (runtime.reconstruct) vs a direct eye-pass render", ("bake",),
           "seconds", "recon_rel_rms", "seconds to render the atlas frames",
           "relative RMS of RGBA at random views"),
+    Panel("impostor at frame directions vs a direct render (tile, supersampling)", ("bake",),
+          "seconds", "frame_rel_rms", "seconds to render the atlas frames",
+          "relative RMS of RGBA at frame directions"),
     Panel("impostor alpha vs the numpy transmittance oracle", ("bake",),
           "seconds", "alpha_mean_abs", "seconds to render the atlas frames",
           "mean |Δ alpha| at random views"),
@@ -60,7 +64,7 @@ def _log_if_wide(axis_setter, values: list[float]) -> None:
 def _draw_panel(ax, panel: Panel, rows: list[dict], empty_note: str, note: str = "") -> None:
     chosen = [r for r in rows if r["stage"] in panel.stages
               and r.get(panel.x) is not None and r.get(panel.y) is not None]
-    ax.set_title(panel.title + (f"\n{note}" if note else ""), fontsize=9)
+    ax.set_title(panel.title + (f"\n{textwrap.fill(note, 90)}" if note else ""), fontsize=9)
     ax.set_xlabel(panel.xlabel, fontsize=8)
     ax.set_ylabel(panel.ylabel, fontsize=8)
     ax.tick_params(labelsize=7)
@@ -87,13 +91,21 @@ def _draw_panel(ax, panel: Panel, rows: list[dict], empty_note: str, note: str =
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_minor_formatter(NullFormatter())  # minor log labels collide
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="best")
 
 
 def _eye_pass_note(rows: list[dict]) -> str:
     parts = [f"{r['setting']}: mean {r['alpha_mean_abs']:.0e}, max {r['alpha_max_abs']:.0e}"
              for r in rows if r["stage"] == "eye pass"]
     return "(direct eye pass vs it: " + "; ".join(parts) + ")" if parts else ""
+
+
+def _draw_notes(ax, notes: list[str]) -> None:
+    """The last panel: what each error is measured against, in words."""
+    ax.axis("off")
+    text = "\n\n".join(textwrap.fill(note, 70) for note in notes)
+    ax.text(0.0, 1.0, "References\n\n" + text, va="top", ha="left", fontsize=7,
+            transform=ax.transAxes)
 
 
 def write_chart(result: SweepResult, path: str | Path, *, subtitle: str = "") -> Path | None:
@@ -105,12 +117,14 @@ def write_chart(result: SweepResult, path: str | Path, *, subtitle: str = "") ->
         import matplotlib.pyplot as plt
     except ImportError:
         return None
-    fig, axes = plt.subplots(2, 2, figsize=FIGSIZE, dpi=DPI)
+    fig, axes = plt.subplots(3, 2, figsize=FIGSIZE, dpi=DPI)
     radiance_note = next((n for n in result.notes if n.startswith("radiance not measured")),
                          "radiance not measured")
     notes = {"alpha_mean_abs": _eye_pass_note(result.rows)}
-    for ax, panel in zip(np.ravel(axes), PANELS, strict=True):
+    panels = np.ravel(axes)
+    for ax, panel in zip(panels, PANELS, strict=False):
         _draw_panel(ax, panel, result.rows, radiance_note, notes.get(panel.y, ""))
+    _draw_notes(panels[len(PANELS)], result.notes)
     name = result.plan.name if result.plan else "sweep"
     fig.suptitle(f"cloudbake speed–accuracy sweep ({name}); lower left is better, "
                  f"red: Pareto front" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
