@@ -142,7 +142,7 @@ def test_chart_is_a_png_oiio_reads(tiny, tmp_path):
     assert image is not None, oiio.geterror()
     spec = image.spec()
     image.close()
-    assert (spec.width, spec.height) == (round(FIGSIZE[0] * DPI), round(FIGSIZE[1] * DPI))
+    assert (spec.width, spec.height) == (int(FIGSIZE[0] * DPI), int(FIGSIZE[1] * DPI))
     assert spec.nchannels in (3, 4)
     assert path.stat().st_size < 150_000
 

@@ -303,7 +303,7 @@ def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[
                                      for light in lights])
         exact = same_l[size]
         rows.append(_row(
-            "light pass", knob, setting.label, f"light pass, {len(cloud)} particles", seconds,
+            "light pass", knob, setting.label, f"light pass ({len(cloud)} particles)", seconds,
             method=setting.method, light_buffer=size, slices=setting.slices,
             light_rel_rms=relative_rms(values, reference),
             light_max_rel_same_L=float(np.max(np.abs(values - exact) / exact))))
@@ -399,7 +399,7 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                      for d in frames]
         rows.append(_row(
             "bake", knob, setting.label,
-            f"frames into the atlas, {setting.frames}×{setting.frames}", seconds,
+            f"render_atlas ({setting.frames}×{setting.frames} frames)", seconds,
             method="exact", frames=setting.frames, tile=setting.tile,
             supersample=setting.supersample,
             recon_rel_rms=relative_rms(np.stack(shown),
@@ -448,7 +448,7 @@ def radiance_measurements(ctx, plan: SweepPlan, cache_dir: str | Path | None
     for name, params in plan.models:
         params = replace(params, light_buffer=base.light_buffer)
         values = _radiance(ctx, references, cloud, lights, base, params, plan.repeats)
-        models.append(_row("model", "model option", name, f"light pass, {len(cloud)} particles",
+        models.append(_row("model", "model option", name, f"light pass ({len(cloud)} particles)",
                            values["radiance_seconds"], method=base.method,
                            light_buffer=base.light_buffer, **values))
     return by_label, models, None
@@ -509,17 +509,24 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
 
 
 def format_accuracy_table(result: SweepResult) -> str:
-    """The rows as a fixed-width table, then the notes."""
+    """The rows as a fixed-width table, then the notes.
+
+    light: vs the oracle at the finest L; recon / frame: impostor vs direct render at random
+    views / at frame directions; α: vs the transmittance oracle; radiance: vs the path
+    tracer, after one exposure ("as is": without).
+    """
     def num(value, spec: str) -> str:
         return "—" if value is None else format(value, spec)
 
     lines = [f"{'stage':<11} {'setting':<24} {'seconds':>8} {'×base':>6} {'light':>9} "
-             f"{'recon':>9} {'α mean':>9} {'α max':>9} {'radiance':>9} {'rad. as is':>10}"]
+             f"{'recon':>9} {'frame':>9} {'α mean':>9} {'α max':>9} {'radiance':>9} "
+             f"{'rad. as is':>10}"]
     for r in result.rows:
         lines.append(
             f"{r['stage']:<11} {r['setting']:<24} {r['seconds']:>8.3f} "
             f"{num(r['time_ratio'], '.2f'):>6} {num(r['light_rel_rms'], '.2e'):>9} "
-            f"{num(r['recon_rel_rms'], '.2e'):>9} {num(r['alpha_mean_abs'], '.2e'):>9} "
+            f"{num(r['recon_rel_rms'], '.2e'):>9} {num(r['frame_rel_rms'], '.2e'):>9} "
+            f"{num(r['alpha_mean_abs'], '.2e'):>9} "
             f"{num(r['alpha_max_abs'], '.2e'):>9} {num(r['radiance_rel_rms_scaled'], '.3f'):>9} "
             f"{num(r['radiance_rel_rms'], '.3f'):>10}")
     return "\n".join(lines + [f"note: {n}" for n in result.notes])

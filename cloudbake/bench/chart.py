@@ -18,7 +18,7 @@ MISSING_CHART = "the chart needs matplotlib: pip install cloudbake[chart]"
 #: Use a log axis when the values span more than this ratio.
 LOG_SPAN = 10.0
 #: Small enough for the README (≤ 150 KB), large enough to read the labels.
-FIGSIZE, DPI = (11.0, 12.5), 80
+FIGSIZE, DPI = (11.0, 12.5), 72
 MARKERS = {"exact": "o", "slices": "^", "readback": "s", "frames": "o", "tile": "s",
            "supersample": "D", "model option": "*"}
 
@@ -64,7 +64,7 @@ def _log_if_wide(axis_setter, values: list[float]) -> None:
 def _draw_panel(ax, panel: Panel, rows: list[dict], empty_note: str, note: str = "") -> None:
     chosen = [r for r in rows if r["stage"] in panel.stages
               and r.get(panel.x) is not None and r.get(panel.y) is not None]
-    ax.set_title(panel.title + (f"\n{textwrap.fill(note, 90)}" if note else ""), fontsize=9)
+    ax.set_title(panel.title + (f"\n{textwrap.fill(note, 75)}" if note else ""), fontsize=9)
     ax.set_xlabel(panel.xlabel, fontsize=8)
     ax.set_ylabel(panel.ylabel, fontsize=8)
     ax.tick_params(labelsize=7)
@@ -75,17 +75,23 @@ def _draw_panel(ax, panel: Panel, rows: list[dict], empty_note: str, note: str =
     xs = [float(r[panel.x]) for r in chosen]
     ys = [float(r[panel.y]) for r in chosen]
     front = pareto_front(xs, ys)
+    # Settings with (nearly) equal errors sit in a row: slanted labels stay apart.
+    level = np.asarray(ys)
+    crowded = np.sum(np.abs(level[:, None] - level[None, :]) <= 0.01 * np.abs(level)) > \
+        2 * len(ys)
     for r, x, y in zip(chosen, xs, ys, strict=True):
         kind = r["method"] if r["stage"] == "light pass" else r["knob"]
         ax.scatter(x, y, marker=MARKERS.get(kind, "o"), s=28, color="tab:gray", zorder=2)
-        ax.annotate(r["setting"], (x, y), textcoords="offset points", xytext=(4, 3),
-                    fontsize=6)
+        ax.annotate(r["setting"], (x, y), textcoords="offset points", xytext=(3, 3),
+                    fontsize=6, rotation=60 if crowded else 0)
     fx, fy = [xs[i] for i in front], [ys[i] for i in front]
     ax.plot(fx, fy, drawstyle="steps-post", color="tab:red", lw=1.2, zorder=1,
             label="Pareto front")
     ax.scatter(fx, fy, s=46, facecolors="none", edgecolors="tab:red", zorder=3)
     _log_if_wide(ax.set_xscale, xs)
     _log_if_wide(ax.set_yscale, ys)
+    if crowded:
+        ax.margins(y=0.4)  # room above the row for its slanted labels
     from matplotlib.ticker import NullFormatter
 
     for axis in (ax.xaxis, ax.yaxis):
@@ -130,6 +136,6 @@ def write_chart(result: SweepResult, path: str | Path, *, subtitle: str = "") ->
                  f"red: Pareto front" + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     out = Path(path)
-    fig.savefig(out, format="png", metadata={"Software": None})
+    fig.savefig(out, format="png", metadata={"Software": None}, pil_kwargs={"optimize": True})
     plt.close(fig)
     return out
