@@ -3,9 +3,10 @@
     PYTHONPATH=. python benchmarks/render_references.py [--cache DIR] [--size N] [--spp N]
 
 renders a 300-particle cloud from a few view directions with Mitsuba 3 (cloudbake.reference.
-pathtrace) and caches each image as a float RGBA EXR, keyed by a hash of every input, in
-`.cache/references/` (gitignored). The accuracy sweep calls `load_or_render` with the same
-inputs and gets the cached image back; `reference_set()` names the standard set.
+pathtrace) and caches each image as a float RGBA EXR, keyed by a hash of every input, in the
+checkout's `.cache/references/` (gitignored). `reference_set()` names the standard set; the
+accuracy sweep (cloudbake/bench/accuracy.py) reads it back with `cached_references`, which
+never renders and says why when a reference is missing.
 """
 
 from __future__ import annotations
@@ -113,10 +114,15 @@ def cached_references(cache_dir: str | Path = DEFAULT_CACHE
             mitsuba = _installed("mitsuba")
             why = "mitsuba is not installed" if mitsuba == "absent" else \
                 f"no cached render for mitsuba {mitsuba}"
+            where = "" if Path(cache_dir) == DEFAULT_CACHE else f" --cache {cache_dir}"
             return [], (f"path-traced reference '{view.label}' not in {cache_dir} ({why}): "
-                        "run PYTHONPATH=. python benchmarks/render_references.py "
+                        f"run PYTHONPATH=. python benchmarks/render_references.py{where} "
                         "(needs pip install cloudbake[reference])")
-        found.append(CachedReference(view, direction, up, read_rgba(path)))
+        try:
+            image = read_rgba(path)
+        except OSError as exc:
+            return [], f"cached reference {path} is unreadable ({exc}): delete it and re-render"
+        found.append(CachedReference(view, direction, up, image))
     return found, None
 
 

@@ -15,8 +15,10 @@ from cli.main import cli
 from cloudbake.bench import accuracy as acc
 from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
 from cloudbake.bench.run import write_accuracy_csv
+from cloudbake.reference.density import resolution_for
 from cloudbake.shading.reference import EYE_PASS_ATOL
 from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.views.camera import frame_up
 
 #: A sweep small enough for a test (~2 s on llvmpipe) that still has every kind of row.
 TINY = acc.SweepPlan(
@@ -151,6 +153,23 @@ def test_no_matplotlib_means_no_chart(tiny, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import now raises ImportError
     assert write_chart(tiny, tmp_path / "accuracy.png") is None
     assert not (tmp_path / "accuracy.png").exists()
+
+
+def test_missing_references_are_named_with_the_command_that_renders_them(tmp_path):
+    from benchmarks import render_references as refs
+
+    found, why = refs.cached_references(tmp_path)
+    assert found == [] and f"render_references.py --cache {tmp_path}" in why
+    # A damaged file where the first view is cached is reported, not raised.
+    cloud, lights, params = refs.reference_inputs()
+    view = refs.reference_set()[0]
+    direction = np.asarray(view.direction) / np.linalg.norm(view.direction)
+    path = refs.cache_path(cloud, lights, params, direction, frame_up(direction), view.size,
+                           view.spp, cache_dir=tmp_path,
+                           **refs.view_options(view, resolution_for(cloud)))
+    path.write_bytes(b"not an image")
+    found, why = refs.cached_references(tmp_path)
+    assert found == [] and "unreadable" in why
 
 
 def test_radiance_against_the_cached_path_tracer(ctx):

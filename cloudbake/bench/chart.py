@@ -69,8 +69,10 @@ def _draw_panel(ax, panel: Panel, rows: list[dict], empty_note: str, note: str =
     ax.set_ylabel(panel.ylabel, fontsize=8)
     ax.tick_params(labelsize=7)
     if not chosen:
-        ax.text(0.5, 0.5, empty_note, ha="center", va="center", wrap=True, fontsize=8,
-                transform=ax.transAxes)
+        ax.text(0.5, 0.5, textwrap.fill(empty_note, 55), ha="center", va="center",
+                fontsize=8, transform=ax.transAxes)
+        ax.set_xticks([])
+        ax.set_yticks([])
         return
     xs = [float(r[panel.x]) for r in chosen]
     ys = [float(r[panel.y]) for r in chosen]
