@@ -131,6 +131,12 @@ FULL = SweepPlan(
     "full",
     light=_light_knobs((16, 32, 64, 128, 256, 512), (2, 4, 8, 16, 32, 64), 256),
     bake=_bake_knobs(BakeSetting(8, 128), (4, 6, 8, 12, 16, 24), (32, 64, 128, 256), (1, 2, 4)),
+    models=(
+        ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
+        ("harris, isotropic", ModelParams(phase="isotropic")),
+        ("harris, ambient 0", ModelParams(ambient=0.0)),
+    ),
+    repeats=5,  # best of 5: steadier on a shared machine
 )
 QUICK = SweepPlan(
     "quick",
@@ -377,10 +383,12 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
     scene = Scene(source="sweep", clouds=[cloud], lights=lights)
     centre, radius = cloud.bounding_sphere()
     rows = []
-    for knob, setting in plan.bake:
+    for index, (knob, setting) in enumerate(plan.bake):
         options = BakeOptions(frames=setting.frames, tile=setting.tile,
                               supersample=setting.supersample)
         cloud_plan = plan_cloud(cloud, options)
+        if index == 0:  # untimed: the first bake of a run measured slower than its repeats
+            render_atlas(ctx, cloud, scene, shaded, cloud_plan, options)
         atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
             ctx, cloud, scene, shaded, p, o))
         manifest = build_manifest(
