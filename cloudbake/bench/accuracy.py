@@ -105,7 +105,7 @@ class SweepPlan:
     oracle_light_buffer: int = 1024
     repeats: int = 3  #: each time is the best of this many runs
     radiance: bool = True
-    #: Model options judged by the path tracer too, at the first light setting.
+    #: Model options judged by the path tracer too, at light_base(plan).
     models: tuple[tuple[str, ModelParams], ...] = (
         ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
     )
