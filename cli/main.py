@@ -262,7 +262,8 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @click.option("--light-pass", "light_pass", is_flag=True, help="Only the light-pass benchmark.")
 @click.option("--bake", "bake_bench", is_flag=True, help="Only the bake benchmark.")
 @click.option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
-@click.option("--quick", is_flag=True, help="A reduced sweep (CI, a first look).")
+@click.option("--quick", is_flag=True,
+              help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @click.option("--counts", help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
 @click.option("--references", type=click.Path(file_okay=False),
               help="Cached path-traced references (default: the checkout's .cache/references).")
