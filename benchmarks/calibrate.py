@@ -26,15 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.render_references import (
+from cloudbake.atlas.images import downsample
+from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.reference.cache import (
     DEFAULT_CACHE,
     cache_path,
     load_or_render,
     reference_cloud,
     reference_set,
 )
-from cloudbake.atlas.images import downsample
-from cloudbake.gl.context import release_framebuffer, shared_context
 from cloudbake.reference.density import resolution_for
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass

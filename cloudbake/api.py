@@ -71,17 +71,19 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
 
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
-          accuracy: bool = False, quick: bool = False, counts: list[int] | None = None,
+          accuracy: bool = False, scale: bool = False, quick: bool = False,
+          counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
-    `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `quick` the reduced
+    `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
+    memory as the particle and frame counts double (scale.csv); `quick` the reduced
     set; `references` the folder of cached path-traced references for its radiance column.
     """
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          quick=quick, counts=counts, references=references, echo=echo)
+                          scale=scale, quick=quick, counts=counts, references=references, echo=echo)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

@@ -12,8 +12,10 @@ import pytest
 from click.testing import CliRunner
 
 from cli.main import cli
+from cloudbake.atlas.preview import resample_linear
 from cloudbake.bench import accuracy as acc
 from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
+from cloudbake.bench.errors import pareto_front, radiance_errors
 from cloudbake.bench.run import write_accuracy_csv
 from cloudbake.reference.density import resolution_for
 from cloudbake.shading.reference import EYE_PASS_ATOL
@@ -51,20 +53,20 @@ def test_pareto_front_of_hand_made_points():
     times = [1.0, 2.0, 3.0, 4.0, 2.0, 5.0, None, 0.5]
     errors = [5.0, 3.0, 4.0, 1.0, 3.5, 1.0, 0.1, float("nan")]
     # (3, 4) is beaten by (2, 3); (2, 3.5) by (2, 3); (5, 1) by (4, 1); None and NaN ignored.
-    assert acc.pareto_front(times, errors) == [0, 1, 3]
-    assert acc.pareto_front([1.0, 1.0], [2.0, 2.0]) == [0]  # equal points: one stands for both
-    assert acc.pareto_front([], []) == []
+    assert pareto_front(times, errors) == [0, 1, 3]
+    assert pareto_front([1.0, 1.0], [2.0, 2.0]) == [0]  # equal points: one stands for both
+    assert pareto_front([], []) == []
 
 
 def test_radiance_errors_of_scaled_references():
     rng = np.random.default_rng(0)
     p1, p2 = rng.uniform(0.1, 1.0, (2, 5, 5, 4))
-    same = acc.radiance_errors([2.0 * p1, 2.0 * p2], [p1, p2])
+    same = radiance_errors([2.0 * p1, 2.0 * p2], [p1, p2])
     assert same["radiance_rel_rms"] == pytest.approx(1.0)  # 2P − P = P
     assert same["exposure_scale"] == pytest.approx(0.5)
     assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=1e-12)
     # Views off by 2× and 4×: s = (2 + 4) / (2² + 4²) = 0.3, errors |0.6 − 1|, |1.2 − 1|.
-    apart = acc.radiance_errors([2.0 * p1, 4.0 * p2], [p1, p2])
+    apart = radiance_errors([2.0 * p1, 4.0 * p2], [p1, p2])
     assert apart["exposure_scale"] == pytest.approx(0.3)
     assert apart["radiance_rel_rms_scaled"] == pytest.approx(np.sqrt((0.4**2 + 0.2**2) / 2))
     assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=1e-12)
@@ -75,7 +77,7 @@ def test_resample_linear_reproduces_a_linear_ramp():
     source = 8
     x = (np.arange(source) + 0.5) / source
     image = np.broadcast_to((2.0 + 3.0 * x)[None, :, None], (source, source, 1))
-    up = acc.resample_linear(image, 32)
+    up = resample_linear(image, 32)
     centres = (np.arange(32) + 0.5) / 32
     inside = (centres >= x[0]) & (centres <= x[-1])  # outside the first/last centre: clamped
     assert np.allclose(up[5, inside, 0], 2.0 + 3.0 * centres[inside])
@@ -156,7 +158,7 @@ def test_no_matplotlib_means_no_chart(tiny, tmp_path, monkeypatch):
 
 
 def test_missing_references_are_named_with_the_command_that_renders_them(tmp_path):
-    from benchmarks import render_references as refs
+    from cloudbake.reference import cache as refs
 
     found, why = refs.cached_references(tmp_path)
     assert found == [] and f"render_references.py --cache {tmp_path}" in why
@@ -173,7 +175,7 @@ def test_missing_references_are_named_with_the_command_that_renders_them(tmp_pat
 
 
 def test_radiance_against_the_cached_path_tracer(ctx):
-    from benchmarks import render_references as refs
+    from cloudbake.reference import cache as refs
 
     _, why = refs.cached_references()
     if why:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from benchmarks import render_references as refs
 from cloudbake.errors import CloudbakeError
+from cloudbake.reference import cache as refs
 from cloudbake.reference.pathtrace import load_mitsuba
 from cloudbake.scene import Cloud, default_sun
 from cloudbake.shading.model import ModelParams

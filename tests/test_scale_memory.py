@@ -22,3 +22,15 @@ def test_a_million_particles_bake_in_linear_memory(tmp_path):
     print(f"peak RSS: {small['peak_mib']:.0f} MiB at 1k, {huge['peak_mib']:.0f} MiB at 1M "
           f"({per_particle:.0f} B per particle)")
     assert per_particle <= PER_PARTICLE_BYTES
+
+
+def test_the_scale_benchmark_reports_each_doubling():
+    from cloudbake.bench.scale import bench_scale, format_scale_table
+
+    rows = bench_scale((1_000, 2_000), (2, 4), base_count=1_000)
+    assert [(r["knob"], r["particles"], r["frames"]) for r in rows] == [
+        ("particles", 1_000, "2x2"), ("particles", 2_000, "2x2"),
+        ("frames", 1_000, "2x2"), ("frames", 1_000, "4x4")]
+    assert all(0 < r["seconds"] < r["process_s"] and r["peak_mib"] > 0 for r in rows)
+    table = format_scale_table(rows).splitlines()
+    assert len(table) == 2 + len(rows) and "× memory" in table[1]

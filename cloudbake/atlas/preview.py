@@ -26,15 +26,18 @@ def _direction(azimuth_deg: float, elevation_deg: float) -> np.ndarray:
     return np.array([math.cos(el) * math.cos(az), math.sin(el), math.cos(el) * math.sin(az)])
 
 
-def _resize(image: np.ndarray, size: int) -> np.ndarray:
-    """Bilinear resample of a square image to size × size (texel centres aligned)."""
-    n = image.shape[0]
-    t = np.clip((np.arange(size) + 0.5) * n / size - 0.5, 0, n - 1)
-    i0 = np.floor(t).astype(int)
-    i1 = np.minimum(i0 + 1, n - 1)
-    w = (t - i0)[:, None]
-    rows = image[i0] * (1 - w)[:, :, None] + image[i1] * w[:, :, None]
-    return rows[:, i0] * (1 - w.T)[:, :, None] + rows[:, i1] * w.T[:, :, None]
+def resample_linear(image: np.ndarray, size: int) -> np.ndarray:
+    """(size, size, C): bilinear resampling on pixel centres (edges clamped), as a GPU magnifies."""
+    def axis(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x = np.clip((np.arange(size) + 0.5) * n / size - 0.5, 0.0, n - 1.0)
+        lo = np.floor(x).astype(int)
+        return lo, np.minimum(lo + 1, n - 1), (x - lo)
+
+    src = np.asarray(image, dtype=np.float64)
+    r0, r1, fr = axis(src.shape[0])
+    c0, c1, fc = axis(src.shape[1])
+    rows = src[r0] * (1 - fr)[:, None, None] + src[r1] * fr[:, None, None]
+    return rows[:, c0] * (1 - fc)[None, :, None] + rows[:, c1] * fc[None, :, None]
 
 
 def _sky(size: int) -> np.ndarray:
@@ -66,7 +69,7 @@ def _contact_sheet(atlas: np.ndarray, height: int) -> np.ndarray:
 def view_over_sky(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
                   size: int = VIEW_SIZE) -> np.ndarray:
     """(size, size, 3) linear: the impostor reconstructed for `direction`, over the sky."""
-    view = _resize(reconstruct(atlas, manifest, direction).astype(np.float64), size)
+    view = resample_linear(reconstruct(atlas, manifest, direction).astype(np.float64), size)
     return _over(view, _sky(size))
 
 

@@ -29,11 +29,14 @@ import numpy as np
 
 from cloudbake.atlas.images import downsample
 from cloudbake.atlas.manifest import build_manifest
+from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import plan_cloud, render_atlas
+from cloudbake.bake import render_atlas
+from cloudbake.bench.errors import radiance_errors, relative_rms
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
 from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.plan import plan_cloud
 from cloudbake.reference.transmittance import alpha_image
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
@@ -108,6 +111,7 @@ class SweepPlan:
     #: Model options judged by the path tracer too, at light_base(plan).
     models: tuple[tuple[str, ModelParams], ...] = (
         ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
+        ("calibrated", ModelParams.named("calibrated")),
     )
 
 
@@ -135,6 +139,7 @@ FULL = SweepPlan(
         ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
         ("harris, isotropic", ModelParams(phase="isotropic")),
         ("harris, ambient 0", ModelParams(ambient=0.0)),
+        ("calibrated", ModelParams.named("calibrated")),
     ),
     repeats=5,  # best of 5: steadier on a shared machine
 )
@@ -165,71 +170,6 @@ class SweepResult:
     rows: list[dict]  #: one per setting, keys COLUMNS (None where not applicable)
     notes: list[str] = field(default_factory=list)  #: what each error is against; what's missing
     plan: SweepPlan | None = None
-
-
-def pareto_front(times: Sequence[float | None], errors: Sequence[float | None]) -> list[int]:
-    """Indices of the points no other point beats on both time and error, fastest first.
-
-    A point is dominated when another is no slower and no less accurate and better in one;
-    points with a missing or non-finite value take no part.
-    """
-    valid = [i for i, (t, e) in enumerate(zip(times, errors, strict=True))
-             if t is not None and e is not None and np.isfinite(t) and np.isfinite(e)]
-    front: list[int] = []
-    best = np.inf
-    for i in sorted(valid, key=lambda i: (times[i], errors[i], i)):
-        if errors[i] < best:  # faster points all had larger errors
-            front.append(i)
-            best = errors[i]
-    return front
-
-
-def relative_rms(estimate: np.ndarray, reference: np.ndarray) -> float:
-    """‖estimate − reference‖ / ‖reference‖ over every element (float64)."""
-    ref = np.asarray(reference, dtype=np.float64)
-    diff = np.asarray(estimate, dtype=np.float64) - ref
-    return float(np.sqrt(np.sum(diff * diff) / np.sum(ref * ref)))
-
-
-def radiance_errors(images: Sequence[np.ndarray], references: Sequence[np.ndarray]) -> dict:
-    """RGB radiance against the references: relative RMS per view, the views weighing alike.
-
-    e_v(s) = ‖s·C_v − P_v‖ / ‖P_v‖ and each error is √(mean_v e_v²), for
-    - radiance_rel_rms: s = 1, the model's radiance as is;
-    - radiance_rel_rms_scaled: one exposure s for all views, the least-squares minimiser
-      s = Σ⟨C_v, P_v⟩/‖P_v‖² / Σ‖C_v‖²/‖P_v‖² (the Harris–Lastra model has its own radiance
-      scale; what remains is how light changes across the cloud and between views);
-    - radiance_rel_rms_view_scaled: an exposure per view (the picture's shape alone).
-    """
-    c = [np.asarray(i, np.float64)[..., :3].ravel() for i in images]
-    p = [np.asarray(r, np.float64)[..., :3].ravel() for r in references]
-    energy = np.array([pv @ pv for pv in p])
-    cp = np.array([cv @ pv for cv, pv in zip(c, p, strict=True)])
-    cc = np.array([cv @ cv for cv in c])
-    scale = float(np.sum(cp / energy) / np.sum(cc / energy)) if np.any(cc) else 0.0
-    per_view = np.divide(cp, cc, out=np.zeros_like(cp), where=cc > 0)
-
-    def error(scales: np.ndarray) -> float:
-        squared = [np.sum((s * cv - pv) ** 2) for s, cv, pv in zip(scales, c, p, strict=True)]
-        return float(np.sqrt(np.mean(np.array(squared) / energy)))
-
-    ones = np.ones(len(c))
-    return {"radiance_rel_rms": error(ones), "radiance_rel_rms_scaled": error(scale * ones),
-            "radiance_rel_rms_view_scaled": error(per_view), "exposure_scale": scale}
-
-
-def resample_linear(image: np.ndarray, size: int) -> np.ndarray:
-    """(size, size, C): bilinear resampling on pixel centres (edges clamped), as a GPU magnifies."""
-    def axis(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x = np.clip((np.arange(size) + 0.5) * n / size - 0.5, 0.0, n - 1.0)
-        lo = np.floor(x).astype(int)
-        return lo, np.minimum(lo + 1, n - 1), (x - lo)
-
-    src = np.asarray(image, dtype=np.float64)
-    r0, r1, fr = axis(src.shape[0])
-    c0, c1, fc = axis(src.shape[1])
-    rows = src[r0] * (1 - fr)[:, None, None] + src[r1] * fr[:, None, None]
-    return rows[:, c0] * (1 - fc)[None, :, None] + rows[:, c1] * fc[None, :, None]
 
 
 def view_directions(count: int, seed: int) -> np.ndarray:
@@ -421,6 +361,8 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
 def _radiance(ctx, references, cloud: Cloud, lights: list[Light], setting: LightSetting,
               params: ModelParams, repeats: int) -> dict:
     """The eye pass of the reference cloud under one setting, judged by the path tracer."""
+    # As a bake does (bake._read): the model's albedo where the cloud authored none.
+    cloud = replace(cloud, albedo=np.full(len(cloud), params.albedo))
     values, seconds = _light_values(ctx, cloud, lights, setting, repeats, params)
     eye = EyePass(ctx, cloud, lights, lit_colors(cloud, lights, values, params), params)
     try:
@@ -438,11 +380,8 @@ def _radiance(ctx, references, cloud: Cloud, lights: list[Light], setting: Light
 def radiance_measurements(ctx, plan: SweepPlan, cache_dir: str | Path | None
                           ) -> tuple[dict[str, dict], list[dict], str | None]:
     """(errors against the path tracer per light setting label, model rows, why not measured)."""
-    try:
-        from benchmarks import render_references as refs
-    except ImportError:
-        return {}, [], ("benchmarks/render_references.py is not importable (run from a source "
-                        "checkout)")
+    from cloudbake.reference import cache as refs
+
     references, why = refs.cached_references(cache_dir or refs.DEFAULT_CACHE)
     if why:
         return {}, [], why

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.bench.accuracy import SweepResult, pareto_front
+from cloudbake.bench.accuracy import SweepResult
+from cloudbake.bench.errors import pareto_front
 
 MISSING_CHART = "the chart needs matplotlib: pip install cloudbake[chart]"
 #: Use a log axis when the values span more than this ratio.

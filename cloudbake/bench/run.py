@@ -53,7 +53,8 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
 
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
-                   accuracy: bool = False, quick: bool = False, counts: list[int] | None = None,
+                   accuracy: bool = False, scale: bool = False, quick: bool = False,
+                   counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
@@ -61,7 +62,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
     cached path-traced references (default: the source checkout's .cache/references).
     """
-    everything = not (light_pass or bake or accuracy)
+    everything = not (light_pass or bake or accuracy or scale)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -83,6 +84,15 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["bake"] = row
         if folder:
             _write_csv(folder / "bake.csv", [row])
+    if scale or everything:
+        from cloudbake.bench.scale import bench_scale, format_scale_table
+
+        rows = (bench_scale((10_000, 20_000, 40_000), (4, 8), 10_000) if quick
+                else bench_scale())
+        echo(format_scale_table(rows))
+        results["scale"] = rows
+        if folder:
+            _write_csv(folder / "scale.csv", rows)
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,

@@ -47,11 +47,12 @@ def bake_peak(folder: Path, particles: int, frames: int = 2,
     if not stage.exists():
         run_cloudbake("generate", "cumulus", "-o", str(stage), "--particles", str(particles))
     out = folder / f"out_{particles}_{frames}"
-    seconds, peak = run_cloudbake("bake", str(stage), "-o", str(out), "--frames", str(frames),
-                                  "--overwrite", *settings)
+    process, peak = run_cloudbake("bake", str(stage), "-o", str(out), "--frames", str(frames),
+                                  "--overwrite", "--timings", *settings)
     report = json.loads((out / "report.json").read_text(encoding="utf-8"))
     return {"particles": report["clouds"][0]["particles"], "frames": f"{frames}x{frames}",
-            "seconds": seconds, "peak_mib": peak / 2**20}
+            "seconds": report["timings"]["total"], "process_s": process,
+            "peak_mib": peak / 2**20}
 
 
 def bench_scale(counts: tuple[int, ...] = (25_000, 50_000, 100_000, 200_000),
@@ -65,7 +66,8 @@ def bench_scale(counts: tuple[int, ...] = (25_000, 50_000, 100_000, 200_000),
 
 
 def format_scale_table(rows: list[dict]) -> str:
-    lines = ["scale benchmark (each bake in its own process; 32 px tiles, 64² light buffer)",
+    lines = ["scale benchmark (each bake in its own process; seconds: the bake's own, without "
+             "the process start; 32 px tiles, 64² light buffer)",
              "knob       particles  frames  seconds  peak MiB  × time  × memory"]
     previous: dict[str, dict] = {}
     for row in rows:
