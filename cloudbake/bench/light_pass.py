@@ -1,7 +1,8 @@
 """Light-pass benchmark: the exact method against the readback baseline (spec/quality.md).
 
-Both methods run in one process on the same cloud; their I_k are compared, and the table
-reports the largest relative difference next to the times.
+Both methods run in one process on the same cloud, the project generator's cumulus under its
+sun (as the bake benchmark uses); their I_k are compared, and the table reports the largest
+relative difference next to the times.
 """
 
 from __future__ import annotations
@@ -11,16 +12,17 @@ import time
 import moderngl
 import numpy as np
 
+from cloudbake.generate import generate
 from cloudbake.gl.context import renderer_info, shared_context
-from cloudbake.scene import Cloud, default_sun
+from cloudbake.scene import Cloud, Light
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
 
 
 def cumulus_cloud(count: int, seed: int = 0, size: float = 1000.0) -> Cloud:
-    """A cumulus-like test cloud: a few overlapping gaussian blobs, radii ≈ size/15.
+    """A small cumulus-like test cloud: a few overlapping gaussian blobs, radii ≈ size/15.
 
-    A local stand-in until the project's generator is available.
+    The benchmark uses the project's generator; tests use this for its size parameter.
     """
     rng = np.random.default_rng(seed)
     blobs = 5
@@ -33,9 +35,15 @@ def cumulus_cloud(count: int, seed: int = 0, size: float = 1000.0) -> Cloud:
     return Cloud.from_arrays("cumulus", positions, radii)
 
 
-def _timed(ctx: moderngl.Context, cloud: Cloud, params: ModelParams, method: str):
+def bench_scene(count: int, seed: int) -> tuple[Cloud, Light]:
+    """The generator's cumulus of `count` particles and its sun (cloudbake.generate)."""
+    clouds, lights = generate("cumulus", seed, count)
+    return clouds[0], lights[0]
+
+
+def _timed(ctx: moderngl.Context, scene: tuple[Cloud, Light], params: ModelParams, method: str):
     start = time.perf_counter()
-    result = light_pass(ctx, cloud, default_sun(), params, method)
+    result = light_pass(ctx, *scene, params, method)
     return result, time.perf_counter() - start
 
 
@@ -47,13 +55,13 @@ def bench_light_pass(
 ) -> list[dict]:
     """One row per particle count: round trips, seconds and speed-up of exact vs readback."""
     ctx = ctx or shared_context()
-    _timed(ctx, cumulus_cloud(64, seed), params, "exact")  # compile the shaders outside the timing
-    _timed(ctx, cumulus_cloud(64, seed), params, "readback")
+    _timed(ctx, bench_scene(64, seed), params, "exact")  # compile the shaders outside the timing
+    _timed(ctx, bench_scene(64, seed), params, "readback")
     rows = []
     for count in counts:
-        cloud = cumulus_cloud(count, seed)
-        exact, exact_s = _timed(ctx, cloud, params, "exact")
-        readback, readback_s = _timed(ctx, cloud, params, "readback")
+        scene = bench_scene(count, seed)
+        exact, exact_s = _timed(ctx, scene, params, "exact")
+        readback, readback_s = _timed(ctx, scene, params, "readback")
         difference = np.abs(exact.transmittance - readback.transmittance)
         rows.append(
             {
