@@ -1,12 +1,28 @@
 """The exact light pass: the sequential recurrence run on the device in one workgroup.
 
-Why not dependency levels: in a cumulus the read patches (side sqrt(γ)·d, up to 0.6 R) overlap
-most earlier splats, so even texel-exact read-after-write levels number 0.45–0.48 n at every
-buffer size (measured at 1k and 10k particles, L = 64…256); one round trip per level would be
-barely better than one per particle. Keeping the whole chain inside one compute workgroup costs
-a workgroup barrier per particle instead of a host round trip: one round trip in all.
-Sums are float32 over the texels, as the float light buffer holds them; I_k agree with the
-float64 oracle to float rounding (tests/test_shading_exact.py).
+Why one workgroup: in a cumulus the read patches (side sqrt(γ)·d, up to 0.6 R) overlap most
+earlier splats, so even texel-exact read-after-write dependency levels number 0.45–0.48 n at
+every buffer size (measured at 1k and 10k particles, L = 64…256); one round trip per level
+would be barely better than one per particle. Keeping the whole chain inside one compute
+workgroup of GROUP_SIZE invocations (one llvmpipe SIMD coroutine) costs a workgroup barrier per
+step instead of a host round trip: one round trip in all.
+
+Why block sums: on the generator's cumulus at L = 256 a read patch averages ~1800 texels and a
+splat box 100 (10k particles) or 26 (100k), so summing the patch texel by texel was 95% of the
+work. Beside the buffer the pass keeps sums over B-texel rows, columns and B × B blocks
+(light_blocks.py); a patch sum then takes ~130 look-ups: whole blocks, edge row and column
+runs, and the corner texels. After each splat the group recomputes, from the texels, the sums
+the splat's box touches. Per particle k, in light order:
+
+1. the group sums patch k from the block, run and texel images (each invocation a share);
+   the shares are added in a fixed order: I_k = Σ / area (spec/shading.md, "Light pass" 3);
+2. it splats particle k into the texels: dst = c·s + (1 − s)·dst;
+3. it recomputes the row and column sums over the box, then the block sums from the rows.
+
+A workgroup barrier separates the steps. Every sum is a float32 sum of non-negative terms
+recomputed from the current texels (never updated by differences), so I_k agree with the
+float64 oracle to float rounding (tests/test_shading_exact*.py). Device memory is the L²
+buffer and its sums plus one 64-byte record and one float per particle: linear in n.
 """
 
 from __future__ import annotations
@@ -17,9 +33,17 @@ import numpy as np
 from cloudbake.errors import CloudbakeError
 from cloudbake.gl.context import check_error, load_shader
 from cloudbake.shading.gl_programs import cached
+from cloudbake.shading.light_blocks import (
+    BLOCK,
+    BLOCK_SHIFT,
+    RECORD_ROW_SHIFT,
+    loop_steps,
+    padded_size,
+    particle_records,
+)
 from cloudbake.shading.light_upload import SortedParticles
 
-#: Invocations of the one workgroup: each sums 1/GROUP_SIZE of a patch and of a splat.
+#: Invocations of the one workgroup: each takes 1/GROUP_SIZE of every loop of a step.
 GROUP_SIZE = 8
 #: Mesa's llvmpipe quietly stops the loops of an invocation after 65535 iterations in all
 #: (its hang guard, LP_MAX_TGSI_LOOP_ITERATIONS; each loop's exit counts one too, measured): so
@@ -28,68 +52,79 @@ GROUP_SIZE = 8
 LOOP_BUDGET = 65535
 
 
-def dispatch_bounds(particles: SortedParticles, group: int = GROUP_SIZE) -> np.ndarray:
+def dispatch_bounds(
+    particles: SortedParticles, group: int = GROUP_SIZE, budget: int = LOOP_BUDGET
+) -> np.ndarray:
     """Light-order indices [b_0 = 0, b_1, …, n] of dispatches that keep every loop in budget."""
     n = len(particles)
-    patch = particles.patches.astype(np.int64)
-    box = particles.boxes.astype(np.int64)
-    patch_area = (patch[:, 1] - patch[:, 0]) * (patch[:, 3] - patch[:, 2])
-    box_area = (box[:, 1] - box[:, 0]) * (box[:, 3] - box[:, 2])
-    # Loop iterations one invocation runs for each particle: patch + exit, splat + exit, itself.
-    cost = -(-patch_area // group) - (-box_area // group) + 3
-    budget = LOOP_BUDGET - 16 - int(cost.max())
-    if budget <= 0:
+    cost = loop_steps(particles, group)
+    room = budget - 16 - int(cost.max())
+    if room <= 0:
         raise CloudbakeError(
             "the light buffer is too large for the exact light pass on this renderer "
-            f"(a read patch needs {int(cost.max())} loop steps of {LOOP_BUDGET}); "
+            f"(a particle needs {int(cost.max())} loop steps of {budget}); "
             "use a smaller light buffer or the slices method"
         )
     start_cost = np.cumsum(cost) - cost
-    chunk = start_cost // budget
+    chunk = start_cost // room
     firsts = np.flatnonzero(np.diff(chunk, prepend=-1))
     return np.append(firsts, n)
 
 
 def _program(ctx: moderngl.Context) -> moderngl.ComputeShader:
     source = load_shader(__file__, "light_exact.comp.glsl")
-    # The partial sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
-    total = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
-    defines = f"#define GROUP_SIZE {GROUP_SIZE}\n#define SUM_PARTIALS ({total})\n"
+    # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
+    partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
+    run = " + ".join(f"imageLoad(image, at + {i} * dir).r" for i in range(BLOCK))
+    defines = (
+        f"#define GROUP_SIZE {GROUP_SIZE}\n#define BLOCK_SHIFT {BLOCK_SHIFT}\n"
+        f"#define RECORD_ROW_SHIFT {RECORD_ROW_SHIFT}\n#define SUM_PARTIALS ({partials})\n"
+        f"#define SUM_RUN(image, at, dir) ({run})\n"
+    )
     source = source.replace("#version 430\n", "#version 430\n" + defines, 1)
     return cached(ctx, "light_exact", lambda: ctx.compute_shader(source))
 
 
+def _filled(ctx: moderngl.Context, width: int, height: int, value: float) -> moderngl.Texture:
+    data = np.full(width * height, value, dtype="f4")
+    return ctx.texture((width, height), 1, data.tobytes(), dtype="f4")
+
+
 def exact_light_pass(
-    ctx: moderngl.Context, particles: SortedParticles
+    ctx: moderngl.Context, particles: SortedParticles, *, budget: int = LOOP_BUDGET
 ) -> tuple[np.ndarray, int, int]:
-    """(I_k in light order, round trips = 1, sequential steps = n)."""
+    """(I_k in light order, round trips = 1, sequential steps = n).
+
+    `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
+    """
     n = len(particles)
-    size = particles.size
+    side = padded_size(particles.size)
+    blocks = side // BLOCK
     program = _program(ctx)
-    light = ctx.texture((size, size), 1, np.ones(size * size, dtype="f4").tobytes(), dtype="f4")
-    partial = ctx.texture((GROUP_SIZE, 1), 1, dtype="f4")
-    buffers = [
-        ctx.buffer(particles.patches.tobytes()),
-        ctx.buffer(particles.splats.tobytes()),
-        ctx.buffer(particles.boxes.tobytes()),
-        ctx.buffer(particles.colour_factor.tobytes()),
-        ctx.buffer(reserve=4 * n),
+    records = particle_records(particles)
+    images = [
+        _filled(ctx, side, side, 1.0),  # the light buffer, cleared to I0 = 1
+        _filled(ctx, blocks, side, float(BLOCK)),  # its row sums
+        _filled(ctx, side, blocks, float(BLOCK)),  # its column sums
+        _filled(ctx, blocks, blocks, float(BLOCK * BLOCK)),  # its block sums
+        ctx.texture((GROUP_SIZE, 1), 1, dtype="f4"),
+        ctx.texture((records.shape[1], records.shape[0]), 4, records.tobytes(), dtype="i4"),
     ]
+    transmittance = ctx.buffer(reserve=4 * n)
     try:
-        light.bind_to_image(0, read=True, write=True)
-        partial.bind_to_image(1, read=True, write=True)
-        for binding, buffer in enumerate(buffers, start=1):
-            buffer.bind_to_storage_buffer(binding)
-        bounds = dispatch_bounds(particles)
+        for unit, image in enumerate(images):
+            image.bind_to_image(unit, read=True, write=unit < len(images) - 1)
+        transmittance.bind_to_storage_buffer(1)
+        bounds = dispatch_bounds(particles, budget=budget)
         for first, last in zip(bounds[:-1], bounds[1:], strict=True):
             program["u_first"] = int(first)
             program["u_count"] = int(last - first)
             program.run(1)
             ctx.memory_barrier(moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
         ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
-        values = np.frombuffer(buffers[-1].read(), dtype="f4").astype(np.float64)
+        values = np.frombuffer(transmittance.read(), dtype="f4").astype(np.float64)
         check_error(ctx, "the exact light pass")
     finally:
-        for obj in (light, partial, *buffers):
+        for obj in (*images, transmittance):
             obj.release()
     return values, 1, n
