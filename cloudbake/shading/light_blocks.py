@@ -1,20 +1,22 @@
-"""Block sums of the light buffer for the exact light pass, as plain numpy (no GL).
+"""The light buffer with its run and block sums, as the exact light pass keeps it (no GL here).
 
-The exact pass (light_exact.py) keeps, beside the L × L light buffer T, three images of sums
-over B-texel runs (B = BLOCK, a power of two; the buffer is padded to Lp, a multiple of B):
+Beside the L × L light buffer T (padded to Lp, a multiple of the block side B = 2^BLOCK_SHIFT)
+the exact pass (light_exact.py) keeps, in ONE float32 image of (Lp + K)² texels, K = Lp / B:
 
-- row sums     R(m, j) = Σ_{i<B} T(B·m + i, j)        (Lp/B × Lp)
-- column sums  C(i, n) = Σ_{j<B} T(i, B·n + j)        (Lp × Lp/B)
-- block sums   S(m, n) = Σ_{j<B} R(m, B·n + j)        (Lp/B × Lp/B)
+    T(i, j)                                 at (i, j)            the light buffer
+    R(m, j) = Σ_{t<B} T(B·m + t, j)         at (Lp + m, j)       row runs
+    C(i, n) = Σ_{t<B} T(i, B·n + t)         at (i, Lp + n)       column runs
+    S(m, n) = Σ_{t<B} R(m, B·n + t)         at (Lp + m, Lp + n)  B × B blocks
 
-A read patch [x0, x1) × [y0, y1) splits along each axis into edge runs and the whole blocks
-between them (`split`): whole blocks × whole blocks come from S, edge columns beside whole
-block rows from C, edge rows over whole block columns from R, and only the four corners from
-T. Every sum is of non-negative terms, recomputed from the texels after each splat (never
-updated by differences), so it carries float32 rounding only.
+A read patch [x0, x1) × [y0, y1) splits along each axis into its whole blocks and the edge
+texels beside them (`split`): whole × whole comes from S, edge columns × whole block rows from
+C, whole block columns × edge rows from R, and edge × edge (the corners) from T. All four are
+look-ups into the one image, so the shader sums a patch in one loop. Every sum has
+non-negative terms and is recomputed from the texels after each splat, never updated by
+differences: it carries float32 rounding only.
 
-This module mirrors the shader's loop counts (llvmpipe stops an invocation after 65535 loop
-iterations) and packs the per-particle record the shader reads.
+This module also mirrors the shader's loop counts (llvmpipe stops an invocation after 65535
+loop iterations) and packs the per-particle records the shader reads.
 """
 
 from __future__ import annotations
@@ -23,31 +25,39 @@ import numpy as np
 
 from cloudbake.shading.light_upload import SortedParticles
 
-#: log2 of the block side B, and B: 8 minimised patch + upkeep loop steps on the generator's
-#: cumulus at 10k and 100k particles (a model of 4, 8, 16; measured 8 fastest of 4 and 8).
-BLOCK_SHIFT = 3
+#: log2 of the block side B. 4 and 8 measured alike at 10k, 4 faster at 100k particles.
+BLOCK_SHIFT = 2
 BLOCK = 1 << BLOCK_SHIFT
 #: log2 of the particles per row of the record image (4 rgba32i texels per particle).
 RECORD_ROW_SHIFT = 10
 
 
 def padded_size(size: int, block: int = BLOCK) -> int:
-    """Lp: the light buffer side rounded up to whole blocks."""
+    """Lp: the light buffer's side rounded up to whole blocks."""
     return -(-int(size) // block) * block
 
 
+def initial_atlas(size: int, block: int = BLOCK) -> np.ndarray:
+    """The (Lp + K)² image [row j, column i] for a buffer cleared to I0 = 1, with its sums."""
+    side = padded_size(size, block)
+    atlas = np.full((side + side // block,) * 2, float(block), dtype=np.float32)
+    atlas[:side, :side] = 1.0
+    atlas[side:, side:] = float(block * block)
+    return atlas
+
+
 def split(lo: np.ndarray, hi: np.ndarray, block: int = BLOCK):
-    """(mid0, mid1, first block, blocks): [lo, hi)'s whole blocks [mid0, mid1); none: both = hi."""
+    """(mid0, mid1, first, count): the whole blocks of [lo, hi) span [mid0, mid1) = blocks
+    first … first + count − 1; with none, mid0 = mid1 = hi (every texel is an edge texel)."""
     first = -(-lo // block)
     last = hi // block
     whole = last > first
-    mid0 = np.where(whole, first * block, hi)
-    mid1 = np.where(whole, last * block, hi)
-    return mid0, mid1, first, np.where(whole, last - first, 0)
+    return (np.where(whole, first * block, hi), np.where(whole, last * block, hi), first,
+            np.where(whole, last - first, 0))
 
 
 def touched(lo: np.ndarray, hi: np.ndarray, block: int = BLOCK):
-    """(first run, runs) of the B-aligned runs that [lo, hi) overlaps (none if empty)."""
+    """(first, count) of the B-aligned runs that [lo, hi) overlaps (count 0 if it is empty)."""
     first = lo // block
     return first, np.where(hi > lo, (hi - 1) // block - first + 1, 0)
 
@@ -64,24 +74,26 @@ def patch_terms(patches: np.ndarray, block: int = BLOCK) -> dict[str, np.ndarray
 
 
 def upkeep_terms(boxes: np.ndarray, block: int = BLOCK) -> dict[str, np.ndarray]:
-    """Per splat box, the texels it splats and the row, column and block sums it recomputes."""
+    """Per splat box, the row runs it splats (and sums), then the column runs and blocks."""
     i0, i1, j0, j1 = (boxes[:, c].astype(np.int64) for c in range(4))
     _, runs_x = touched(i0, i1, block)
     _, runs_y = touched(j0, j1, block)
-    return {"splat": (i1 - i0) * (j1 - j0), "row_sums": runs_x * (j1 - j0),
-            "column_sums": (i1 - i0) * runs_y, "block_sums": runs_x * runs_y}
+    return {"row_runs": runs_x * (j1 - j0), "columns_and_blocks": (i1 - i0 + runs_x) * runs_y}
 
 
 def loop_steps(particles: SortedParticles, group: int, block: int = BLOCK) -> np.ndarray:
-    """Loop iterations one invocation runs per particle: each loop's steps + its exit, + 1."""
+    """Loop iterations one invocation runs per particle: each loop's steps + its exit, + 1.
+
+    The shader's loops, one per particle each: four for the patch (one per kind of look-up),
+    the splat by row runs, the column runs and blocks; and the particle loop itself.
+    """
     terms = [*patch_terms(particles.patches, block).values(),
              *upkeep_terms(particles.boxes, block).values()]
-    steps = sum(-(-t // group) + 1 for t in terms)
-    return steps + 1  # the particle loop itself
+    return sum(-(-t // group) + 1 for t in terms) + 1
 
 
 def particle_records(particles: SortedParticles) -> np.ndarray:
-    """(rows, 4·W, 4) int32: per particle the patch, the box, the splat and the colour factor.
+    """(rows, 4·W, 4) int32: per particle its patch, box, splat and colour factor.
 
     Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT, or n if
     fewer); floats are stored as their bits. An image, because llvmpipe loads a vec4 from an

@@ -1,22 +1,21 @@
 #version 430
 // The exact light pass (spec/shading.md, "Light pass" 3) as ONE workgroup that walks the particles
-// in light order: the group sums each read patch from block sums, splats the particle, then
-// recomputes the sums its splat changed (light_exact.py and light_blocks.py say why and how).
-// light_exact.py prepends GROUP_SIZE, BLOCK_SHIFT, RECORD_ROW_SHIFT, SUM_PARTIALS and
-// SUM_RUN(image, at, dir): the sum of BLOCK texels from `at` along `dir`, unrolled.
+// in light order: the group sums each read patch from the buffer's block and run sums, splats the
+// particle, then recomputes the sums its splat changed (light_exact.py, light_blocks.py).
+// light_exact.py prepends GROUP_SIZE, BLOCK_SHIFT, PADDED (Lp), RECORD_ROW_SHIFT, SUM_PARTIALS and
+// SUM_RUN(at, dir): the sum of BLOCK atlas texels from `at` along `dir`, and SPLAT_RUN(at):
+// the sum of splat_texel over BLOCK texels from `at` along a row, both unrolled in order.
 layout(local_size_x = GROUP_SIZE) in;
 
 #define BLOCK (1 << BLOCK_SHIFT)
 
-// Images, not SSBOs: llvmpipe loads images several times faster.
-layout(r32f, binding = 0) coherent uniform image2D u_light;         // T(i, j)
-layout(r32f, binding = 1) coherent uniform image2D u_row_sums;      // R(m, j)
-layout(r32f, binding = 2) coherent uniform image2D u_column_sums;   // C(i, n)
-layout(r32f, binding = 3) coherent uniform image2D u_block_sums;    // S(m, n)
+// T, R, C and S in one image (light_blocks.py): an image, not an SSBO, as llvmpipe loads images
+// several times faster.
+layout(r32f, binding = 0) coherent uniform image2D u_atlas;
 // Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.
-layout(r32f, binding = 4) coherent uniform image2D u_partial;
+layout(r32f, binding = 1) coherent uniform image2D u_partial;
 // Per particle, 4 texels: patch x0 x1 y0 y1, box i0 i1 j0 j1, splat x y ρ opacity, colour.
-layout(rgba32i, binding = 5) readonly uniform iimage2D u_records;
+layout(rgba32i, binding = 2) readonly uniform iimage2D u_records;
 
 layout(std430, binding = 1) writeonly buffer Transmittance { float transmittance[]; };
 
@@ -28,21 +27,26 @@ ivec4 record(int k, int part) {
     return imageLoad(u_records, ivec2(4 * (k & row_mask) + part, k >> RECORD_ROW_SHIFT));
 }
 
-// Walk cells lid, lid + G, lid + 2G, … of a width-wide grid in row-major order from (0, 0):
-// one step is G / width rows and G % width columns, so no division per cell.
-struct Walk { ivec2 at; int dr; int dc; int width; };
-
-// q = a / b for small non-negative ints by a float division (llvmpipe scalarises integer
-// division); the +0.5 keeps it exact under the ~2 ulp divisions of GPUs.
+// a / b for small non-negative ints by a float division (llvmpipe scalarises integer division);
+// the +0.5 keeps it exact under the ~2 ulp divisions of GPUs.
 int quotient(int a, int b) {
     return int((float(a) + 0.5) / float(b));
 }
 
+// (x, y) of cell `index` of a width-wide grid in row-major order.
+ivec2 cell(int index, int width) {
+    int y = quotient(index, max(width, 1));
+    return ivec2(index - y * width, y);
+}
+
+// Walk cells lid, lid + G, lid + 2G, … of a width-wide grid from (0, 0) in row-major order:
+// one step is G / width rows and G % width columns, so no division per cell.
+struct Walk { ivec2 at; int dr; int dc; int width; };
+
 Walk start(int lid, int width) {
     Walk w;
     w.width = max(width, 1);
-    int row = quotient(lid, w.width);
-    w.at = ivec2(lid - row * w.width, row);
+    w.at = cell(lid, w.width);
     w.dr = quotient(GROUP_SIZE, w.width);
     w.dc = GROUP_SIZE - w.dr * w.width;
     return w;
@@ -67,12 +71,13 @@ ivec4 split(int lo, int hi) {
     return ivec4(first << BLOCK_SHIFT, last << BLOCK_SHIFT, first, last - first);
 }
 
-// The e-th coordinate of the edge runs [lo, mid0) then [mid1, hi).
+// The e-th coordinate of the edge texels [lo, mid0) then [mid1, hi).
 int edge(int e, int lo, ivec4 s) {
     return lo + e + (e >= s.x - lo ? s.y - s.x : 0);
 }
 
-// Σ T over the patch [p.x, p.y) × [p.z, p.w): this invocation's share (light_blocks.py).
+// This invocation's share of Σ T over the patch [p.x, p.y) × [p.z, p.w): one look-up per cell
+// of blocks (whole × whole), columns (edge × whole), rows (whole × edge), texels (edge × edge).
 float patch_sum(int lid, ivec4 p) {
     ivec4 sx = split(p.x, p.y);
     ivec4 sy = split(p.z, p.w);
@@ -81,39 +86,24 @@ float patch_sum(int lid, ivec4 p) {
     float acc = 0.0;
     Walk w = start(lid, sx.w);
     for (int idx = lid; idx < sx.w * sy.w; idx += GROUP_SIZE) {
-        acc += imageLoad(u_block_sums, ivec2(sx.z, sy.z) + step(w)).r;
+        acc += imageLoad(u_atlas, ivec2(PADDED + sx.z, PADDED + sy.z) + step(w)).r;
     }
     w = start(lid, edge_w);
     for (int idx = lid; idx < edge_w * sy.w; idx += GROUP_SIZE) {
         ivec2 t = step(w);
-        acc += imageLoad(u_column_sums, ivec2(edge(t.x, p.x, sx), sy.z + t.y)).r;
+        acc += imageLoad(u_atlas, ivec2(edge(t.x, p.x, sx), PADDED + sy.z + t.y)).r;
     }
     w = start(lid, sx.w);
     for (int idx = lid; idx < sx.w * edge_h; idx += GROUP_SIZE) {
         ivec2 t = step(w);
-        acc += imageLoad(u_row_sums, ivec2(sx.z + t.x, edge(t.y, p.z, sy))).r;
+        acc += imageLoad(u_atlas, ivec2(PADDED + sx.z + t.x, edge(t.y, p.z, sy))).r;
     }
     w = start(lid, edge_w);
     for (int idx = lid; idx < edge_w * edge_h; idx += GROUP_SIZE) {
         ivec2 t = step(w);
-        acc += imageLoad(u_light, ivec2(edge(t.x, p.x, sx), edge(t.y, p.z, sy))).r;
+        acc += imageLoad(u_atlas, ivec2(edge(t.x, p.x, sx), edge(t.y, p.z, sy))).r;
     }
     return acc;
-}
-
-// dst = c·s + (1 − s)·dst at texel centres with f = r/ρ < 1 (spec/shading.md, "Light pass" 3).
-void splat(int lid, ivec4 b, vec4 sp, float colour) {
-    int width = b.y - b.x;
-    Walk w = start(lid, width);
-    for (int idx = lid; idx < width * (b.w - b.z); idx += GROUP_SIZE) {
-        ivec2 t = ivec2(b.x, b.z) + step(w);
-        float f = length(vec2(t) + 0.5 - sp.xy) / sp.z;
-        if (f < 1.0) {
-            float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
-            float dst = imageLoad(u_light, t).r;
-            imageStore(u_light, t, vec4(colour * s + (1.0 - s) * dst));
-        }
-    }
 }
 
 // The BLOCK-aligned runs that [lo, hi) overlaps: (first, count).
@@ -122,35 +112,43 @@ ivec2 touched(int lo, int hi) {
     return ivec2(first, hi > lo ? ((hi - 1) >> BLOCK_SHIFT) - first + 1 : 0);
 }
 
-// R and C over the box's rows and columns, from the splatted texels.
-void update_run_sums(int lid, ivec4 b) {
-    ivec2 mx = touched(b.x, b.y);
-    ivec2 my = touched(b.z, b.w);
-    int height = b.w - b.z;
-    int width = b.y - b.x;
-    Walk w = start(lid, mx.y);
-    for (int idx = lid; idx < mx.y * height; idx += GROUP_SIZE) {
-        ivec2 r = ivec2(mx.x, b.z) + step(w);
-        float sum = SUM_RUN(u_light, ivec2(r.x << BLOCK_SHIFT, r.y), ivec2(1, 0));
-        imageStore(u_row_sums, r, vec4(sum));
+// The splat at texel t, dst = c·s + (1 − s)·dst where t is in the box and its centre has
+// f = r/ρ < 1 (spec/shading.md, "Light pass" 3): its new value.
+float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
+    float f = length(vec2(t) + 0.5 - sp.xy) / sp.z;
+    float dst = imageLoad(u_atlas, t).r;
+    if (f < 1.0 && t.x >= b.x && t.x < b.y) {
+        float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
+        dst = colour * s + (1.0 - s) * dst;
+        imageStore(u_atlas, t, vec4(dst));
     }
-    w = start(lid, width);
-    for (int idx = lid; idx < width * my.y; idx += GROUP_SIZE) {
-        ivec2 c = ivec2(b.x, my.x) + step(w);
-        float sum = SUM_RUN(u_light, ivec2(c.x, c.y << BLOCK_SHIFT), ivec2(0, 1));
-        imageStore(u_column_sums, c, vec4(sum));
+    return dst;
+}
+
+// The splat, one row run of the box per cell, and that run's new sum R.
+void splat_rows(int lid, ivec4 b, vec4 sp, float colour) {
+    ivec2 mx = touched(b.x, b.y);
+    Walk w = start(lid, mx.y);
+    for (int idx = lid; idx < mx.y * (b.w - b.z); idx += GROUP_SIZE) {
+        ivec2 run = ivec2(mx.x, b.z) + step(w);
+        float sum = SPLAT_RUN(ivec2(run.x << BLOCK_SHIFT, run.y));  // Σ in order, unrolled
+        imageStore(u_atlas, ivec2(PADDED + run.x, run.y), vec4(sum));
     }
 }
 
-// S over the box's blocks, from the fresh row sums.
-void update_block_sums(int lid, ivec4 b) {
+// C over the box's columns and S over its blocks (from the fresh R): both are a sum of BLOCK
+// texels up a column X from row BLOCK·n, stored at (X, PADDED + n).
+void update_columns(int lid, ivec4 b) {
     ivec2 mx = touched(b.x, b.y);
     ivec2 my = touched(b.z, b.w);
-    Walk w = start(lid, mx.y);
-    for (int idx = lid; idx < mx.y * my.y; idx += GROUP_SIZE) {
-        ivec2 m = ivec2(mx.x, my.x) + step(w);
-        float sum = SUM_RUN(u_row_sums, ivec2(m.x, m.y << BLOCK_SHIFT), ivec2(0, 1));
-        imageStore(u_block_sums, m, vec4(sum));
+    int width = b.y - b.x;
+    Walk w = start(lid, width + mx.y);
+    for (int idx = lid; idx < (width + mx.y) * my.y; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < width ? b.x + c.x : PADDED + mx.x + c.x - width;
+        int n = my.x + c.y;
+        float sum = SUM_RUN(ivec2(x, n << BLOCK_SHIFT), ivec2(0, 1));
+        imageStore(u_atlas, ivec2(x, PADDED + n), vec4(sum));
     }
 }
 
@@ -159,7 +157,11 @@ void main() {
     for (int k = u_first; k < u_first + u_count; ++k) {
         // I_k: the mean over the read patch.
         ivec4 p = record(k, 0);
+#ifndef SKIP_PATCH
         imageStore(u_partial, ivec2(lid, 0), vec4(patch_sum(lid, p)));
+#else
+        imageStore(u_partial, ivec2(lid, 0), vec4(1.0));
+#endif
         memoryBarrierImage();
         barrier();
         float intensity = SUM_PARTIALS / float((p.y - p.x) * (p.w - p.z));
@@ -168,13 +170,14 @@ void main() {
         }
         ivec4 b = record(k, 1);
         float colour = intBitsToFloat(record(k, 3).x) * intensity;
-        splat(lid, b, intBitsToFloat(record(k, 2)), colour);
+#ifndef SKIP_SPLAT
+        splat_rows(lid, b, intBitsToFloat(record(k, 2)), colour);
+#endif
         memoryBarrierImage();
         barrier();
-        update_run_sums(lid, b);
-        memoryBarrierImage();
-        barrier();
-        update_block_sums(lid, b);
+#ifndef SKIP_COLUMNS
+        update_columns(lid, b);
+#endif
         memoryBarrierImage();
         barrier();
     }

@@ -37,6 +37,7 @@ from cloudbake.shading.light_blocks import (
     BLOCK,
     BLOCK_SHIFT,
     RECORD_ROW_SHIFT,
+    initial_atlas,
     loop_steps,
     padded_size,
     particle_records,
@@ -71,23 +72,28 @@ def dispatch_bounds(
     return np.append(firsts, n)
 
 
-def _program(ctx: moderngl.Context) -> moderngl.ComputeShader:
+#: Steps of the shader that a profile may leave out (light_exact_profile.py), as SKIP_<name>.
+STAGES = ("PATCH", "SPLAT", "COLUMNS")
+
+
+def _program(
+    ctx: moderngl.Context, padded: int, skip: tuple[str, ...] = ()
+) -> moderngl.ComputeShader:
     source = load_shader(__file__, "light_exact.comp.glsl")
     # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
     partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
-    run = " + ".join(f"imageLoad(image, at + {i} * dir).r" for i in range(BLOCK))
+    run = " + ".join(f"imageLoad(u_atlas, (at) + {i} * (dir)).r" for i in range(BLOCK))
+    texel = "splat_texel((at) + ivec2({}, 0), b, sp, colour)"
+    splat_run = " + ".join(texel.format(i) for i in range(BLOCK))
     defines = (
         f"#define GROUP_SIZE {GROUP_SIZE}\n#define BLOCK_SHIFT {BLOCK_SHIFT}\n"
-        f"#define RECORD_ROW_SHIFT {RECORD_ROW_SHIFT}\n#define SUM_PARTIALS ({partials})\n"
-        f"#define SUM_RUN(image, at, dir) ({run})\n"
-    )
+        f"#define PADDED {padded}\n#define RECORD_ROW_SHIFT {RECORD_ROW_SHIFT}\n"
+        f"#define SUM_PARTIALS ({partials})\n#define SUM_RUN(at, dir) ({run})\n"
+        f"#define SPLAT_RUN(at) ({splat_run})\n"
+    ) + "".join(f"#define SKIP_{stage}\n" for stage in skip)
     source = source.replace("#version 430\n", "#version 430\n" + defines, 1)
-    return cached(ctx, "light_exact", lambda: ctx.compute_shader(source))
-
-
-def _filled(ctx: moderngl.Context, width: int, height: int, value: float) -> moderngl.Texture:
-    data = np.full(width * height, value, dtype="f4")
-    return ctx.texture((width, height), 1, data.tobytes(), dtype="f4")
+    key = f"light_exact_{padded}" + "".join(skip)
+    return cached(ctx, key, lambda: ctx.compute_shader(source))
 
 
 def exact_light_pass(
@@ -97,16 +103,23 @@ def exact_light_pass(
 
     `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
     """
+    return run_exact_shader(ctx, particles, budget=budget)
+
+
+def run_exact_shader(
+    ctx: moderngl.Context,
+    particles: SortedParticles,
+    *,
+    budget: int = LOOP_BUDGET,
+    skip: tuple[str, ...] = (),
+) -> tuple[np.ndarray, int, int]:
+    """exact_light_pass, leaving out the STAGES in `skip` (wrong I_k: for timing them only)."""
     n = len(particles)
-    side = padded_size(particles.size)
-    blocks = side // BLOCK
-    program = _program(ctx)
+    program = _program(ctx, padded_size(particles.size), tuple(sorted(skip)))
+    atlas = initial_atlas(particles.size)
     records = particle_records(particles)
     images = [
-        _filled(ctx, side, side, 1.0),  # the light buffer, cleared to I0 = 1
-        _filled(ctx, blocks, side, float(BLOCK)),  # its row sums
-        _filled(ctx, side, blocks, float(BLOCK)),  # its column sums
-        _filled(ctx, blocks, blocks, float(BLOCK * BLOCK)),  # its block sums
+        ctx.texture(atlas.shape[::-1], 1, atlas.tobytes(), dtype="f4"),
         ctx.texture((GROUP_SIZE, 1), 1, dtype="f4"),
         ctx.texture((records.shape[1], records.shape[0]), 4, records.tobytes(), dtype="i4"),
     ]
