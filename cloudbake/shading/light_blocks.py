@@ -46,50 +46,54 @@ def initial_atlas(size: int, block: int = BLOCK) -> np.ndarray:
     return atlas
 
 
-def split(lo: np.ndarray, hi: np.ndarray, block: int = BLOCK):
+def split(lo: np.ndarray, hi: np.ndarray, shift: int = BLOCK_SHIFT):
     """(mid0, mid1, first, count): the whole blocks of [lo, hi) span [mid0, mid1) = blocks
     first … first + count − 1; with none, mid0 = mid1 = hi (every texel is an edge texel)."""
-    first = -(-lo // block)
-    last = hi // block
+    first = (lo + ((1 << shift) - 1)) >> shift
+    last = hi >> shift
     whole = last > first
-    return (np.where(whole, first * block, hi), np.where(whole, last * block, hi), first,
+    return (np.where(whole, first << shift, hi), np.where(whole, last << shift, hi), first,
             np.where(whole, last - first, 0))
 
 
-def touched(lo: np.ndarray, hi: np.ndarray, block: int = BLOCK):
+def touched(lo: np.ndarray, hi: np.ndarray, shift: int = BLOCK_SHIFT):
     """(first, count) of the B-aligned runs that [lo, hi) overlaps (count 0 if it is empty)."""
-    first = lo // block
-    return first, np.where(hi > lo, (hi - 1) // block - first + 1, 0)
+    first = lo >> shift
+    return first, np.where(hi > lo, ((hi - 1) >> shift) - first + 1, 0)
 
 
-def patch_terms(patches: np.ndarray, block: int = BLOCK) -> dict[str, np.ndarray]:
+def patch_terms(patches: np.ndarray, shift: int = BLOCK_SHIFT) -> dict[str, np.ndarray]:
     """Per patch, the look-ups of each kind its sum takes: blocks, columns, rows, texels."""
-    x0, x1, y0, y1 = (patches[:, c].astype(np.int64) for c in range(4))
-    mx0, mx1, _, bx = split(x0, x1, block)
-    my0, my1, _, by = split(y0, y1, block)
+    x0, x1, y0, y1 = patches.T
+    mx0, mx1, _, bx = split(x0, x1, shift)
+    my0, my1, _, by = split(y0, y1, shift)
     edge_w = (x1 - x0) - (mx1 - mx0)
     edge_h = (y1 - y0) - (my1 - my0)
     return {"blocks": bx * by, "columns": edge_w * by, "rows": bx * edge_h,
             "texels": edge_w * edge_h}
 
 
-def upkeep_terms(boxes: np.ndarray, block: int = BLOCK) -> dict[str, np.ndarray]:
+def upkeep_terms(boxes: np.ndarray, shift: int = BLOCK_SHIFT) -> dict[str, np.ndarray]:
     """Per splat box, the row runs it splats (and sums), then the column runs and blocks."""
-    i0, i1, j0, j1 = (boxes[:, c].astype(np.int64) for c in range(4))
-    _, runs_x = touched(i0, i1, block)
-    _, runs_y = touched(j0, j1, block)
+    i0, i1, j0, j1 = boxes.T
+    _, runs_x = touched(i0, i1, shift)
+    _, runs_y = touched(j0, j1, shift)
     return {"row_runs": runs_x * (j1 - j0), "columns_and_blocks": (i1 - i0 + runs_x) * runs_y}
 
 
-def loop_steps(particles: SortedParticles, group: int, block: int = BLOCK) -> np.ndarray:
-    """Loop iterations one invocation runs per particle: each loop's steps + its exit, + 1.
+def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT) -> np.ndarray:
+    """Loop iterations (int64) one invocation runs per particle: each loop's steps + its exit.
 
     The shader's loops, one per particle each: four for the patch (one per kind of look-up),
-    the splat by row runs, the column runs and blocks; and the particle loop itself.
+    the splat by row runs, the column runs and blocks; and the particle loop itself (+1). The
+    texel coordinates are < 2^15, so every term fits the int32 the records hold.
     """
-    terms = [*patch_terms(particles.patches, block).values(),
-             *upkeep_terms(particles.boxes, block).values()]
-    return sum(-(-t // group) + 1 for t in terms) + 1
+    terms = [*patch_terms(particles.patches, shift).values(),
+             *upkeep_terms(particles.boxes, shift).values()]
+    steps = np.full(len(particles), len(terms) + 1, dtype=np.int64)
+    for term in terms:
+        steps += (term + (group - 1)) // group
+    return steps
 
 
 def particle_records(particles: SortedParticles) -> np.ndarray:
@@ -102,9 +106,11 @@ def particle_records(particles: SortedParticles) -> np.ndarray:
     n = len(particles)
     per_row = min(1 << RECORD_ROW_SHIFT, max(n, 1))
     rows = -(-max(n, 1) // per_row)
-    records = np.zeros((rows * per_row, 4, 4), dtype=np.int32)
+    records = np.empty((rows * per_row, 4, 4), dtype=np.int32)
     records[:n, 0] = particles.patches
     records[:n, 1] = particles.boxes
-    records[:n, 2] = particles.splats.astype(np.float32).view(np.int32)
-    records[:n, 3, 0] = particles.colour_factor.astype(np.float32).view(np.int32)
+    records[:n, 2] = particles.splats.view(np.int32)
+    records[:n, 3, 0] = particles.colour_factor.view(np.int32)
+    records[:n, 3, 1:] = 0
+    records[n:] = 0
     return records.reshape(rows, per_row * 4, 4)
