@@ -99,13 +99,15 @@ def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT)
 def particle_records(particles: SortedParticles) -> np.ndarray:
     """(rows, 4·W, 4) int32: per particle its patch, box, splat and colour factor.
 
-    Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT, or n if
-    fewer); floats are stored as their bits. An image, because llvmpipe loads a vec4 from an
-    SSBO ~15× slower than from an image.
+    Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT); floats are
+    stored as their bits. An image, because llvmpipe loads a vec4 from an SSBO ~15× slower
+    than from an image. Its rows are a power of two (under 2× the n needed, so memory stays
+    linear in n): llvmpipe compiles a shader variant per power-of-two-ness of each image's
+    sides (~0.3 s each), so every cloud then shares one.
     """
     n = len(particles)
-    per_row = min(1 << RECORD_ROW_SHIFT, max(n, 1))
-    rows = -(-max(n, 1) // per_row)
+    per_row = 1 << RECORD_ROW_SHIFT
+    rows = 1 << (max(-(-n // per_row), 1) - 1).bit_length()
     records = np.empty((rows * per_row, 4, 4), dtype=np.int32)
     records[:n, 0] = particles.patches
     records[:n, 1] = particles.boxes
