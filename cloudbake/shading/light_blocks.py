@@ -81,6 +81,21 @@ def upkeep_terms(boxes: np.ndarray, shift: int = BLOCK_SHIFT) -> dict[str, np.nd
     return {"row_runs": runs_x * (j1 - j0), "columns_and_blocks": (i1 - i0 + runs_x) * runs_y}
 
 
+def tight_boxes(particles: SortedParticles) -> np.ndarray:
+    """(n, 4) int32 splat boxes i0, i1, j0, j1 without splat_boxes' spare lower row and column.
+
+    splat_boxes starts at floor(c − ρ − ½), whose texel centre lies ρ or more from the splat
+    centre c (f ≥ 1, never splatted): starting one later drops ~20% of a small splat's box.
+    """
+    boxes = particles.boxes.copy()
+    size = particles.size
+    for lo, hi, axis in ((0, 1, 0), (2, 3, 1)):
+        centre = particles.splats[:, axis].astype(np.float64)
+        start = np.floor(centre - particles.splats[:, 2] - 0.5) + 1.0
+        boxes[:, lo] = np.minimum(np.clip(start, 0, size).astype(np.int32), boxes[:, hi])
+    return boxes
+
+
 def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT) -> np.ndarray:
     """Loop iterations (int64) one invocation runs per particle: each loop's steps + its exit.
 
@@ -89,7 +104,7 @@ def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT)
     texel coordinates are < 2^15, so every term fits the int32 the records hold.
     """
     terms = [*patch_terms(particles.patches, shift).values(),
-             *upkeep_terms(particles.boxes, shift).values()]
+             *upkeep_terms(tight_boxes(particles), shift).values()]
     steps = np.full(len(particles), len(terms) + 1, dtype=np.int64)
     for term in terms:
         steps += (term + (group - 1)) // group
@@ -97,7 +112,7 @@ def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT)
 
 
 def particle_records(particles: SortedParticles) -> np.ndarray:
-    """(rows, 4·W, 4) int32: per particle its patch, box, splat and colour factor.
+    """(rows, 4·W, 4) int32: per particle its patch, tight box, splat and colour factor.
 
     Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT); floats are
     stored as their bits. An image, because llvmpipe loads a vec4 from an SSBO ~15× slower
@@ -110,7 +125,7 @@ def particle_records(particles: SortedParticles) -> np.ndarray:
     rows = 1 << (max(-(-n // per_row), 1) - 1).bit_length()
     records = np.empty((rows * per_row, 4, 4), dtype=np.int32)
     records[:n, 0] = particles.patches
-    records[:n, 1] = particles.boxes
+    records[:n, 1] = tight_boxes(particles)
     records[:n, 2] = particles.splats.view(np.int32)
     records[:n, 3, 0] = particles.colour_factor.view(np.int32)
     records[:n, 3, 1:] = 0
