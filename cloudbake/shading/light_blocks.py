@@ -96,23 +96,24 @@ def tight_boxes(particles: SortedParticles) -> np.ndarray:
     return boxes
 
 
-def loop_steps(particles: SortedParticles, group: int, shift: int = BLOCK_SHIFT) -> np.ndarray:
+def loop_steps(
+    patches: np.ndarray, boxes: np.ndarray, group: int, shift: int = BLOCK_SHIFT
+) -> np.ndarray:
     """Loop iterations (int64) one invocation runs per particle: each loop's steps + its exit.
 
     The shader's loops, one per particle each: four for the patch (one per kind of look-up),
     the splat by row runs, the column runs and blocks; and the particle loop itself (+1). The
     texel coordinates are < 2^15, so every term fits the int32 the records hold.
     """
-    terms = [*patch_terms(particles.patches, shift).values(),
-             *upkeep_terms(tight_boxes(particles), shift).values()]
-    steps = np.full(len(particles), len(terms) + 1, dtype=np.int64)
+    terms = [*patch_terms(patches, shift).values(), *upkeep_terms(boxes, shift).values()]
+    steps = np.full(len(patches), len(terms) + 1, dtype=np.int64)
     for term in terms:
         steps += (term + (group - 1)) // group
     return steps
 
 
-def particle_records(particles: SortedParticles) -> np.ndarray:
-    """(rows, 4·W, 4) int32: per particle its patch, tight box, splat and colour factor.
+def particle_records(particles: SortedParticles, boxes: np.ndarray) -> np.ndarray:
+    """(rows, 4·W, 4) int32: per particle its patch, `boxes` row, splat and colour factor.
 
     Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT); floats are
     stored as their bits. An image, because llvmpipe loads a vec4 from an SSBO ~15× slower
@@ -125,7 +126,7 @@ def particle_records(particles: SortedParticles) -> np.ndarray:
     rows = 1 << (max(-(-n // per_row), 1) - 1).bit_length()
     records = np.empty((rows * per_row, 4, 4), dtype=np.int32)
     records[:n, 0] = particles.patches
-    records[:n, 1] = tight_boxes(particles)
+    records[:n, 1] = boxes
     records[:n, 2] = particles.splats.view(np.int32)
     records[:n, 3, 0] = particles.colour_factor.view(np.int32)
     records[:n, 3, 1:] = 0

@@ -41,6 +41,7 @@ from cloudbake.shading.light_blocks import (
     loop_steps,
     padded_size,
     particle_records,
+    tight_boxes,
 )
 from cloudbake.shading.light_upload import SortedParticles
 
@@ -54,11 +55,11 @@ LOOP_BUDGET = 65535
 
 
 def dispatch_bounds(
-    particles: SortedParticles, group: int = GROUP_SIZE, budget: int = LOOP_BUDGET
+    patches: np.ndarray, boxes: np.ndarray, group: int = GROUP_SIZE, budget: int = LOOP_BUDGET
 ) -> np.ndarray:
     """Light-order indices [b_0 = 0, b_1, …, n] of dispatches that keep every loop in budget."""
-    n = len(particles)
-    cost = loop_steps(particles, group)
+    n = len(patches)
+    cost = loop_steps(patches, boxes, group)
     room = budget - 16 - int(cost.max())
     if room <= 0:
         raise CloudbakeError(
@@ -72,7 +73,7 @@ def dispatch_bounds(
     return np.append(firsts, n)
 
 
-#: Steps of the shader that a profile may leave out (light_exact_profile.py), as SKIP_<name>.
+#: Steps of the shader a profile may leave out (cloudbake/bench/light_pass.py), as SKIP_<name>.
 STAGES = ("PATCH", "SPLAT", "COLUMNS")
 
 
@@ -117,18 +118,19 @@ def run_exact_shader(
     n = len(particles)
     program = _program(ctx, padded_size(particles.size), tuple(sorted(skip)))
     atlas = initial_atlas(particles.size)
-    records = particle_records(particles)
+    boxes = tight_boxes(particles)
+    records = particle_records(particles, boxes)
     images = [
-        ctx.texture(atlas.shape[::-1], 1, atlas.tobytes(), dtype="f4"),
+        ctx.texture(atlas.shape[::-1], 1, atlas, dtype="f4"),
         ctx.texture((GROUP_SIZE, 1), 1, dtype="f4"),
-        ctx.texture((records.shape[1], records.shape[0]), 4, records.tobytes(), dtype="i4"),
+        ctx.texture((records.shape[1], records.shape[0]), 4, records, dtype="i4"),
     ]
-    transmittance = ctx.buffer(reserve=4 * n)
+    transmittance = ctx.buffer(reserve=4 * max(n, 1))
     try:
         for unit, image in enumerate(images):
             image.bind_to_image(unit, read=True, write=unit < len(images) - 1)
         transmittance.bind_to_storage_buffer(1)
-        bounds = dispatch_bounds(particles, budget=budget)
+        bounds = dispatch_bounds(particles.patches, boxes, budget=budget)
         for first, last in zip(bounds[:-1], bounds[1:], strict=True):
             program["u_first"] = int(first)
             program["u_count"] = int(last - first)
