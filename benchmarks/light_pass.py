@@ -1,13 +1,21 @@
 """Print the light-pass benchmark table: exact vs readback (cloudbake/bench/light_pass.py).
 
     PYTHONPATH=. python benchmarks/light_pass.py --counts 1000,10000,100000
+    PYTHONPATH=. python benchmarks/light_pass.py --profile --counts 10000,100000
+
+--profile prints where the exact pass's time goes instead (footprints, µs/particle by stage).
 """
 
 from __future__ import annotations
 
 import click
 
-from cloudbake.bench.light_pass import bench_light_pass, format_table
+from cloudbake.bench.light_pass import (
+    bench_light_pass,
+    format_profile,
+    format_table,
+    profile_exact_light_pass,
+)
 from cloudbake.shading.model import ModelParams
 
 
@@ -17,12 +25,15 @@ from cloudbake.shading.model import ModelParams
 @click.option("--light-buffer", default=ModelParams().light_buffer, show_default=True,
               help="light buffer size L")
 @click.option("--seed", default=0, show_default=True)
-def main(counts: str, light_buffer: int, seed: int) -> None:
-    rows = bench_light_pass(
-        tuple(int(c) for c in counts.split(",") if c.strip()),
-        ModelParams(light_buffer=light_buffer),
-        seed,
-    )
+@click.option("--profile", is_flag=True, help="profile the exact pass instead (no readback)")
+@click.option("--repeats", default=3, show_default=True, help="best of this many (--profile)")
+def main(counts: str, light_buffer: int, seed: int, profile: bool, repeats: int) -> None:
+    chosen = tuple(int(c) for c in counts.split(",") if c.strip())
+    params = ModelParams(light_buffer=light_buffer)
+    if profile:
+        click.echo(format_profile(profile_exact_light_pass(chosen, params, seed, repeats)))
+        return
+    rows = bench_light_pass(chosen, params, seed)
     click.echo(format_table(rows))
     click.echo(f"renderer: {rows[0]['renderer']}" if rows else "no counts given")
 

@@ -94,3 +94,90 @@ def format_table(rows: list[dict]) -> str:
             f"{r['speedup']:>8.1f}× {r['max_rel_difference']:>12.2e}"
         )
     return "\n".join(lines)
+
+
+def _mean_area(rectangles: np.ndarray) -> float:
+    r = rectangles.astype(np.int64)
+    return float(np.mean((r[:, 1] - r[:, 0]) * (r[:, 3] - r[:, 2])))
+
+
+def _best_cpu_seconds(repeats: int, run, *args, **kwargs) -> float:
+    # CPU seconds of this process: llvmpipe's threads run in it, and other processes' load on a
+    # shared machine inflates them far less than wall time.
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.process_time()
+        run(*args, **kwargs)
+        best = min(best, time.process_time() - start)
+    return best
+
+
+def profile_exact_light_pass(
+    counts: tuple[int, ...] = (10000, 100000),
+    params: ModelParams = ModelParams(),  # noqa: B008 - frozen dataclass, never mutated
+    seed: int = 0,
+    repeats: int = 3,
+    ctx: moderngl.Context | None = None,
+) -> list[dict]:
+    """Where the exact pass's time goes, per particle, on the benchmark's cloud.
+
+    Footprints (means): texels of a read patch and of a splat box (as splat_boxes gives it and
+    as the pass splats it), look-ups per patch by kind, loop steps per particle. Times (µs per
+    particle, best of `repeats`, CPU time): the whole light_pass call, the shader alone, and
+    each shader stage as the time it adds to a shader with every stage left out.
+    """
+    from cloudbake.shading.light_blocks import patch_terms, tight_boxes
+    from cloudbake.shading.light_exact import (
+        GROUP_SIZE,
+        STAGES,
+        dispatch_bounds,
+        run_exact_shader,
+    )
+    from cloudbake.shading.light_upload import sorted_particles
+
+    ctx = ctx or shared_context()
+    rows = []
+    for count in counts:
+        scene = bench_scene(count, seed)
+        particles = sorted_particles(*scene, params)
+        patch, tight = particles.patches, tight_boxes(particles)
+        row = {
+            "particles": count,
+            "light_buffer": params.light_buffer,
+            "patch_area": _mean_area(patch),
+            "box_area": _mean_area(particles.boxes),
+            "tight_box_area": _mean_area(tight),
+            **{f"lookups_{kind}": float(np.mean(v)) for kind, v in patch_terms(patch).items()},
+            "dispatches": len(dispatch_bounds(patch, tight, GROUP_SIZE)) - 1,
+        }
+        light_pass(ctx, *scene, params, "exact")  # warm
+        row["light_pass_us"] = _best_cpu_seconds(
+            repeats, light_pass, ctx, *scene, params, "exact") / count * 1e6
+        variants = {"none": STAGES, "full": ()}
+        variants |= {s.lower(): tuple(t for t in STAGES if t != s) for s in STAGES}
+        seconds = {name: _best_cpu_seconds(repeats, run_exact_shader, ctx, particles, skip=skip)
+                   for name, skip in variants.items()}
+        row["shader_us"] = seconds["full"] / count * 1e6
+        row["per_particle_us"] = seconds["none"] / count * 1e6
+        for stage in STAGES:
+            row[f"{stage.lower()}_us"] = (seconds[stage.lower()] - seconds["none"]) / count * 1e6
+        rows.append(row)
+    return rows
+
+
+def format_profile(rows: list[dict]) -> str:
+    """The profile rows as text: footprints, then µs per particle by stage."""
+    lines = []
+    for r in rows:
+        lines += [
+            f"{r['particles']} particles, L = {r['light_buffer']}: read patch "
+            f"{r['patch_area']:.0f} texels, splat box {r['box_area']:.1f} (splatted "
+            f"{r['tight_box_area']:.1f}); patch look-ups: blocks {r['lookups_blocks']:.1f}, "
+            f"column runs {r['lookups_columns']:.1f}, row runs {r['lookups_rows']:.1f}, texels "
+            f"{r['lookups_texels']:.1f}; {r['dispatches']} dispatches",
+            f"  µs/particle (CPU, best of N): light_pass {r['light_pass_us']:.2f}, shader "
+            f"{r['shader_us']:.2f}: per-particle overhead {r['per_particle_us']:.2f}, patch "
+            f"{r['patch_us']:.2f}, splat with row runs {r['splat_us']:.2f}, columns and blocks "
+            f"{r['columns_us']:.2f} (each stage alone over the overhead)",
+        ]
+    return "\n".join(lines)
