@@ -8,21 +8,26 @@ workgroup of GROUP_SIZE invocations (one llvmpipe SIMD coroutine) costs a workgr
 step instead of a host round trip: one round trip in all.
 
 Why block sums: on the generator's cumulus at L = 256 a read patch averages ~1800 texels and a
-splat box 100 (10k particles) or 26 (100k), so summing the patch texel by texel was 95% of the
-work. Beside the buffer the pass keeps sums over B-texel rows, columns and B × B blocks
-(light_blocks.py); a patch sum then takes ~130 look-ups: whole blocks, edge row and column
-runs, and the corner texels. After each splat the group recomputes, from the texels, the sums
-the splat's box touches. Per particle k, in light order:
+splat box 100 texels (10k particles) or 26 (100k), so summing each patch texel by texel was
+~95% of the work. So the pass keeps, in one image beside the buffer, sums over 4-texel row and
+column runs and 4 × 4 blocks (light_blocks.py): a patch sum takes ~165 look-ups instead of
+~1800 (whole blocks, the edge columns' and rows' runs, the corner texels). Per particle k, in
+light order, with a workgroup barrier after each step:
 
-1. the group sums patch k from the block, run and texel images (each invocation a share);
-   the shares are added in a fixed order: I_k = Σ / area (spec/shading.md, "Light pass" 3);
-2. it splats particle k into the texels: dst = c·s + (1 − s)·dst;
-3. it recomputes the row and column sums over the box, then the block sums from the rows.
+1. patch: each invocation sums a share of patch k's look-ups (four loops, one per kind); the
+   shares are added in a fixed order and I_k = Σ / area (spec/shading.md, "Light pass" 3);
+2. splat: each invocation takes whole row runs of k's splat box, splats their texels,
+   dst = c·s + (1 − s)·dst where f < 1, and stores each run's new sum;
+3. columns: it recomputes the column runs over the box and the blocks (from the fresh row
+   runs): both are a sum of 4 values up a column, so one loop does both.
 
-A workgroup barrier separates the steps. Every sum is a float32 sum of non-negative terms
-recomputed from the current texels (never updated by differences), so I_k agree with the
-float64 oracle to float rounding (tests/test_shading_exact*.py). Device memory is the L²
-buffer and its sums plus one 64-byte record and one float per particle: linear in n.
+Every sum is a float32 sum of non-negative terms recomputed from the current values (never
+updated by differences, whose rounding would pile up over a deep cloud), so I_k agree with the
+float64 oracle to float rounding (tests/test_shading_exact*.py, down to I ≈ 1e-4). Particle
+data is read from an image (llvmpipe loads an SSBO vec4 ~15× slower); splat boxes drop the
+spare row and column splat_boxes leaves (light_blocks.tight_boxes). Device memory is the
+(5L/4)² image plus one 64-byte record (rows rounded up to a power of two) and one float per
+particle: linear in n (tests/test_shading_exact_blocks.py).
 """
 
 from __future__ import annotations
