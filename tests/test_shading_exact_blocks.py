@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cloudbake.generate import generate
-from cloudbake.scene import Cloud
+from cloudbake.scene import Cloud, Light
 from cloudbake.shading.light_blocks import (
     BLOCK,
     initial_atlas,
@@ -147,3 +147,22 @@ def test_device_memory_is_the_buffer_plus_a_constant_per_particle(ctx):
     assert all(68 <= b <= 2 * 68 + 1 for b in per_particle), per_particle
     assert max(per_particle) - min(per_particle) < 1.0, per_particle
 
+
+
+FIXTURE_OK = [HealthCheck.function_scoped_fixture]  # the GL context is the same in every example
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=FIXTURE_OK)
+@given(st.sampled_from([5, 13, 37, 50, 83]), st.integers(0, 2**31 - 1))
+def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size, seed):
+    # Splats reach the buffer's last, partial block and its padding texels.
+    rng = np.random.default_rng(seed)
+    n = 60
+    cloud = Cloud.from_arrays("edge", rng.normal(size=(n, 3)) * np.array([1.0, 0.4, 1.0]),
+                              rng.uniform(0.2, 0.9, n), albedo=rng.uniform(0.3, 1.0, n))
+    direction = rng.normal(size=3)
+    light = Light("l", "", direction / np.linalg.norm(direction), np.ones(3))
+    params = ModelParams(light_buffer=size)
+    expected = oracle_transmittance(cloud, light, params)
+    result = light_pass(ctx, cloud, light, params, "exact")
+    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
