@@ -106,10 +106,12 @@ def loop_steps(
     the splat by row runs, the column runs and blocks; and the particle loop itself (+1). The
     texel coordinates are < 2^15, so every term fits the int32 the records hold.
     """
+    group_shift = group.bit_length() - 1
+    assert group == 1 << group_shift, "the workgroup size is a power of two"
     terms = [*patch_terms(patches, shift).values(), *upkeep_terms(boxes, shift).values()]
     steps = np.full(len(patches), len(terms) + 1, dtype=np.int64)
     for term in terms:
-        steps += (term + (group - 1)) // group
+        steps += (term + (group - 1)) >> group_shift
     return steps
 
 

@@ -121,6 +121,8 @@ def run_exact_shader(
 ) -> tuple[np.ndarray, int, int]:
     """exact_light_pass, leaving out the STAGES in `skip` (wrong I_k: for timing them only)."""
     n = len(particles)
+    if n == 0:
+        return np.zeros(0), 0, 0
     program = _program(ctx, padded_size(particles.size), tuple(sorted(skip)))
     atlas = initial_atlas(particles.size)
     boxes = tight_boxes(particles)
