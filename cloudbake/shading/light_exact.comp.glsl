@@ -152,6 +152,7 @@ void update_columns(int lid, ivec4 b) {
     }
 }
 
+// SKIP_PATCH, SKIP_SPLAT, SKIP_COLUMNS leave a step out: light_exact.STAGES, for profiles only.
 void main() {
     int lid = int(gl_LocalInvocationIndex);
     for (int k = u_first; k < u_first + u_count; ++k) {

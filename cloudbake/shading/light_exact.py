@@ -132,7 +132,7 @@ def run_exact_shader(
         ctx.texture((GROUP_SIZE, 1), 1, dtype="f4"),
         ctx.texture((records.shape[1], records.shape[0]), 4, records, dtype="i4"),
     ]
-    transmittance = ctx.buffer(reserve=4 * max(n, 1))
+    transmittance = ctx.buffer(reserve=4 * n)
     try:
         for unit, image in enumerate(images):
             image.bind_to_image(unit, read=True, write=unit < len(images) - 1)
