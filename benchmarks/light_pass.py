@@ -2,8 +2,10 @@
 
     PYTHONPATH=. python benchmarks/light_pass.py --counts 1000,10000,100000
     PYTHONPATH=. python benchmarks/light_pass.py --profile --counts 10000,100000
+    PYTHONPATH=. python benchmarks/light_pass.py --costs
 
---profile prints where the exact pass's time goes instead (footprints, µs/particle by stage).
+--profile prints where the exact pass's time goes instead (footprints, µs/particle by stage);
+--costs what one step of each operation it is built from costs (cloudbake/shading/light_costs.py).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from cloudbake.bench.light_pass import (
     format_table,
     profile_exact_light_pass,
 )
+from cloudbake.gl.context import shared_context
+from cloudbake.shading.light_costs import primitive_costs
 from cloudbake.shading.model import ModelParams
 
 
@@ -26,8 +30,15 @@ from cloudbake.shading.model import ModelParams
               help="light buffer size L")
 @click.option("--seed", default=0, show_default=True)
 @click.option("--profile", is_flag=True, help="profile the exact pass instead (no readback)")
+@click.option("--costs", is_flag=True, help="time the shader's primitive operations instead")
 @click.option("--repeats", default=3, show_default=True, help="best of this many (--profile)")
-def main(counts: str, light_buffer: int, seed: int, profile: bool, repeats: int) -> None:
+def main(counts: str, light_buffer: int, seed: int, profile: bool, costs: bool,
+         repeats: int) -> None:
+    if costs:
+        click.echo("ns per step of 8 invocations (CPU time, best of 3):")
+        for op, ns in primitive_costs(shared_context()).items():
+            click.echo(f"  {op:<16} {ns:7.1f}")
+        return
     chosen = tuple(int(c) for c in counts.split(",") if c.strip())
     params = ModelParams(light_buffer=light_buffer)
     if profile:
