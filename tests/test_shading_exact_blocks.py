@@ -143,8 +143,8 @@ def test_device_memory_is_the_buffer_plus_a_constant_per_particle(ctx):
         log = AllocationLog(ctx)
         exact_light_pass(log, particles)
         per_particle.append((log.bytes - fixed) / count)
-    # A 64-byte record and a 4-byte result each, the record rows rounded up to a power of two.
-    assert all(68 <= b <= 2 * 68 + 1 for b in per_particle), per_particle
+    # A 48-byte record and a 4-byte result each, the record rows rounded up to a power of two.
+    assert all(52 <= b <= 2 * 52 + 1 for b in per_particle), per_particle
     assert max(per_particle) - min(per_particle) < 1.0, per_particle
 
 

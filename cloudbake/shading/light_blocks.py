@@ -29,7 +29,8 @@ from cloudbake.shading.light_upload import SortedParticles
 #: generator's cumulus, L = 256), as a splat's row runs overhang its box less.
 BLOCK_SHIFT = 2
 BLOCK = 1 << BLOCK_SHIFT
-#: log2 of the particles per row of the record image (4 rgba32i texels per particle).
+#: log2 of the particles per row of the record image (RECORD_TEXELS rgba32i texels each).
+RECORD_TEXELS = 3
 RECORD_ROW_SHIFT = 10
 
 
@@ -116,22 +117,28 @@ def loop_steps(
 
 
 def particle_records(particles: SortedParticles, boxes: np.ndarray) -> np.ndarray:
-    """(rows, 4·W, 4) int32: per particle its patch, `boxes` row, splat and colour factor.
+    """(rows, 3·W, 4) int32: per particle three texels, floats stored as their bits:
 
-    Particle k is texels 4·(k mod W) … +3 of row k div W (W = 2^RECORD_ROW_SHIFT); floats are
-    stored as their bits. An image, because llvmpipe loads a vec4 from an SSBO ~15× slower
-    than from an image. Its rows are a power of two (under 2× the n needed, so memory stays
-    linear in n): llvmpipe compiles a shader variant per power-of-two-ness of each image's
-    sides (~0.3 s each), so every cloud then shares one.
+        patch x0, x1, y0, y1 | box i0 + 2^16·i1, j0 + 2^16·j1, colour factor, 0 | x, y, 1/ρ, w·v0
+
+    Particle k is texels 3·(k mod W) … +2 of row k div W (W = 2^RECORD_ROW_SHIFT); texel
+    coordinates are < 2^15. An image, because llvmpipe loads a vec4 from an SSBO ~15× slower
+    than from an image; 1/ρ, because a product is cheaper than a quotient per texel. Its rows
+    are a power of two (under 2× the n needed, so memory stays linear in n): llvmpipe compiles
+    a shader variant per power-of-two-ness of each image's sides (~0.3 s each), so every
+    cloud then shares one.
     """
     n = len(particles)
     per_row = 1 << RECORD_ROW_SHIFT
     rows = 1 << (max(-(-n // per_row), 1) - 1).bit_length()
-    records = np.empty((rows * per_row, 4, 4), dtype=np.int32)
+    records = np.empty((rows * per_row, RECORD_TEXELS, 4), dtype=np.int32)
     records[:n, 0] = particles.patches
-    records[:n, 1] = boxes
-    records[:n, 2] = particles.splats.view(np.int32)
-    records[:n, 3, 0] = particles.colour_factor.view(np.int32)
-    records[:n, 3, 1:] = 0
+    records[:n, 1, 0] = boxes[:, 0] | (boxes[:, 1] << 16)
+    records[:n, 1, 1] = boxes[:, 2] | (boxes[:, 3] << 16)
+    records[:n, 1, 2] = particles.colour_factor.view(np.int32)
+    records[:n, 1, 3] = 0
+    splats = particles.splats.copy()
+    splats[:, 2] = (1.0 / particles.splats[:, 2].astype(np.float64)).astype(np.float32)
+    records[:n, 2] = splats.view(np.int32)
     records[n:] = 0
-    return records.reshape(rows, per_row * 4, 4)
+    return records.reshape(rows, per_row * RECORD_TEXELS, 4)

@@ -14,7 +14,8 @@ layout(local_size_x = GROUP_SIZE) in;
 layout(r32f, binding = 0) coherent uniform image2D u_atlas;
 // Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.
 layout(r32f, binding = 1) coherent uniform image2D u_partial;
-// Per particle, 4 texels: patch x0 x1 y0 y1, box i0 i1 j0 j1, splat x y ρ opacity, colour.
+// Per particle, 3 texels (light_blocks.particle_records): patch x0 x1 y0 y1; box i0 | i1 << 16,
+// j0 | j1 << 16 and colour; splat x y 1/ρ opacity.
 layout(rgba32i, binding = 2) readonly uniform iimage2D u_records;
 
 layout(std430, binding = 1) writeonly buffer Transmittance { float transmittance[]; };
@@ -24,7 +25,7 @@ uniform int u_count;  // particles in this dispatch
 
 ivec4 record(int k, int part) {
     int row_mask = (1 << RECORD_ROW_SHIFT) - 1;
-    return imageLoad(u_records, ivec2(4 * (k & row_mask) + part, k >> RECORD_ROW_SHIFT));
+    return imageLoad(u_records, ivec2(3 * (k & row_mask) + part, k >> RECORD_ROW_SHIFT));
 }
 
 // a / b for small non-negative ints by a float division (llvmpipe scalarises integer division);
@@ -115,7 +116,7 @@ ivec2 touched(int lo, int hi) {
 // The splat at texel t, dst = c·s + (1 − s)·dst where t is in the box and its centre has
 // f = r/ρ < 1 (spec/shading.md, "Light pass" 3): its new value.
 float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
-    float f = length(vec2(t) + 0.5 - sp.xy) / sp.z;
+    float f = length(vec2(t) + 0.5 - sp.xy) * sp.z;
     float dst = imageLoad(u_atlas, t).r;
     if (f < 1.0 && t.x >= b.x && t.x < b.y) {
         float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
@@ -169,8 +170,10 @@ void main() {
         if (lid == 0) {
             transmittance[k] = intensity;
         }
-        ivec4 b = record(k, 1);
-        float colour = intBitsToFloat(record(k, 3).x) * intensity;
+        ivec4 box_colour = record(k, 1);
+        ivec4 b = ivec4(box_colour.x & 0xFFFF, box_colour.x >> 16, box_colour.y & 0xFFFF,
+                        box_colour.y >> 16);
+        float colour = intBitsToFloat(box_colour.z) * intensity;
 #ifndef SKIP_SPLAT
         splat_rows(lid, b, intBitsToFloat(record(k, 2)), colour);
 #endif

@@ -26,7 +26,7 @@ updated by differences, whose rounding would pile up over a deep cloud), so I_k 
 float64 oracle to float rounding (tests/test_shading_exact*.py, down to I ≈ 1e-4). Particle
 data is read from an image (llvmpipe loads an SSBO vec4 ~15× slower); splat boxes drop the
 spare row and column splat_boxes leaves (light_blocks.tight_boxes). Device memory is the
-(5L/4)² image plus one 64-byte record (rows rounded up to a power of two) and one float per
+(5L/4)² image plus one 48-byte record (rows rounded up to a power of two) and one float per
 particle: linear in n (tests/test_shading_exact_blocks.py).
 """
 
