@@ -11,9 +11,9 @@ the exact pass (light_exact.py) keeps, in ONE float32 image of (Lp + K)² texels
 A read patch [x0, x1) × [y0, y1) splits along each axis into its whole blocks and the edge
 texels beside them (`split`): whole × whole comes from S, edge columns × whole block rows from
 C, whole block columns × edge rows from R, and edge × edge (the corners) from T: all four are
-look-ups into the one image (one image unit, one upload). Every sum has
-non-negative terms and is recomputed from the texels after each splat, never updated by
-differences: it carries float32 rounding only.
+look-ups into the one image (one image unit, one upload). Every sum has non-negative terms and
+is recomputed from the texels after each splat, never updated by differences: it carries
+float32 rounding only.
 
 This module also mirrors the shader's loop counts (llvmpipe stops an invocation after 65535
 loop iterations) and packs the per-particle records the shader reads.
@@ -103,13 +103,16 @@ def loop_steps(
 ) -> np.ndarray:
     """Loop iterations (int64) one invocation runs per particle: each loop's steps + its exit.
 
-    The shader's loops, one per particle each: four for the patch (one per kind of look-up),
-    the splat by row runs, the column runs and blocks; and the particle loop itself (+1). The
-    texel coordinates are < 2^15, so every term fits the int32 the records hold.
+    The shader's loops, one per particle each: two for the patch (the whole block rows: blocks
+    and column runs; the edge rows: row runs and texels), the splat by row runs, the column
+    runs and blocks; and the particle loop itself (+1). The texel coordinates are < 2^15, so
+    every term fits the int32 the records hold.
     """
     group_shift = group.bit_length() - 1
     assert group == 1 << group_shift, "the workgroup size is a power of two"
-    terms = [*patch_terms(patches, shift).values(), *upkeep_terms(boxes, shift).values()]
+    patch = patch_terms(patches, shift)
+    terms = [patch["blocks"] + patch["columns"], patch["rows"] + patch["texels"],
+             *upkeep_terms(boxes, shift).values()]
     steps = np.full(len(patches), len(terms) + 1, dtype=np.int64)
     for term in terms:
         steps += (term + (group - 1)) >> group_shift

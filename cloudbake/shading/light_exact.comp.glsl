@@ -40,14 +40,14 @@ ivec2 cell(int index, int width) {
     return ivec2(index - y * width, y);
 }
 
-// Walk cells lid, lid + G, lid + 2G, … of a width-wide grid from (0, 0) in row-major order:
+// Walk cells lane, lane + G, lane + 2G, … of a width-wide grid from (0, 0) in row-major order:
 // one step is G / width rows and G % width columns, so no division per cell.
 struct Walk { ivec2 at; int dr; int dc; int width; };
 
-Walk start(int lid, int width) {
+Walk start(int lane, int width) {
     Walk w;
     w.width = max(width, 1);
-    w.at = cell(lid, w.width);
+    w.at = cell(lane, w.width);
     w.dr = quotient(GROUP_SIZE, w.width);
     w.dc = GROUP_SIZE - w.dr * w.width;
     return w;
@@ -77,32 +77,27 @@ int edge(int e, int lo, ivec4 s) {
     return lo + e + (e >= s.x - lo ? s.y - s.x : 0);
 }
 
-// This invocation's share of Σ T over the patch [p.x, p.y) × [p.z, p.w): one look-up per cell
-// of blocks (whole × whole), columns (edge × whole), rows (whole × edge), texels (edge × edge).
-float patch_sum(int lid, ivec4 p) {
+// This invocation's share of Σ T over the patch [p.x, p.y) × [p.z, p.w): one look-up per cell.
+// Along x a patch is its whole block columns then its edge columns; across the whole block rows
+// those are blocks S and column runs C, across the edge rows row runs R and texels T: one loop
+// over each band, the column picking the kind.
+float patch_sum(int lane, ivec4 p) {
     ivec4 sx = split(p.x, p.y);
     ivec4 sy = split(p.z, p.w);
-    int edge_w = (p.y - p.x) - (sx.y - sx.x);
+    int width = sx.w + (p.y - p.x) - (sx.y - sx.x);  // whole block columns + edge columns
     int edge_h = (p.w - p.z) - (sy.y - sy.x);
     float acc = 0.0;
-    Walk w = start(lid, sx.w);
-    for (int idx = lid; idx < sx.w * sy.w; idx += GROUP_SIZE) {
-        acc += imageLoad(u_atlas, ivec2(PADDED + sx.z, PADDED + sy.z) + step(w)).r;
+    Walk w = start(lane, width);
+    for (int idx = lane; idx < width * sy.w; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
+        acc += imageLoad(u_atlas, ivec2(x, PADDED + sy.z + c.y)).r;
     }
-    w = start(lid, edge_w);
-    for (int idx = lid; idx < edge_w * sy.w; idx += GROUP_SIZE) {
-        ivec2 t = step(w);
-        acc += imageLoad(u_atlas, ivec2(edge(t.x, p.x, sx), PADDED + sy.z + t.y)).r;
-    }
-    w = start(lid, sx.w);
-    for (int idx = lid; idx < sx.w * edge_h; idx += GROUP_SIZE) {
-        ivec2 t = step(w);
-        acc += imageLoad(u_atlas, ivec2(PADDED + sx.z + t.x, edge(t.y, p.z, sy))).r;
-    }
-    w = start(lid, edge_w);
-    for (int idx = lid; idx < edge_w * edge_h; idx += GROUP_SIZE) {
-        ivec2 t = step(w);
-        acc += imageLoad(u_atlas, ivec2(edge(t.x, p.x, sx), edge(t.y, p.z, sy))).r;
+    w = start(lane, width);
+    for (int idx = lane; idx < width * edge_h; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
+        acc += imageLoad(u_atlas, ivec2(x, edge(c.y, p.z, sy))).r;
     }
     return acc;
 }
@@ -127,10 +122,10 @@ float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
 }
 
 // The splat, one row run of the box per cell, and that run's new sum R.
-void splat_rows(int lid, ivec4 b, vec4 sp, float colour) {
+void splat_rows(int lane, ivec4 b, vec4 sp, float colour) {
     ivec2 mx = touched(b.x, b.y);
-    Walk w = start(lid, mx.y);
-    for (int idx = lid; idx < mx.y * (b.w - b.z); idx += GROUP_SIZE) {
+    Walk w = start(lane, mx.y);
+    for (int idx = lane; idx < mx.y * (b.w - b.z); idx += GROUP_SIZE) {
         ivec2 run = ivec2(mx.x, b.z) + step(w);
         float sum = SPLAT_RUN(ivec2(run.x << BLOCK_SHIFT, run.y));  // Σ in order, unrolled
         imageStore(u_atlas, ivec2(PADDED + run.x, run.y), vec4(sum));
@@ -139,12 +134,12 @@ void splat_rows(int lid, ivec4 b, vec4 sp, float colour) {
 
 // C over the box's columns and S over its blocks (from the fresh R): both are a sum of BLOCK
 // texels up a column X from row BLOCK·n, stored at (X, PADDED + n).
-void update_columns(int lid, ivec4 b) {
+void update_columns(int lane, ivec4 b) {
     ivec2 mx = touched(b.x, b.y);
     ivec2 my = touched(b.z, b.w);
     int width = b.y - b.x;
-    Walk w = start(lid, width + mx.y);
-    for (int idx = lid; idx < (width + mx.y) * my.y; idx += GROUP_SIZE) {
+    Walk w = start(lane, width + mx.y);
+    for (int idx = lane; idx < (width + mx.y) * my.y; idx += GROUP_SIZE) {
         ivec2 c = step(w);
         int x = c.x < width ? b.x + c.x : PADDED + mx.x + c.x - width;
         int n = my.x + c.y;

@@ -14,7 +14,8 @@ column runs and 4 × 4 blocks (light_blocks.py): a patch sum takes ~165 look-ups
 ~1800 (whole blocks, the edge columns' and rows' runs, the corner texels). Per particle k, in
 light order, with a workgroup barrier after each step:
 
-1. patch: each invocation sums a share of patch k's look-ups (four loops, one per kind); the
+1. patch: each invocation sums a share of patch k's look-ups (one loop over the whole block
+   rows, one over the edge rows, the column picking the kind of look-up); the
    shares are added in a fixed order and I_k = Σ / area (spec/shading.md, "Light pass" 3);
 2. splat: each invocation takes whole row runs of k's splat box, splats their texels,
    dst = c·s + (1 − s)·dst where f < 1, and stores each run's new sum;
