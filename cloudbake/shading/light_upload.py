@@ -43,15 +43,19 @@ def sorted_particles(cloud: Cloud, light: Light, params: ModelParams) -> SortedP
     i0, i1, j0, j1 = splat_boxes(geom.x, geom.y, rho, geom.size)
     opacity = weight * params.splat_peak
     colour = splat_colors_factor(cloud, params, phase_at_zero(params))
-    # Cast while stacking, then gather rows: ~3× faster than gathering float64/int64 rows.
+    # Cast while stacking, then np.take rows: several times faster than fancy-indexing rows.
     return SortedParticles(
         size=geom.size,
         order=order,
-        patches=np.stack([x0[order], x1[order], y0[order], y1[order]], axis=1, dtype=np.int32),
-        splats=np.stack([geom.x, geom.y, rho, opacity], axis=1, dtype=np.float32)[order],
-        boxes=np.stack([i0[order], i1[order], j0[order], j1[order]], axis=1, dtype=np.int32),
+        patches=_rows_in_order([x0, x1, y0, y1], order, np.int32),
+        splats=_rows_in_order([geom.x, geom.y, rho, opacity], order, np.float32),
+        boxes=_rows_in_order([i0, i1, j0, j1], order, np.int32),
         colour_factor=colour[order].astype(np.float32),
     )
+
+
+def _rows_in_order(columns: list[np.ndarray], order: np.ndarray, dtype) -> np.ndarray:
+    return np.take(np.stack(columns, axis=1, dtype=dtype), order, axis=0)
 
 
 def unsort(values_in_light_order: np.ndarray, order: np.ndarray) -> np.ndarray:
