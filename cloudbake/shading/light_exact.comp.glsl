@@ -1,79 +1,182 @@
 #version 430
 // The exact light pass (spec/shading.md, "Light pass" 3) as ONE workgroup that walks the particles
-// in light order: the whole group sums each read patch, then splats it (light_exact.py says why).
+// in light order: the group sums each read patch from the buffer's block and run sums, splats the
+// particle, then recomputes the sums its splat changed (light_exact.py, light_blocks.py).
+// light_exact.py prepends GROUP_SIZE, BLOCK_SHIFT, PADDED (Lp), RECORD_ROW_SHIFT, SUM_PARTIALS and
+// SUM_RUN(at, dir): the sum of BLOCK atlas texels from `at` along `dir`, and SPLAT_RUN(at):
+// the sum of splat_texel over BLOCK texels from `at` along a row, both unrolled in order.
 layout(local_size_x = GROUP_SIZE) in;
 
-// The light buffer: an image, not an SSBO (llvmpipe loads images about 5× faster).
-layout(r32f, binding = 0) coherent uniform image2D u_light;
+#define BLOCK (1 << BLOCK_SHIFT)
 
-layout(std430, binding = 1) readonly buffer Patches { ivec4 patches[]; };   // x0, x1, y0, y1
-layout(std430, binding = 2) readonly buffer Splats { vec4 splats[]; };      // x, y, rho, opacity
-layout(std430, binding = 3) readonly buffer SplatBoxes { ivec4 boxes[]; };  // i0, i1, j0, j1
-layout(std430, binding = 4) readonly buffer Colours { float colour_factor[]; };
-layout(std430, binding = 5) writeonly buffer Transmittance { float transmittance[]; };
+// T, R, C and S in one image (light_blocks.py): an image, not an SSBO, as llvmpipe loads images
+// several times faster.
+layout(r32f, binding = 0) coherent uniform image2D u_atlas;
+// Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.
+layout(r32f, binding = 1) coherent uniform image2D u_partial;
+// Per particle, 3 texels (light_blocks.particle_records): patch x0 x1 y0 y1; box i0 | i1 << 16,
+// j0 | j1 << 16 and colour; splat x y 1/ρ opacity.
+layout(rgba32i, binding = 2) readonly uniform iimage2D u_records;
+
+layout(std430, binding = 1) writeonly buffer Transmittance { float transmittance[]; };
 
 uniform int u_first;  // first particle (light order) of this dispatch
 uniform int u_count;  // particles in this dispatch
 
-// Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.
-layout(r32f, binding = 1) coherent uniform image2D u_partial;
+ivec4 record(int k, int part) {
+    int row_mask = (1 << RECORD_ROW_SHIFT) - 1;
+    return imageLoad(u_records, ivec2(3 * (k & row_mask) + part, k >> RECORD_ROW_SHIFT));
+}
 
-// Walk texels lid, lid + G, lid + 2G, … of a width-wide box in row-major order without a
-// division per texel: one step is G / width rows and G % width columns.
+// a / b for small non-negative ints by a float division (llvmpipe scalarises integer division);
+// the +0.5 keeps it exact under the ~2 ulp divisions of GPUs.
+int quotient(int a, int b) {
+    return int((float(a) + 0.5) / float(b));
+}
+
+// (x, y) of cell `index` of a width-wide grid in row-major order.
+ivec2 cell(int index, int width) {
+    int y = quotient(index, max(width, 1));
+    return ivec2(index - y * width, y);
+}
+
+// Walk cells lane, lane + G, lane + 2G, … of a width-wide grid from (0, 0) in row-major order:
+// one step is G / width rows and G % width columns, so no division per cell.
 struct Walk { ivec2 at; int dr; int dc; int width; };
 
-Walk start(int lid, int x0, int y0, int width) {
+Walk start(int lane, int width) {
     Walk w;
     w.width = max(width, 1);
-    w.at = ivec2(x0 + lid % w.width, y0 + lid / w.width);
-    w.dr = GROUP_SIZE / w.width;
-    w.dc = GROUP_SIZE % w.width;
+    w.at = cell(lane, w.width);
+    w.dr = quotient(GROUP_SIZE, w.width);
+    w.dc = GROUP_SIZE - w.dr * w.width;
     return w;
 }
 
-ivec2 step(inout Walk w, int x0) {
+ivec2 step(inout Walk w) {
     ivec2 here = w.at;
     w.at += ivec2(w.dc, w.dr);
-    if (w.at.x >= x0 + w.width) {
+    if (w.at.x >= w.width) {
         w.at += ivec2(-w.width, 1);
     }
     return here;
 }
 
+// Whole blocks of [lo, hi): (mid0, mid1, first block, blocks); none: mid0 = mid1 = hi.
+ivec4 split(int lo, int hi) {
+    int first = (lo + BLOCK - 1) >> BLOCK_SHIFT;
+    int last = hi >> BLOCK_SHIFT;
+    if (last <= first) {
+        return ivec4(hi, hi, first, 0);
+    }
+    return ivec4(first << BLOCK_SHIFT, last << BLOCK_SHIFT, first, last - first);
+}
+
+// The e-th coordinate of the edge texels [lo, mid0) then [mid1, hi).
+int edge(int e, int lo, ivec4 s) {
+    return lo + e + (e >= s.x - lo ? s.y - s.x : 0);
+}
+
+// This invocation's share of Σ T over the patch [p.x, p.y) × [p.z, p.w): one look-up per cell.
+// Along x a patch is its whole block columns then its edge columns; across the whole block rows
+// those are blocks S and column runs C, across the edge rows row runs R and texels T: one loop
+// over each band, the column picking the kind.
+float patch_sum(int lane, ivec4 p) {
+    ivec4 sx = split(p.x, p.y);
+    ivec4 sy = split(p.z, p.w);
+    int width = sx.w + (p.y - p.x) - (sx.y - sx.x);  // whole block columns + edge columns
+    int edge_h = (p.w - p.z) - (sy.y - sy.x);
+    float acc = 0.0;
+    Walk w = start(lane, width);
+    for (int idx = lane; idx < width * sy.w; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
+        acc += imageLoad(u_atlas, ivec2(x, PADDED + sy.z + c.y)).r;
+    }
+    w = start(lane, width);
+    for (int idx = lane; idx < width * edge_h; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
+        acc += imageLoad(u_atlas, ivec2(x, edge(c.y, p.z, sy))).r;
+    }
+    return acc;
+}
+
+// The BLOCK-aligned runs that [lo, hi) overlaps: (first, count).
+ivec2 touched(int lo, int hi) {
+    int first = lo >> BLOCK_SHIFT;
+    return ivec2(first, hi > lo ? ((hi - 1) >> BLOCK_SHIFT) - first + 1 : 0);
+}
+
+// The splat at texel t, dst = c·s + (1 − s)·dst where t is in the box and its centre has
+// f = r/ρ < 1 (spec/shading.md, "Light pass" 3): its new value.
+float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
+    float f = length(vec2(t) + 0.5 - sp.xy) * sp.z;
+    float dst = imageLoad(u_atlas, t).r;
+    if (f < 1.0 && t.x >= b.x && t.x < b.y) {
+        float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
+        dst = colour * s + (1.0 - s) * dst;
+        imageStore(u_atlas, t, vec4(dst));
+    }
+    return dst;
+}
+
+// The splat, one row run of the box per cell, and that run's new sum R.
+void splat_rows(int lane, ivec4 b, vec4 sp, float colour) {
+    ivec2 mx = touched(b.x, b.y);
+    Walk w = start(lane, mx.y);
+    for (int idx = lane; idx < mx.y * (b.w - b.z); idx += GROUP_SIZE) {
+        ivec2 run = ivec2(mx.x, b.z) + step(w);
+        float sum = SPLAT_RUN(ivec2(run.x << BLOCK_SHIFT, run.y));  // Σ in order, unrolled
+        imageStore(u_atlas, ivec2(PADDED + run.x, run.y), vec4(sum));
+    }
+}
+
+// C over the box's columns and S over its blocks (from the fresh R): both are a sum of BLOCK
+// texels up a column X from row BLOCK·n, stored at (X, PADDED + n).
+void update_columns(int lane, ivec4 b) {
+    ivec2 mx = touched(b.x, b.y);
+    ivec2 my = touched(b.z, b.w);
+    int width = b.y - b.x;
+    Walk w = start(lane, width + mx.y);
+    for (int idx = lane; idx < (width + mx.y) * my.y; idx += GROUP_SIZE) {
+        ivec2 c = step(w);
+        int x = c.x < width ? b.x + c.x : PADDED + mx.x + c.x - width;
+        int n = my.x + c.y;
+        float sum = SUM_RUN(ivec2(x, n << BLOCK_SHIFT), ivec2(0, 1));
+        imageStore(u_atlas, ivec2(x, PADDED + n), vec4(sum));
+    }
+}
+
+// SKIP_PATCH, SKIP_SPLAT, SKIP_COLUMNS leave a step out: light_exact.STAGES, for profiles only.
 void main() {
     int lid = int(gl_LocalInvocationIndex);
     for (int k = u_first; k < u_first + u_count; ++k) {
-        // I_k: the mean over the read patch [x0, x1) × [y0, y1).
-        ivec4 p = patches[k];
-        int area = (p.y - p.x) * (p.w - p.z);
-        Walk w = start(lid, p.x, p.z, p.y - p.x);
-        float acc = 0.0;
-        for (int idx = lid; idx < area; idx += GROUP_SIZE) {
-            acc += imageLoad(u_light, step(w, p.x)).r;
-        }
-        imageStore(u_partial, ivec2(lid, 0), vec4(acc));
+        // I_k: the mean over the read patch.
+        ivec4 p = record(k, 0);
+#ifndef SKIP_PATCH
+        imageStore(u_partial, ivec2(lid, 0), vec4(patch_sum(lid, p)));
+#else
+        imageStore(u_partial, ivec2(lid, 0), vec4(1.0));
+#endif
         memoryBarrierImage();
         barrier();
-        float total = SUM_PARTIALS;  // Σ partials, unrolled by light_exact.py
-        float intensity = total / float(area);
+        float intensity = SUM_PARTIALS / float((p.y - p.x) * (p.w - p.z));
         if (lid == 0) {
             transmittance[k] = intensity;
         }
-        // Splat: dst = c·s + (1 − s)·dst at texel centres with f = r/ρ < 1.
-        vec4 sp = splats[k];
-        ivec4 b = boxes[k];
-        int box_area = (b.y - b.x) * (b.w - b.z);
-        float colour = colour_factor[k] * intensity;
-        w = start(lid, b.x, b.z, b.y - b.x);
-        for (int idx = lid; idx < box_area; idx += GROUP_SIZE) {
-            ivec2 t = step(w, b.x);
-            float f = length(vec2(t) + 0.5 - sp.xy) / sp.z;
-            if (f < 1.0) {
-                float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
-                float dst = imageLoad(u_light, t).r;
-                imageStore(u_light, t, vec4(colour * s + (1.0 - s) * dst));
-            }
-        }
+        ivec4 box_colour = record(k, 1);
+        ivec4 b = ivec4(box_colour.x & 0xFFFF, box_colour.x >> 16, box_colour.y & 0xFFFF,
+                        box_colour.y >> 16);
+        float colour = intBitsToFloat(box_colour.z) * intensity;
+#ifndef SKIP_SPLAT
+        splat_rows(lid, b, intBitsToFloat(record(k, 2)), colour);
+#endif
+        memoryBarrierImage();
+        barrier();
+#ifndef SKIP_COLUMNS
+        update_columns(lid, b);
+#endif
         memoryBarrierImage();
         barrier();
     }
