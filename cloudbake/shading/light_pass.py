@@ -34,6 +34,12 @@ class LightPassResult:
     levels: int | None  #: sequential steps on the device (None where not meaningful)
 
 
+def _all_one_point(cloud: Cloud) -> bool:
+    """A bounding sphere of radius 0 (radii all 0, one position), without computing the sphere
+    twice (light_geometry does; it costs ~12 ms per 100k particles)."""
+    return not np.any(cloud.radii > 0) and not np.ptp(cloud.positions, axis=0).any()
+
+
 def light_pass(
     ctx: moderngl.Context,
     cloud: Cloud,
@@ -47,7 +53,7 @@ def light_pass(
     if method not in METHODS:
         raise CloudbakeError(f"unknown light-pass method {method!r}; choose one of {METHODS}")
     n = len(cloud)
-    if not params.attenuation or n == 0 or cloud.bounding_sphere()[1] <= 0:
+    if not params.attenuation or n == 0 or _all_one_point(cloud):
         # No self-shadowing (or nothing that can cast a shadow): every particle sees I0 = 1.
         return LightPassResult(np.ones(n), 0, method, None)
     particles = sorted_particles(cloud, light, params)
