@@ -1,6 +1,6 @@
 #version 430
 // The fill-rate floor of the bake benchmark: the same billboards, a constant colour, no kernel.
-in vec2 corner;
+noperspective in vec2 corner;
 flat in vec4 colour_opacity;
 out vec4 frag;
 

@@ -1,7 +1,8 @@
 """The eye pass: one impostor frame of the shaded cloud (spec/shading.md, "Eye pass").
 
 Particles are uploaded once (positions relative to the bounding-sphere centre, so a cloud far
-from the origin keeps its float32 precision); each frame uploads only its back-to-front order.
+from the origin keeps its float32 precision, colours premultiplied by the splat's peak opacity);
+each frame uploads only its back-to-front order and one phase value per light.
 """
 
 from __future__ import annotations
@@ -14,15 +15,33 @@ from cloudbake.gl.context import load_shader
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
 from cloudbake.shading.model import ModelParams
+from cloudbake.shading.phase import phase
 from cloudbake.views.camera import ortho_view_projection, view_basis
 
 MAX_LIGHTS = 8
-_PHASE_KIND = {"rayleigh": 0, "isotropic": 1, "henyey-greenstein": 2}
+#: Two triangles per particle over its 4 vertices (4k … 4k + 3, the corners of a strip).
+_QUAD_INDICES = np.array([0, 1, 2, 2, 1, 3], dtype="u4")
 
 
-def _program(ctx: moderngl.Context, fragment: str) -> moderngl.Program:
-    return ctx.program(vertex_shader=load_shader(__file__, "eye_pass.vert.glsl"),
-                       fragment_shader=load_shader(__file__, fragment))
+def _program(ctx: moderngl.Context, fragment: str, *, instanced: bool) -> moderngl.Program:
+    vertex = load_shader(__file__, "eye_pass.vert.glsl")
+    if instanced:  # the bare floor: one instance of a 4-vertex strip per particle
+        version, rest = vertex.split("\n", 1)
+        vertex = f"{version}\n#define INSTANCED 1\n{rest}"
+    return ctx.program(vertex_shader=vertex, fragment_shader=load_shader(__file__, fragment))
+
+
+def back_to_front(depth: np.ndarray) -> np.ndarray:
+    """Indices by ascending depth (towards the viewer), equal depths in index order.
+
+    Introsort is ~4× faster than the stable sort; it only differs where depths tie, and there
+    the stable sort decides (so the order, and the image, are those of a stable sort).
+    """
+    order = np.argsort(depth)
+    ranked = depth[order]
+    if np.any(ranked[1:] == ranked[:-1]):
+        order = np.argsort(depth, kind="stable")
+    return order
 
 
 class EyePass:
@@ -38,27 +57,34 @@ class EyePass:
         centre, self.radius = cloud.bounding_sphere()
         relative = cloud.positions - centre  # float64, then float32 for the GPU
         self._depth_basis = relative
-        self.program = _program(ctx, "bare.frag.glsl" if bare else "eye_pass.frag.glsl")
+        self.program = _program(ctx, "bare.frag.glsl" if bare else "eye_pass.frag.glsl",
+                                instanced=bare)
         packed = np.concatenate([relative, cloud.radii[:, None]], axis=1).astype("f4")
-        ambient = np.concatenate([params.ambient * cloud.tint,
-                                  display_opacity(cloud, params)[:, None]], axis=1)
+        opacity = display_opacity(cloud, params)
+        # Premultiplied by the peak opacity a = v0·w: the fragment scales all four by the kernel.
+        ambient = np.concatenate([params.ambient * cloud.tint * opacity[:, None],
+                                  opacity[:, None]], axis=1)
         n_lights = 0 if bare else len(lights)
         lit4 = np.zeros((max(n_lights, 1), self.n, 4), dtype="f4")
-        lit4[:n_lights, :, :3] = lit[:n_lights]
+        lit4[:n_lights, :, :3] = np.asarray(lit[:n_lights]) * opacity[None, :, None]
         self._buffers = [ctx.buffer(packed.tobytes()), ctx.buffer(ambient.astype("f4").tobytes()),
                          ctx.buffer(lit4.tobytes()), ctx.buffer(reserve=max(4 * self.n, 4))]
         self.order = self._buffers[3]
         self.sort = not bare
         self.order.write(np.arange(self.n, dtype="u4").tobytes())
-        dirs = np.zeros((MAX_LIGHTS, 3), dtype="f4")
-        for i, light in enumerate(lights):
-            dirs[i] = light.direction
+        self._light_dirs = np.array([light.direction for light in lights[:n_lights]],
+                                    dtype=np.float64).reshape(-1, 3)
+        self._params = params
         self._set("n_particles", self.n)
         self._set("n_lights", n_lights)
-        self._set("light_dirs", dirs.tobytes())
-        self._set("phase_kind", _PHASE_KIND[params.phase])
-        self._set("hg_g", float(params.g))
-        self.vao = ctx.vertex_array(self.program, [])
+        if bare:
+            self._indices = None
+            self.vao = ctx.vertex_array(self.program, [])
+        else:
+            quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
+            self._indices = ctx.buffer(quads.tobytes()) if self.n else ctx.buffer(reserve=4)
+            self.vao = ctx.vertex_array(self.program, [], index_buffer=self._indices,
+                                        index_element_size=4)
 
     def _set(self, name: str, value) -> None:
         if name not in self.program:
@@ -75,12 +101,13 @@ class EyePass:
         if self.sort:
             # Back to front: ascending distance along the direction towards the viewer.
             depth = self._depth_basis @ basis[2]
-            self.order.write(np.argsort(depth, kind="stable").astype("u4").tobytes())
+            self.order.write(back_to_front(depth).astype("u4").tobytes())
         matrix = ortho_view_projection(basis[2], basis[1], np.zeros(3), self.radius)
         self._set("view_projection", matrix.T.astype("f4").tobytes())
         self._set("right", tuple(float(v) for v in basis[0]))
         self._set("up", tuple(float(v) for v in basis[1]))
-        self._set("towards_eye", tuple(float(v) for v in basis[2]))
+        if len(self._light_dirs):
+            self._set("phases", self._frame_phases(basis[2]).tobytes())
         ctx = self.ctx
         fbo.use()
         fbo.viewport = viewport
@@ -90,13 +117,25 @@ class EyePass:
         ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
         for binding, buffer in enumerate(self._buffers):
             buffer.bind_to_storage_buffer(binding)
-        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.n)
+        if self._indices is None:
+            self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.n)
+        else:
+            self.vao.render(moderngl.TRIANGLES, vertices=6 * self.n)
         fbo.scissor = (0, 0, *fbo.size)
+
+    def _frame_phases(self, towards_eye: np.ndarray) -> np.ndarray:
+        """p(θ_l), cos θ_l = l_dir · w, per light (spec/shading.md, "Eye pass")."""
+        unit = self._light_dirs / np.linalg.norm(self._light_dirs, axis=1, keepdims=True)
+        phases = np.zeros(MAX_LIGHTS, dtype="f4")
+        phases[: len(unit)] = phase(unit @ towards_eye, self._params)
+        return phases
 
     def release(self) -> None:
         self.vao.release()
         for buffer in self._buffers:
             buffer.release()
+        if self._indices is not None:
+            self._indices.release()
         self.program.release()
 
 

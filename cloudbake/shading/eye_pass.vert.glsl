@@ -1,40 +1,37 @@
 #version 430
-// Eye pass (spec/shading.md): camera-facing billboards, colour with the phase function per light.
+// Eye pass (spec/shading.md, "Eye pass"): camera-facing billboards, colour with the phase per light.
+// The eye pass draws 4 vertices per particle from an index buffer (llvmpipe shades vertices 8 at a
+// time; an instance of 4 wastes half of them); the bare floor keeps its instanced quad (INSTANCED).
 layout(std430, binding = 0) readonly buffer Particles { vec4 centre_radius[]; };   // xyz: from the centre
-layout(std430, binding = 1) readonly buffer Ambient { vec4 ambient_opacity[]; };  // rgb: ambient·tint, a: v0·w
-layout(std430, binding = 2) readonly buffer Lit { vec4 lit[]; };                  // [light * n + k]: L_k,l
+layout(std430, binding = 1) readonly buffer Ambient { vec4 ambient_opacity[]; };  // (ambient·tint·a, a), a = v0·w
+layout(std430, binding = 2) readonly buffer Lit { vec4 lit[]; };                  // [light * n + k]: L_k,l·a
 layout(std430, binding = 3) readonly buffer Order { uint order[]; };              // back to front
 
 uniform mat4 view_projection;
 uniform vec3 right;
 uniform vec3 up;
-uniform vec3 towards_eye;       // w: unit, cloud -> viewer (orthographic: the same for all)
 uniform int n_particles;
 uniform int n_lights;
-uniform vec3 light_dirs[8];     // the direction each light travels
-uniform int phase_kind;         // 0 rayleigh, 1 isotropic, 2 henyey-greenstein (×4π)
-uniform float hg_g;
+uniform float phases[8];        // p(θ_l) this frame: orthographic, so the same for every particle
 
-out vec2 corner;
-flat out vec4 colour_opacity;
-
-float phase(float c) {
-    if (phase_kind == 0) return 0.75 * (1.0 + c * c);
-    if (phase_kind == 1) return 1.0;
-    float d = 1.0 + hg_g * hg_g - 2.0 * hg_g * c;
-    return (1.0 - hg_g * hg_g) / (d * sqrt(d));
-}
+noperspective out vec2 corner;  // orthographic: w = 1, nothing to correct
+flat out vec4 colour_opacity;   // premultiplied: (C_k·a, a)
 
 void main() {
     const vec2 corners[4] = vec2[4](vec2(-1, -1), vec2(1, -1), vec2(-1, 1), vec2(1, 1));
+#ifdef INSTANCED
     uint k = order[gl_InstanceID];
-    vec4 cr = centre_radius[k];
     corner = corners[gl_VertexID];
-    vec3 colour = ambient_opacity[k].rgb;
+#else
+    uint k = order[gl_VertexID >> 2];
+    corner = corners[gl_VertexID & 3];
+#endif
+    vec4 cr = centre_radius[k];
+    vec4 colour = ambient_opacity[k];
     for (int l = 0; l < n_lights; ++l) {
-        colour += lit[l * n_particles + int(k)].rgb * phase(dot(light_dirs[l], towards_eye));
+        colour += lit[l * n_particles + int(k)] * phases[l];
     }
-    colour_opacity = vec4(colour, ambient_opacity[k].a);
+    colour_opacity = colour;
     vec3 p = cr.xyz + (corner.x * right + corner.y * up) * cr.w;
     gl_Position = view_projection * vec4(p, 1.0);
 }
