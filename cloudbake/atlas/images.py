@@ -7,6 +7,8 @@ premultiplied by alpha unless a name says otherwise.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +17,10 @@ import OpenImageIO as oiio
 from cloudbake.errors import CloudbakeError
 
 ALPHA_MODES = ("straight", "premultiplied")
+_SRGB8_CHUNK = 1 << 16  #: values per srgb8 table look-up (its index temporary: 512 KiB)
+#: zlib's run-length strategy after libpng's Paeth filter: on atlases (mostly empty, smooth
+#: colour) ~5× faster to write than the default (level 6, adaptive filters) and ~10% smaller.
+_PNG_ATTRIBUTES = {"compression": "rle", "png:filter": 0x80, "png:compressionLevel": 1}
 #: Texels whose 8-bit alpha rounds to 0 count as empty: their colour is dilated, not divided.
 _EMPTY_ALPHA = 0.5 / 255.0
 
@@ -54,30 +60,159 @@ def unpremultiply(rgba: np.ndarray) -> np.ndarray:
     return np.concatenate([colour, alpha], axis=-1)
 
 
+def _push(colour: np.ndarray, filled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One level coarser: the mean colour of each 2 × 2 block's filled texels, and which
+    blocks had any (odd sides padded with unfilled texels)."""
+    h, w = filled.shape
+    weight = filled.astype(np.float32)
+    weighted = colour * weight[..., None]
+    if h % 2 or w % 2:
+        padded = np.zeros((h + h % 2, w + w % 2, colour.shape[-1]), dtype=np.float32)
+        padded[:h, :w] = weighted
+        weighted = padded
+        padded_weight = np.zeros(padded.shape[:2], dtype=np.float32)
+        padded_weight[:h, :w] = weight
+        weight = padded_weight
+    # ((a + b) + c) + d: the order of a (2, 2) reshape-sum, so the means are bit-for-bit those.
+    sums = weighted[0::2, 0::2] + weighted[0::2, 1::2]
+    sums += weighted[1::2, 0::2]
+    sums += weighted[1::2, 1::2]
+    counts = weight[0::2, 0::2] + weight[0::2, 1::2]
+    counts += weight[1::2, 0::2]
+    counts += weight[1::2, 1::2]
+    coarse_filled = counts > 0
+    coarse = np.where(coarse_filled[..., None], sums / np.maximum(counts, 1.0)[..., None], 0.0)
+    return coarse.astype(np.float32, copy=False), coarse_filled
+
+
+def _push_pull(colour: np.ndarray, filled: np.ndarray,
+               encode: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """encode(colour) where filled; elsewhere encode of the push-pull fill. encode is applied
+    per value, so encoding each level before pulling it down equals encoding the result."""
+    if filled.all() or not filled.any():
+        return encode(colour)
+    coarse = _push_pull(*_push(colour, filled), encode)
+    out = np.empty(filled.shape + coarse.shape[-1:], dtype=coarse.dtype)
+    _pull(coarse, out)
+    out[filled] = encode(colour[filled])
+    return out
+
+
+def _pull(coarse: np.ndarray, out: np.ndarray) -> None:
+    """Each coarse texel onto its 2 × 2 block of `out` (the blocks cut by odd sides clipped)."""
+    for dy in (0, 1):
+        for dx in (0, 1):
+            block = out[dy::2, dx::2]
+            block[...] = coarse[: block.shape[0], : block.shape[1]]
+
+
+def _straight_srgb8(rgba: np.ndarray, filled: np.ndarray, pixels: np.ndarray) -> None:
+    """pixels[..., :3] ← 8-bit sRGB of the straight colour, push-pull dilated into unfilled
+    texels (the values of _push_pull(unpremultiply(rgba), filled, srgb8), bit for bit).
+
+    The full-size level touches only the filled texels, one 2 × 2 position at a time, so no
+    full-size float array is made: they are most of the cost of an atlas-sized image.
+    """
+    h, w = filled.shape
+    if h % 2 or w % 2 or filled.all() or not filled.any():
+        straight = unpremultiply(rgba)[..., :3].astype(np.float32)
+        pixels[..., :3] = _push_pull(straight, filled, srgb8)
+        return
+    ch, cw = h // 2, w // 2
+    texel_rows = rgba.reshape(-1, 4)
+    sums = np.zeros((3, ch * cw), dtype=np.float32)  # planar: 1-D scatters are the fast ones
+    counts = np.zeros(ch * cw, dtype=np.float32)
+    codes = []
+    for dy, dx in ((0, 0), (0, 1), (1, 0), (1, 1)):  # the order of _push's sums
+        blocks = np.flatnonzero(filled[dy::2, dx::2])
+        texels = (blocks // cw * 2 + dy) * w + blocks % cw * 2 + dx
+        picked = texel_rows.take(texels, axis=0)
+        straight = picked[:, :3] / picked[:, 3:4]
+        for channel in range(3):  # at most one texel per block here: a plain add
+            sums[channel, blocks] += straight[:, channel]
+        counts[blocks] += 1.0
+        codes.append((texels, srgb8(straight)))
+    coarse_filled = counts > 0
+    coarse = np.where(coarse_filled, sums / np.maximum(counts, 1.0), 0.0).astype(np.float32)
+    dilated = _push_pull(np.stack(list(coarse), axis=-1).reshape(ch, cw, 3),
+                         coarse_filled.reshape(ch, cw), srgb8)
+    _pull(dilated, pixels[..., :3])
+    pixel_rows = pixels.reshape(-1, pixels.shape[-1])
+    for texels, values in codes:
+        pixel_rows[texels, :3] = values
+
+
 def dilate(colour: np.ndarray, filled: np.ndarray) -> np.ndarray:
     """Fill unfilled texels' colour by push-pull: average the filled texels into coarser
     levels, then pull the coarse averages back into the holes (filled texels unchanged)."""
     colour = np.asarray(colour, dtype=np.float32)
-    weight = filled.astype(np.float32)
-    if weight.all() or not weight.any():
-        return colour
-    h, w = weight.shape
-    ph, pw = h + h % 2, w + w % 2
-    sums = np.zeros((ph, pw, colour.shape[-1]), dtype=np.float32)
-    counts = np.zeros((ph, pw), dtype=np.float32)
-    sums[:h, :w] = colour * weight[..., None]
-    counts[:h, :w] = weight
-    sums = sums.reshape(ph // 2, 2, pw // 2, 2, -1).sum(axis=(1, 3))
-    counts = counts.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
-    coarse_filled = counts > 0
-    coarse = np.where(coarse_filled[..., None], sums / np.maximum(counts, 1.0)[..., None], 0.0)
-    coarse = dilate(coarse, coarse_filled)
-    pulled = np.repeat(np.repeat(coarse, 2, axis=0), 2, axis=1)[:h, :w]
-    return np.where(filled[..., None], colour, pulled)
+    return np.ascontiguousarray(_push_pull(colour, np.asarray(filled, dtype=bool), _as_is))
+
+
+def _as_is(values: np.ndarray) -> np.ndarray:
+    return values
+
+
+@functools.lru_cache(maxsize=1)
+def _srgb8_buckets() -> tuple[np.ndarray, np.ndarray]:
+    """The 8-bit sRGB code of every float32 in 0..1, as a table over its top 16 bits.
+
+    A bucket of 2^16 bit patterns holds at most one step of the code, so a texel's code is the
+    code at its bucket's start, plus one from the bucket's step on. The steps are found by
+    bisection on _srgb8_direct itself, so the table gives the same codes bit for bit.
+    """
+    one = int(np.float32(1.0).view(np.uint32))
+    target = np.arange(1, 256)
+    low = np.zeros(255, dtype=np.int64)  # code(low) < target <= code(high)
+    high = np.full(255, one, dtype=np.int64)
+    while np.any(high - low > 1):
+        middle = (low + high) // 2
+        above = _srgb8_direct(middle.astype(np.uint32).view(np.float32)) >= target
+        high, low = np.where(above, middle, high), np.where(above, low, middle)
+    starts = np.arange((one >> 16) + 1, dtype=np.int64) << 16
+    base = _srgb8_direct(starts.astype(np.uint32).view(np.float32))
+    step = np.full(len(starts), np.iinfo(np.uint32).max, dtype=np.uint32)
+    inside = high % (1 << 16) != 0  # a step exactly at a bucket's start is in `base`
+    buckets = high[inside] >> 16
+    if len(np.unique(buckets)) != len(buckets):
+        raise AssertionError("two sRGB code steps in one float32 bucket")
+    step[buckets] = high[inside]
+    return base, step
+
+
+def _srgb8_direct(linear: np.ndarray) -> np.ndarray:
+    """8-bit sRGB codes of float32 linear values, computed through the curve."""
+    return _to_uint8(srgb_encode(np.asarray(linear, dtype=np.float32)))
+
+
+def srgb8(linear: np.ndarray) -> np.ndarray:
+    """8-bit sRGB codes of linear values (clipped to 0..1): rint(255 · srgb_encode(x)) of
+    float32 x, by table, a chunk at a time (its temporaries stay in cache)."""
+    values = np.asarray(linear, dtype=np.float32)
+    flat = values.reshape(-1)
+    codes = np.empty(flat.shape, dtype=np.uint8)
+    for start in range(0, len(flat), _SRGB8_CHUNK):
+        chunk = slice(start, start + _SRGB8_CHUNK)
+        codes[chunk] = _srgb8_by_table(flat[chunk])
+    return codes.reshape(values.shape)
+
+
+def _srgb8_by_table(values: np.ndarray) -> np.ndarray:
+    base, step = _srgb8_buckets()
+    x = np.clip(values, 0.0, 1.0)
+    bits = x.view(np.uint32)
+    bits &= np.uint32(0x7FFFFFFF)  # -0.0 is 0
+    bucket = np.right_shift(bits, 16, dtype=np.intp)  # intp: the index type take() wants
+    np.minimum(bucket, len(base) - 1, out=bucket)  # NaN: the last bucket
+    codes = base.take(bucket)
+    codes += bits >= step.take(bucket)
+    return codes
 
 
 def _to_uint8(values: np.ndarray) -> np.ndarray:
-    return np.rint(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8)
+    scaled = np.clip(values, 0.0, 1.0)
+    scaled *= 255.0  # in place: one temporary for an atlas-sized channel, not three
+    return np.rint(scaled, out=scaled).astype(np.uint8)
 
 
 def png_pixels(rgba_premultiplied: np.ndarray, alpha: str = "straight") -> np.ndarray:
@@ -90,13 +225,14 @@ def png_pixels(rgba_premultiplied: np.ndarray, alpha: str = "straight") -> np.nd
     if alpha not in ALPHA_MODES:
         raise CloudbakeError(f"unknown alpha mode {alpha!r}; use straight or premultiplied")
     rgba = np.asarray(rgba_premultiplied, dtype=np.float32)
+    pixels = np.empty(rgba.shape[:2] + (4,), dtype=np.uint8)
     if alpha == "premultiplied":
-        colour = rgba[..., :3]
+        pixels[..., :3] = srgb8(rgba[..., :3])
     else:
-        straight = unpremultiply(rgba)
-        colour = dilate(straight[..., :3], rgba[..., 3] > _EMPTY_ALPHA)
-    encoded = srgb_encode(colour)
-    return np.concatenate([_to_uint8(encoded), _to_uint8(rgba[..., 3:4])], axis=-1)
+        rgba = np.ascontiguousarray(rgba)
+        _straight_srgb8(rgba, rgba[..., 3] > _EMPTY_ALPHA, pixels)
+    pixels[..., 3] = _to_uint8(rgba[..., 3])
+    return pixels
 
 
 def _write(path: Path, pixels: np.ndarray, fmt: str, attributes: dict) -> None:
@@ -128,7 +264,8 @@ def write_png(path: str | Path, rgba_premultiplied: np.ndarray, alpha: str = "st
     OIIO would divide colour by alpha again on the way out (spec/impostors.md).
     """
     pixels = png_pixels(rgba_premultiplied, alpha)
-    _write(Path(path), pixels, "uint8", {"oiio:UnassociatedAlpha": 1, "oiio:ColorSpace": "sRGB"})
+    _write(Path(path), pixels, "uint8",
+           {"oiio:UnassociatedAlpha": 1, "oiio:ColorSpace": "sRGB", **_PNG_ATTRIBUTES})
 
 
 def read_image(path: str | Path) -> np.ndarray:
