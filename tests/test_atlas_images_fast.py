@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cloudbake.atlas.images import _EMPTY_ALPHA, png_pixels, srgb8, srgb_encode
+from cloudbake.atlas.images import _EMPTY_ALPHA, downsample, png_pixels, srgb8, srgb_encode
 
 
 def _curve8(linear: np.ndarray) -> np.ndarray:
@@ -87,3 +87,11 @@ def test_premultiplied_png_pixels_equal_the_plain_encode():
     rgba = _sparse_atlas(40, 60, seed=3, fraction=0.4)
     expected = np.concatenate([_curve8(rgba[..., :3]), np.rint(rgba[..., 3:] * 255)], -1)
     assert np.array_equal(png_pixels(rgba, "premultiplied"), expected.astype(np.uint8))
+
+
+@pytest.mark.parametrize("k", [2, 3, 11])
+def test_downsample_equals_the_float64_block_mean(k):
+    rgba = np.random.default_rng(k).random((4 * k, 6 * k, 4)).astype(np.float32) ** 4
+    blocks = rgba.astype(np.float64).reshape(4, k, 6, k, 4)
+    expected = blocks.mean(axis=(1, 3)).astype(np.float32)
+    assert np.array_equal(downsample(rgba, k), expected)

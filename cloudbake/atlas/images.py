@@ -48,8 +48,9 @@ def downsample(rgba: np.ndarray, k: int) -> np.ndarray:
     h, w, c = rgba.shape
     if h % k or w % k:
         raise ValueError(f"{w} × {h} is not a multiple of {k}")
-    blocks = np.asarray(rgba, dtype=np.float64).reshape(h // k, k, w // k, k, c)
-    return blocks.mean(axis=(1, 3)).astype(np.float32)
+    # Rows of each block, then columns, summed in float64 without a float64 copy of the image.
+    rows = np.asarray(rgba).reshape(h // k, k, w, c).sum(axis=1, dtype=np.float64)
+    return (rows.reshape(h // k, w // k, k, c).sum(axis=2) / (k * k)).astype(np.float32)
 
 
 def unpremultiply(rgba: np.ndarray) -> np.ndarray:
