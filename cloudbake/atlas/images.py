@@ -134,8 +134,8 @@ def _straight_srgb8(rgba: np.ndarray, filled: np.ndarray, pixels: np.ndarray) ->
         counts[blocks] += 1.0
         codes.append((texels, srgb8(straight)))
     coarse_filled = counts > 0
-    coarse = np.where(coarse_filled, sums / np.maximum(counts, 1.0), 0.0).astype(np.float32)
-    dilated = _push_pull(np.stack(list(coarse), axis=-1).reshape(ch, cw, 3),
+    sums /= np.maximum(counts, 1.0)  # the means; empty blocks have sums 0, so they stay 0
+    dilated = _push_pull(np.stack(list(sums), axis=-1).reshape(ch, cw, 3),
                          coarse_filled.reshape(ch, cw), srgb8)
     _pull(dilated, pixels[..., :3])
     pixel_rows = pixels.reshape(-1, pixels.shape[-1])
