@@ -24,6 +24,16 @@ def test_a_million_particles_bake_in_linear_memory(tmp_path):
     assert per_particle <= PER_PARTICLE_BYTES
 
 
+def test_a_bakes_peak_is_its_own_not_the_parents(tmp_path):
+    """The figure must not inherit the test runner's size (as getrusage's ru_maxrss does across
+    fork and exec): with 1 GiB held here, a small bake still reports well under it."""
+    import numpy as np
+
+    ballast = np.ones(2**27)  # 1 GiB, touched
+    peak = bake_peak(tmp_path, 1_000)["peak_mib"]
+    assert ballast.sum() == 2**27 and peak < 800
+
+
 def test_the_scale_benchmark_reports_each_doubling():
     from cloudbake.bench.scale import bench_scale, format_scale_table
 

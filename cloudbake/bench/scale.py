@@ -15,13 +15,18 @@ from pathlib import Path
 
 from cloudbake.errors import CloudbakeError
 
+# The child's own high-water mark: VmHWM of its address space. Not getrusage's ru_maxrss,
+# which Linux carries over from the parent across fork and exec (a child of a 1 GiB process
+# reports at least 1 GiB).
 _CHILD = """
-import json, resource, sys
+import json, sys
 from cli.main import cli
 try:
     cli(sys.argv[1:], standalone_mode=False)
 finally:
-    print(json.dumps({"peak_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+    with open("/proc/self/status") as status:
+        hwm = next(line for line in status if line.startswith("VmHWM:"))
+    print(json.dumps({"peak_kib": int(hwm.split()[1])}))
 """
 
 #: The smallest bake that runs every stage: a 64² light buffer, 32 px tiles.
@@ -36,7 +41,7 @@ def run_cloudbake(*args: str) -> tuple[float, int]:
     seconds = time.perf_counter() - started
     if done.returncode != 0:
         raise CloudbakeError(f"cloudbake {' '.join(args)} failed: {done.stderr.strip()}")
-    peak_kib = json.loads(done.stdout.splitlines()[-1])["peak_kib"]  # Linux: KiB
+    peak_kib = json.loads(done.stdout.splitlines()[-1])["peak_kib"]
     return seconds, int(peak_kib) * 1024
 
 
