@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from clouds import cumulus_cloud
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cloudbake.bench.light_pass import cumulus_cloud
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from clouds import cumulus_cloud
 
-from cloudbake.bench.light_pass import cumulus_cloud
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass, bare_billboards
 from cloudbake.shading.model import ModelParams

@@ -2,7 +2,7 @@
 
 Both methods run in one process on the same cloud, the project generator's cumulus under its
 sun (as the bake benchmark uses); their I_k are compared, and the table reports the largest
-relative difference next to the times.
+relative difference next to the times (over LIGHT_PASS_RTOL, the benchmark fails).
 """
 
 from __future__ import annotations
@@ -12,27 +12,13 @@ import time
 import moderngl
 import numpy as np
 
+from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
-
-
-def cumulus_cloud(count: int, seed: int = 0, size: float = 1000.0) -> Cloud:
-    """A small cumulus-like test cloud: a few overlapping gaussian blobs, radii ≈ size/15.
-
-    The benchmark uses the project's generator; tests use this for its size parameter.
-    """
-    rng = np.random.default_rng(seed)
-    blobs = 5
-    centres = rng.uniform(-0.5, 0.5, (blobs, 3)) * np.array([0.5, 0.15, 0.3]) * size
-    sigma = rng.uniform(0.08, 0.14, blobs) * size
-    member = rng.integers(0, blobs, count)
-    spread = rng.normal(size=(count, 3)) * np.array([1.0, 0.7, 1.0])
-    positions = centres[member] + spread * sigma[member, None]
-    radii = size / 15.0 * rng.uniform(0.6, 1.4, count)
-    return Cloud.from_arrays("cumulus", positions, radii)
+from cloudbake.tolerances import LIGHT_PASS_RTOL
 
 
 def bench_scene(count: int, seed: int) -> tuple[Cloud, Light]:
@@ -63,6 +49,10 @@ def bench_light_pass(
         exact, exact_s = _timed(ctx, scene, params, "exact")
         readback, readback_s = _timed(ctx, scene, params, "readback")
         difference = np.abs(exact.transmittance - readback.transmittance)
+        worst = float(np.max(difference / readback.transmittance))
+        if not worst <= LIGHT_PASS_RTOL:  # the comparison is one of speed only if they agree
+            raise CloudbakeError(f"exact and readback disagree at {count} particles: largest "
+                                 f"relative difference {worst:.3g} > {LIGHT_PASS_RTOL}")
         rows.append(
             {
                 "particles": count,
@@ -73,7 +63,7 @@ def bench_light_pass(
                 "readback_s": readback_s,
                 "exact_s": exact_s,
                 "speedup": readback_s / exact_s,
-                "max_rel_difference": float(np.max(difference / readback.transmittance)),
+                "max_rel_difference": worst,
                 "renderer": renderer_info(ctx)["renderer"],
             }
         )
