@@ -1,4 +1,4 @@
-"""Test clouds shared by several test modules."""
+"""Test clouds and bakes shared by several test modules."""
 
 from __future__ import annotations
 
@@ -21,3 +21,26 @@ def cumulus_cloud(count: int, seed: int = 0, size: float = 1000.0) -> Cloud:
     positions = centres[member] + spread * sigma[member, None]
     radii = size / 15.0 * rng.uniform(0.6, 1.4, count)
     return Cloud.from_arrays("cumulus", positions, radii)
+
+
+def synthetic_manifest(layout, atlas) -> dict:
+    """The manifest of a unit-sphere cloud "c" baked to `atlas` with `layout` (coverage not
+    measured), for tests that fill the atlas themselves."""
+    from cloudbake.atlas.manifest import build_manifest
+    from cloudbake.scene import default_sun
+    from cloudbake.shading.model import ModelParams
+    from cloudbake.views.metrics import Coverage, evaluate_tile
+
+    return build_manifest(
+        cloud_name="c",
+        cloud_prim="/c",
+        centre=np.zeros(3),
+        radius=1.0,
+        layout=layout,
+        atlas=atlas,
+        tile=evaluate_tile(atlas.cell, 1.0, gutter=atlas.gutter),
+        coverage=Coverage(0.0, 0.0, 0, "not measured"),
+        angle_tolerance_deg=9.5,
+        lights=[default_sun()],
+        model=ModelParams(),
+    )

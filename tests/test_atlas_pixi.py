@@ -10,14 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from clouds import synthetic_manifest
 
 from cloudbake.atlas.images import write_png
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest, write_manifest
-from cloudbake.scene import default_sun
-from cloudbake.shading.model import ModelParams
+from cloudbake.atlas.manifest import write_manifest
 from cloudbake.views.layouts import make_layout
-from cloudbake.views.metrics import Coverage, evaluate_tile
 
 ROOT = Path(__file__).resolve().parent.parent
 # Node 20 has no global navigator; pixi.js probes it on import.
@@ -53,19 +51,7 @@ def test_pixi_spritesheet_parses_our_manifest(tmp_path):
         pytest.skip(f"pixi.js not found under {modules} (set CLOUDBAKE_NODE_MODULES)")
     layout = make_layout("hemi-octahedral", 3)
     atlas = AtlasLayout(3, 3, cell=16, gutter=2)
-    manifest = build_manifest(
-        cloud_name="c",
-        cloud_prim="/c",
-        centre=np.zeros(3),
-        radius=1.0,
-        layout=layout,
-        atlas=atlas,
-        tile=evaluate_tile(16, 1.0, gutter=2),
-        coverage=Coverage(0.0, 0.0, 0, "not measured"),
-        angle_tolerance_deg=9.5,
-        lights=[default_sun()],
-        model=ModelParams(),
-    )
+    manifest = synthetic_manifest(layout, atlas)
     write_manifest(tmp_path / "atlas.json", manifest)
     write_png(tmp_path / "atlas.png", np.zeros((atlas.height, atlas.width, 4), np.float32))
     (tmp_path / "load.mjs").write_text(SCRIPT)

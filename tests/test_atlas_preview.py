@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+from clouds import synthetic_manifest
 
 from cloudbake.atlas.images import read_image, srgb_encode
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.preview import GAP, VIEW_SIZE, compose_preview, write_preview
-from cloudbake.scene import default_sun
-from cloudbake.shading.model import ModelParams
 from cloudbake.views.layouts import make_layout
-from cloudbake.views.metrics import Coverage, evaluate_tile
 
 
 def _bake(opaque: bool):
@@ -25,19 +22,7 @@ def _bake(opaque: bool):
         for row, col in atlas.cells():
             x, y, w, h = atlas.content_rect(row, col)
             image[y : y + h, x : x + w] = disc[..., None] * [0.9, 0.9, 0.9, 1.0]
-    manifest = build_manifest(
-        cloud_name="c",
-        cloud_prim="/c",
-        centre=np.zeros(3),
-        radius=1.0,
-        layout=layout,
-        atlas=atlas,
-        tile=evaluate_tile(64, 1.0, gutter=4),
-        coverage=Coverage(0.0, 0.0, 0, "not measured"),
-        angle_tolerance_deg=9.5,
-        lights=[default_sun()],
-        model=ModelParams(),
-    )
+    manifest = synthetic_manifest(layout, atlas)
     return image, manifest
 
 

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from clouds import synthetic_manifest
 
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
-from cloudbake.scene import default_sun
-from cloudbake.shading.model import ModelParams
 from cloudbake.views.layouts import make_layout
-from cloudbake.views.metrics import Coverage, evaluate_tile
 
 CELL, GUTTER = 4, 1
 
@@ -30,19 +27,7 @@ def _synthetic_bake(layout):
     for row, col in atlas.cells():
         x, y, w, h = atlas.content_rect(row, col)
         image[y : y + h, x : x + w] = _smooth(directions[row, col])
-    manifest = build_manifest(
-        cloud_name="c",
-        cloud_prim="/c",
-        centre=np.zeros(3),
-        radius=1.0,
-        layout=layout,
-        atlas=atlas,
-        tile=evaluate_tile(CELL, 1.0, gutter=GUTTER),
-        coverage=Coverage(0.0, 0.0, 0, "not measured"),
-        angle_tolerance_deg=9.5,
-        lights=[default_sun()],
-        model=ModelParams(),
-    )
+    manifest = synthetic_manifest(layout, atlas)
     return image, manifest
 
 

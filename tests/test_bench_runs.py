@@ -15,7 +15,8 @@ from cloudbake.shading.model import ModelParams
 def test_light_pass_benchmark_rows_and_agreement(ctx):
     rows = bench_light_pass((300,), ModelParams(light_buffer=64), ctx=ctx)
     (row,) = rows
-    assert (row["particles"], row["readback_round_trips"], row["exact_round_trips"]) == (300, 300, 1)
+    trips = (row["readback_round_trips"], row["exact_round_trips"])
+    assert row["particles"] == 300 and trips == (300, 1)
     assert row["max_rel_difference"] <= 1e-4
     assert math.isclose(row["speedup"], row["readback_s"] / row["exact_s"])
     assert "300" in format_table(rows)
