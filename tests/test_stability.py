@@ -143,9 +143,11 @@ def test_particles_on_a_plane_seen_edge_on_and_face_on(ctx, direction):
     assert image[..., 3].max() > 0.3  # the sheet is drawn, not lost edge-on
 
 
-@pytest.mark.parametrize("travel", [[1.0, -1e-6, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-def test_grazing_and_horizontal_light(ctx, travel):
-    """Light at or just above the horizon: the light camera's up must not degenerate."""
+@pytest.mark.parametrize("travel", [[1.0, -1e-6, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0],
+                                    [0.0, -1.0, 0.0], [0.0, 1.0, 0.0], [1e-7, -1.0, 0.0]])
+def test_grazing_horizontal_and_vertical_light(ctx, travel):
+    """Light at or just above the horizon, or parallel to the up vector (straight down, straight
+    up, almost straight down): the light camera's up must not degenerate."""
     rng = np.random.default_rng(4)
     cloud = Cloud.from_arrays("blob", rng.normal(size=(300, 3)) * 0.5, 0.2)
     shaded = shade(ctx, cloud, [light(travel)], ModelParams())
