@@ -19,15 +19,30 @@ def write_json(path: Path, document: object) -> None:
     path.write_text(text + "\n", encoding="utf-8")
 
 
-def _writable_parent(target: Path, exists_is_ok: bool) -> Path:
-    """The folder the staging copy goes in; refuses an existing output unless allowed."""
+@contextlib.contextmanager
+def _parent_folder(target: Path, exists_is_ok: bool) -> Iterator[Path]:
+    """The folder the staging copy goes in; refuses an existing output unless allowed.
+
+    Missing parent folders are made (as `mkdir -p` would) and, if the write then fails,
+    removed again: a failed bake leaves nothing behind, not even an empty folder.
+    """
     if target.exists() and not exists_is_ok:
         raise CloudbakeError("output already exists; pass --overwrite to replace it",
                              file=str(target))
     parent = target.parent if str(target.parent) else Path(".")
-    if not parent.is_dir():
-        raise CloudbakeError("the output's parent folder does not exist", file=str(target))
-    return parent
+    missing = [p for p in (parent, *parent.parents) if not p.exists()]  # innermost first
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CloudbakeError(f"cannot make the output's parent folder ({exc.strerror})",
+                             file=str(target)) from None
+    try:
+        yield parent
+    except BaseException:
+        for folder in missing:  # only those made here, and only while empty
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
 
 
 def _cannot_write(target: Path, exc: OSError) -> CloudbakeError:
@@ -43,39 +58,41 @@ def staged_directory(out: str | Path, *, overwrite: bool = False) -> Iterator[Pa
     """
     target = Path(out)
     empty_dir = target.is_dir() and not any(target.iterdir())
-    parent = _writable_parent(target, overwrite or empty_dir)
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
-    except OSError as exc:
-        raise _cannot_write(target, exc) from None
-    try:
-        yield staging
-        _replace(staging, target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    with _parent_folder(target, overwrite or empty_dir) as parent:
+        try:
+            staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
+                                            dir=parent))
+        except OSError as exc:
+            raise _cannot_write(target, exc) from None
+        try:
+            yield staging
+            _replace(staging, target)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
 
 
 @contextlib.contextmanager
 def staged_file(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
     """Yield a temporary path beside `out` that is renamed to `out` when the block succeeds."""
     target = Path(out)
-    parent = _writable_parent(target, overwrite)
-    try:
-        fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=parent)
-    except OSError as exc:
-        raise _cannot_write(target, exc) from None
-    os.close(fd)
-    staging = Path(name)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(staging, 0o666 & ~umask)  # mkstemp makes it 0600
-    try:
-        yield staging
-        os.replace(staging, target)
-    except BaseException:
-        staging.unlink(missing_ok=True)
-        raise
+    with _parent_folder(target, overwrite) as parent:
+        try:
+            fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix,
+                                        dir=parent)
+        except OSError as exc:
+            raise _cannot_write(target, exc) from None
+        os.close(fd)
+        staging = Path(name)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o666 & ~umask)  # mkstemp makes it 0600
+        try:
+            yield staging
+            os.replace(staging, target)
+        except BaseException:
+            staging.unlink(missing_ok=True)
+            raise
 
 
 def _replace(staging: Path, target: Path) -> None:

@@ -140,8 +140,9 @@ def test_bad_option_value_and_unwritable_output(tmp_path):
                                       str(tmp_path / "o"), "--supersample", "0"])
     assert result.exit_code == 1 and "supersample" in result.stderr
     assert not (tmp_path / "o").exists()
+    (tmp_path / "file").write_text("not a folder")
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",
-                                      str(tmp_path / "no" / "such" / "dir")])
+                                      str(tmp_path / "file" / "dir")])
     assert result.exit_code == 1 and "parent folder" in result.stderr
     assert run("bake", EXAMPLES / "cumulus.usda").exit_code == 2  # click usage: no -o
     assert CliRunner().invoke(cli, ["bake", "x.usda", "-o", "o", "--alpha", "x"]).exit_code == 2

@@ -49,9 +49,30 @@ def test_failed_overwrite_keeps_the_old_output(tmp_path):
     assert (out / "mine.txt").read_text() == "precious"
 
 
-def test_unwritable_parent_is_a_clear_error(tmp_path):
-    with pytest.raises(CloudbakeError, match="parent folder does not exist"):
-        with staged_directory(tmp_path / "missing" / "out"):
+def test_missing_parent_folders_are_made(tmp_path):
+    with staged_directory(tmp_path / "a" / "b" / "out") as staging:
+        (staging / "x.txt").write_text("x")
+    assert (tmp_path / "a" / "b" / "out" / "x.txt").read_text() == "x"
+    with staged_file(tmp_path / "c" / "layer.usda") as staging:
+        staging.write_text("#usda 1.0\n")
+    assert (tmp_path / "c" / "layer.usda").is_file()
+
+
+def test_a_failed_write_removes_the_parents_it_made_and_nothing_else(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "mine.txt").write_text("precious")
+    with pytest.raises(RuntimeError), staged_directory(tmp_path / "a" / "b" / "c" / "out"):
+        raise RuntimeError("boom")
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["mine.txt"]
+    with pytest.raises(RuntimeError), staged_file(tmp_path / "d" / "layer.usda"):
+        raise RuntimeError("boom")
+    assert not (tmp_path / "d").exists()
+
+
+def test_a_parent_that_is_a_file_is_a_clear_error(tmp_path):
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(CloudbakeError, match="cannot make the output's parent folder"):
+        with staged_directory(tmp_path / "file" / "out"):
             pass
 
 
