@@ -58,3 +58,15 @@ def validate_outputs():
         return report
 
     return check
+
+
+@pytest.fixture(scope="module")
+def mitsuba():
+    """Mitsuba 3 (the `reference` extra), or the test is skipped saying so."""
+    from cloudbake.errors import CloudbakeError
+    from cloudbake.reference.pathtrace import load_mitsuba
+
+    try:
+        return load_mitsuba()
+    except CloudbakeError as exc:
+        pytest.skip(f"mitsuba not importable ({exc}): path-traced reference not checked")

@@ -3,24 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from cloudbake.errors import CloudbakeError
 from cloudbake.reference import cache as refs
-from cloudbake.reference.pathtrace import load_mitsuba
 from cloudbake.scene import Cloud, default_sun
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
 
 FRONT = np.array([0.0, 0.0, 1.0])
-
-
-@pytest.fixture(scope="module")
-def mitsuba():
-    try:
-        return load_mitsuba()
-    except CloudbakeError as exc:
-        pytest.skip(f"mitsuba not importable ({exc}): reference cache not checked")
 
 
 def tiny_inputs():

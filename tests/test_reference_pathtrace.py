@@ -14,21 +14,13 @@ import pytest
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.reference.density import VOXEL_ALPHA_COEFF, voxelize
-from cloudbake.reference.pathtrace import load_mitsuba, phase_dict, render_reference
+from cloudbake.reference.pathtrace import phase_dict, render_reference
 from cloudbake.reference.transmittance import alpha_image, optical_depth_image
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
 
 FRONT = np.array([0.0, 0.0, 1.0])  # viewer on +z: image right = +x, image up = +y
-
-
-@pytest.fixture(scope="module")
-def mitsuba():
-    try:
-        return load_mitsuba()
-    except CloudbakeError as exc:
-        pytest.skip(f"mitsuba not importable ({exc}): path-traced reference not checked")
 
 
 def light(direction, color=(1.0, 1.0, 1.0)) -> Light:
