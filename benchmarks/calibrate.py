@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake.atlas.images import downsample
-from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.gl.context import shared_context
+from cloudbake.gl.target import FloatTarget
 from cloudbake.reference.cache import (
     DEFAULT_CACHE,
     cache_path,
@@ -51,18 +52,16 @@ def harris_image(ctx, cloud: Cloud, lights: list[Light], params: ModelParams,
     big = size * SUPERSAMPLE
     cloud = dataclasses.replace(cloud, albedo=np.full_like(cloud.albedo, params.albedo))
     shaded = shade(ctx, cloud, lights, params)
-    texture = ctx.texture((big, big), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    target = FloatTarget(ctx, big)
+    target.clear()
     eye = EyePass(ctx, cloud, lights, shaded.lit, params)
     try:
-        eye.render(fbo, (0, 0, big, big), direction, frame_up(direction))
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
+        eye.render(target, (0, 0, big, big), direction, frame_up(direction))
+        image = target.read()
     finally:
         eye.release()
-        release_framebuffer(ctx, fbo, texture)
-    return downsample(np.flipud(pixels.reshape(big, big, 4)), SUPERSAMPLE).astype(np.float64)
+        target.release()
+    return downsample(image, SUPERSAMPLE).astype(np.float64)
 
 
 def references(cache: Path, render_missing: bool = True

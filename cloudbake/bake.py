@@ -14,68 +14,25 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake import __version__
-from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
+from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
-from cloudbake.errors import CloudbakeError
 from cloudbake.export.gltf import write_glb
-from cloudbake.gl.context import (
-    check_error,
-    release_framebuffer,
-    renderer_info,
-    shared_context,
-)
+from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.output import staged_directory, staged_file, write_json
 from cloudbake.plan import CloudPlan, plan_cloud, plan_pack
-from cloudbake.progress import ProgressBar, no_progress
+from cloudbake.progress import ProgressBar
 from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
-from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
 from cloudbake.usd.describe import describe
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
-from cloudbake.views.camera import frame_up
-from cloudbake.views.layouts import Layout
 
 log = logging.getLogger("cloudbake")
-
-
-def frame_ups(layout: Layout) -> np.ndarray:
-    """(rows, cols, 3): each frame's up vector (world up projected onto its view plane)."""
-    directions = layout.frame_directions()
-    return np.apply_along_axis(frame_up, 2, directions)
-
-
-def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: CloudPlan,
-                 options: BakeOptions, progress=no_progress) -> np.ndarray:
-    """Every frame straight into its tile of one float framebuffer; (H, W, 4), row 0 on top."""
-    k = options.supersample
-    atlas = plan.atlas.scaled(k)
-    limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
-    if max(atlas.width, atlas.height) > limit:
-        raise CloudbakeError(f"a {atlas.width}×{atlas.height} render is over this OpenGL's "
-                             f"{limit} px texture limit; lower --supersample, --tile or --frames",
-                             prim=cloud.path)
-    colour = ctx.texture((atlas.width, atlas.height), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[colour])
-    eye = EyePass(ctx, cloud, scene.lights, shaded.lit, options.model)
-    try:
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
-        directions, ups = plan.layout.frame_directions(), frame_ups(plan.layout)
-        for row, col in atlas.cells():
-            eye.render(fbo, atlas.gl_viewport(row, col), directions[row, col], ups[row, col])
-            progress(1)
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-        check_error(ctx, f"rendering the frames of {cloud.path}")
-    finally:
-        eye.release()
-        release_framebuffer(ctx, fbo, colour)
-    image = np.flipud(pixels.reshape(atlas.height, atlas.width, 4))
-    return downsample(image, k) if k > 1 else np.ascontiguousarray(image)
 
 
 def input_digest(path: str) -> str:
@@ -199,7 +156,8 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
     t1 = time.perf_counter()
-    image = render_atlas(ctx, cloud, scene, shaded, plan, options, progress)
+    image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+                         plan.atlas, options.supersample, progress)
     t2 = time.perf_counter()
     folder = staging / cloud.name
     folder.mkdir()

@@ -13,11 +13,37 @@ def ctx():
     context = shared_context()
     before = context.error
     assert before == "GL_NO_ERROR", f"GL error pending before the test: {before}"
-    context.blend_func = context.ONE, context.ONE_MINUS_SRC_ALPHA
+    _reset_state(context)
     yield context
     after = context.error
     assert after == "GL_NO_ERROR", f"GL error left pending by the test: {after}"
-    context.disable(context.BLEND | context.DEPTH_TEST)
+    _reset_state(context)
+
+
+def _reset_state(context) -> None:
+    """The GL state every test starts from, as moderngl's own conftest resets it: nothing
+    enabled, no scissor, the eye pass's premultiplied blend."""
+    context.enable_only(context.NOTHING)
+    context.scissor = None
+    context.blend_func = context.ONE, context.ONE_MINUS_SRC_ALPHA
+
+
+@pytest.fixture
+def float_target(ctx):
+    """make(width, height=width) → a cleared FloatTarget, released after the test."""
+    from cloudbake.gl.target import FloatTarget
+
+    made = []
+
+    def make(width: int, height: int | None = None) -> FloatTarget:
+        target = FloatTarget(ctx, width, height)
+        target.clear()
+        made.append(target)
+        return target
+
+    yield make
+    for target in made:
+        target.release()
 
 
 @pytest.fixture

@@ -26,14 +26,8 @@ def test_back_to_front_is_the_stable_sort(levels, spread):
 
 
 @pytest.fixture
-def tile(ctx):
-    fbo = ctx.framebuffer(color_attachments=[ctx.texture((SIZE, SIZE), 4, dtype="f4")])
-    fbo.use()
-    yield fbo
-
-
-def _read(fbo) -> np.ndarray:
-    return np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(SIZE, SIZE, 4)
+def tile(float_target):
+    return float_target(SIZE)
 
 
 def _render(ctx, fbo, cloud: Cloud, lit: np.ndarray, lights: list[Light]) -> np.ndarray:
@@ -42,14 +36,14 @@ def _render(ctx, fbo, cloud: Cloud, lit: np.ndarray, lights: list[Light]) -> np.
         eye.render(fbo, (0, 0, SIZE, SIZE), *TOWARDS_Z)
     finally:
         eye.release()
-    return _read(fbo).astype(np.float64)
+    return fbo.read(bottom_up=True).astype(np.float64)
 
 
 def test_texels_outside_the_disk_keep_their_value(ctx, tile):
     # One particle filling the tile: the quad covers every texel, the disk only the inner ones.
     cloud = Cloud.from_arrays("one", [[0.0, 0.0, 0.0]], [2.0])
     background = (0.125, 0.25, 0.375, 0.5)
-    tile.clear(*background)
+    tile.clear(background)
     image = _render(ctx, tile, cloud, np.zeros((0, 1, 3)), [])
     centre = (np.arange(SIZE) + 0.5) / (SIZE / 2) - 1.0
     outside = np.hypot(centre[None, :], centre[:, None]) >= 1.0
@@ -65,7 +59,7 @@ def test_coincident_particles_blend_in_index_order(ctx, tile):
     cloud = Cloud.from_arrays("ties", positions, [2.5, 2.5, 1.5], tint=tint)
     light = Light("sun", "", np.array([0.0, -0.6, -0.8]), np.ones(3))
     lit = np.array([[[0.5, 0.4, 0.3], [0.2, 0.3, 0.4], [0.6, 0.6, 0.6]]])
-    tile.clear(0.0, 0.0, 0.0, 0.0)
+    tile.clear()
     image = _render(ctx, tile, cloud, lit, [light])
     expected = render_reference(cloud, lit, ModelParams(), *TOWARDS_Z, SIZE, lights=[light])
     np.testing.assert_allclose(image, expected, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)

@@ -17,13 +17,13 @@ import pytest
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
-from cloudbake.gl.context import release_framebuffer
+from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
 from cloudbake.scene import Scene
 from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
 from cloudbake.views.camera import frame_up
 
@@ -45,22 +45,18 @@ def _upper_hemisphere(count: int, seed: int) -> np.ndarray:
 def _direct(ctx, scene: Scene, shaded, directions: np.ndarray) -> list[np.ndarray]:
     """Each direction rendered straight from the particles, camera up = world up projected."""
     cloud, cell = scene.clouds[0], AtlasLayout(1, 1, TILE, 8)
-    colour = ctx.texture((TILE, TILE), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[colour])
+    target = FloatTarget(ctx, TILE)
     eye = EyePass(ctx, cloud, scene.lights, shaded.lit, BakeOptions().model)
     x, y, w, h = cell.content_rect(0, 0)
     images = []
     try:
         for d in directions:
-            fbo.use()
-            fbo.clear(0.0, 0.0, 0.0, 0.0)
-            eye.render(fbo, cell.gl_viewport(0, 0), d, frame_up(d))
-            pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-            image = np.flipud(pixels.reshape(TILE, TILE, 4))
-            images.append(image[y : y + h, x : x + w].astype(np.float64))
+            target.clear()
+            eye.render(target, cell.gl_viewport(0, 0), d, frame_up(d))
+            images.append(target.read()[y : y + h, x : x + w].astype(np.float64))
     finally:
         eye.release()
-        release_framebuffer(ctx, fbo, colour)
+        target.release()
     return images
 
 
@@ -68,7 +64,8 @@ def _bake(ctx, scene: Scene, shaded, n: int) -> tuple[np.ndarray, dict]:
     cloud = scene.clouds[0]
     options = BakeOptions(frames=n, tile=TILE)
     plan = plan_cloud(cloud, options)
-    image = render_atlas(ctx, cloud, scene, shaded, plan, options)
+    image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+                         plan.atlas)
     centre, radius = cloud.bounding_sphere()
     manifest = build_manifest(
         cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,

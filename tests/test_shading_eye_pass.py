@@ -18,16 +18,13 @@ DIRECTIONS = [np.array([0.3, 0.2, 0.9]), np.array([0.0, 1.0, 0.0]), np.array([-0
 
 
 @pytest.fixture
-def atlas(ctx):
-    """A 2 × 1 tile RGBA float framebuffer cleared to 0 (kept: moderngl re-binds released ones)."""
-    fbo = ctx.framebuffer(color_attachments=[ctx.texture((192, 96), 4, dtype="f4")])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
-    yield fbo
+def atlas(float_target):
+    """A 2 × 1 tile RGBA float target cleared to 0."""
+    return float_target(192, 96)
 
 
-def read_tiles(fbo) -> tuple[np.ndarray, np.ndarray]:
-    image = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(96, 192, 4)
+def read_tiles(target) -> tuple[np.ndarray, np.ndarray]:
+    image = target.read(bottom_up=True)
     return image[:, :96].astype(np.float64), image[:, 96:].astype(np.float64)
 
 

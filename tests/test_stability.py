@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
@@ -22,20 +23,15 @@ def blob(n: int, seed: int = 0, offset=(0.0, 0.0, 0.0), radius: float = 0.15) ->
 
 def render(ctx, cloud: Cloud, params: ModelParams, direction, size: int = 64) -> np.ndarray:
     shaded = shade(ctx, cloud, [SUN], params)
-    texture = ctx.texture((size, size), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
-    eye = EyePass(ctx, cloud, [SUN], shaded.lit, params)
     d = np.asarray(direction, dtype=np.float64)
     d /= np.linalg.norm(d)
-    eye.render(fbo, (0, 0, size, size), d, frame_up(d))
-    image = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-    eye.release()
-    from cloudbake.gl.context import release_framebuffer
-
-    release_framebuffer(ctx, fbo, texture)
-    return image.reshape(size, size, 4), shaded
+    with FloatTarget(ctx, size) as target:
+        target.clear()
+        eye = EyePass(ctx, cloud, [SUN], shaded.lit, params)
+        eye.render(target, (0, 0, size, size), d, frame_up(d))
+        image = target.read(bottom_up=True).copy()
+        eye.release()
+    return image, shaded
 
 
 @pytest.mark.parametrize("g", [0.3, 0.6, 0.9, -0.5])

@@ -13,12 +13,12 @@ from click.testing import CliRunner
 
 from cli.main import cli
 from cloudbake.atlas.images import read_image
-from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.plan import plan_cloud
 from cloudbake.scene import Scene
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -38,7 +38,8 @@ def _render(ctx, scene: Scene, options: BakeOptions, shaded=None, atlas_factor: 
     plan = plan_cloud(cloud, options)
     if atlas_factor > 1:
         plan = replace(plan, atlas=plan.atlas.scaled(atlas_factor))
-    return render_atlas(ctx, cloud, scene, shaded, plan, options), plan
+    return render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+                        plan.atlas, options.supersample), plan
 
 
 def _box_mean(image: np.ndarray, k: int) -> np.ndarray:

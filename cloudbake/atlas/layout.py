@@ -74,10 +74,9 @@ class AtlasLayout:
     def gl_viewport(self, row: int, col: int) -> Rect:
         """The content rect in a GL framebuffer of the atlas' size, whose row 0 is the bottom.
 
-        The caller sets this viewport, renders the frame with the camera's up as clip +y, reads
-        the whole framebuffer (moderngl's `fbo.read` returns the bottom row first), reshapes it
-        to (height, width, 4) and flips it ONCE (`np.flipud`): frames then sit at `content_rect`
-        upright, row 0 at the top, as the manifest says.
+        The caller sets this viewport, renders the frame with the camera's up as clip +y and
+        reads the whole target top-down (FloatTarget.read flips GL's bottom-up rows once):
+        frames then sit at `content_rect` upright, row 0 at the top, as the manifest says.
         """
         x, y, w, h = self.content_rect(row, col)
         return (x, self.height - y - h, w, h)

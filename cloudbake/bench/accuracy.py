@@ -31,16 +31,17 @@ from cloudbake.atlas.images import downsample
 from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import render_atlas
 from cloudbake.bench.errors import radiance_errors, relative_rms
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
-from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.gl.context import shared_context
+from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
 from cloudbake.reference.transmittance import alpha_image
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.oracle import oracle_transmittance
@@ -184,17 +185,11 @@ def direct_frame(ctx: moderngl.Context, eye: EyePass, direction: np.ndarray, siz
                  supersample: int = 1) -> np.ndarray:
     """(size, size, 4) float32 premultiplied RGBA of one eye-pass frame, row 0 at the top."""
     side = size * supersample
-    texture = ctx.texture((side, side), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    try:
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
-        eye.render(fbo, (0, 0, side, side), direction, frame_up(direction))
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-    finally:
-        release_framebuffer(ctx, fbo, texture)
-    image = np.flipud(pixels.reshape(side, side, 4))  # GL rows run bottom-up
-    return downsample(image, supersample) if supersample > 1 else np.ascontiguousarray(image)
+    with FloatTarget(ctx, side) as target:
+        target.clear()
+        eye.render(target, (0, 0, side, side), direction, frame_up(direction))
+        image = target.read()
+    return downsample(image, supersample) if supersample > 1 else image
 
 
 def alpha_oracle(cloud: Cloud, params: ModelParams, direction: np.ndarray, size: int,
@@ -328,9 +323,10 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                               supersample=setting.supersample)
         cloud_plan = plan_cloud(cloud, options)
         if index == 0:  # untimed: the first bake of a run measured slower than its repeats
-            render_atlas(ctx, cloud, scene, shaded, cloud_plan, options)
+            render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model,
+                         cloud_plan.layout, cloud_plan.atlas, options.supersample)
         atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
-            ctx, cloud, scene, shaded, p, o))
+            ctx, cloud, scene.lights, shaded.lit, o.model, p.layout, p.atlas, o.supersample))
         manifest = build_manifest(
             cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
             layout=cloud_plan.layout, atlas=cloud_plan.atlas, tile=cloud_plan.tile,

@@ -19,7 +19,8 @@ import numpy as np
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.generate import generate
-from cloudbake.gl.context import release_framebuffer, renderer_info, shared_context
+from cloudbake.gl.context import renderer_info, shared_context
+from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
@@ -31,21 +32,19 @@ from cloudbake.views.layouts import make_layout
 def _draw_frames(ctx, atlas: AtlasLayout, directions: np.ndarray,
                  draw: Callable[[object], EyePass | None], read_all: bool) -> tuple[float, float]:
     """(wall, CPU) seconds of `draw(fbo)` (which renders every frame) and the wait or read."""
-    texture = ctx.texture((atlas.width, atlas.height), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    target = FloatTarget(ctx, atlas.width, atlas.height)
+    target.clear()
     ctx.finish()
     started, cpu_started = time.perf_counter(), time.process_time()
-    eye = draw(fbo)
+    eye = draw(target)
     if read_all:
-        fbo.read(components=4, dtype="f4")  # the atlas to host memory, as a bake does
+        target.read()  # the atlas to host memory, as a bake does
     else:
-        fbo.read(viewport=(0, 0, 1, 1), components=4, dtype="f4")  # waits for the GPU
+        target.finish()  # waits for the GPU
     seconds, cpu_seconds = time.perf_counter() - started, time.process_time() - cpu_started
     if eye is not None:
         eye.release()
-    release_framebuffer(ctx, fbo, texture)
+    target.release()
     return seconds, cpu_seconds
 
 

@@ -1,1 +1,1 @@
-"""OpenGL plumbing: the one place a context is made, and shader loading."""
+"""OpenGL plumbing: the one place a context is made, shader sources, float render targets."""

@@ -6,7 +6,6 @@ Mesa's llvmpipe serves where there is no GPU; an NVIDIA EGL device serves where 
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import moderngl
 
@@ -53,11 +52,6 @@ def renderer_info(ctx: moderngl.Context) -> dict[str, str]:
         "renderer": ctx.info["GL_RENDERER"],
         "version": ctx.info["GL_VERSION"],
     }
-
-
-def load_shader(here: str, name: str) -> str:
-    """The text of a .glsl file beside the module `here` (pass __file__)."""
-    return (Path(here).parent / name).read_text(encoding="utf-8")
 
 
 def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer, *textures) -> None:

@@ -7,27 +7,28 @@ each frame uploads only its back-to-front order and one phase value per light.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import moderngl
 import numpy as np
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.gl.context import load_shader
+from cloudbake.gl.shaders import load_shader, shader_source
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase
-from cloudbake.views.camera import ortho_view_projection, view_basis
+from cloudbake.views.camera import Camera
 
 MAX_LIGHTS = 8
+Viewport = tuple[int, int, int, int]
 #: Two triangles per particle over its 4 vertices (4k … 4k + 3, the corners of a strip).
 _QUAD_INDICES = np.array([0, 1, 2, 2, 1, 3], dtype="u4")
 
 
 def _program(ctx: moderngl.Context, fragment: str, *, instanced: bool) -> moderngl.Program:
-    vertex = load_shader(__file__, "eye_pass.vert.glsl")
-    if instanced:  # the bare floor: one instance of a 4-vertex strip per particle
-        version, rest = vertex.split("\n", 1)
-        vertex = f"{version}\n#define INSTANCED 1\n{rest}"
+    # The bare floor: one instance of a 4-vertex strip per particle.
+    vertex = shader_source(__file__, "eye_pass.vert.glsl", {"INSTANCED": 1} if instanced else {})
     return ctx.program(vertex_shader=vertex, fragment_shader=load_shader(__file__, fragment))
 
 
@@ -54,8 +55,8 @@ class EyePass:
                                  f"{len(lights)}", prim=cloud.path)
         self.ctx = ctx
         self.n = len(cloud)
-        centre, self.radius = cloud.bounding_sphere()
-        relative = cloud.positions - centre  # float64, then float32 for the GPU
+        self.centre, self.radius = cloud.bounding_sphere()
+        relative = cloud.positions - self.centre  # float64, then float32 for the GPU
         self._depth_basis = relative
         self.program = _program(ctx, "bare.frag.glsl" if bare else "eye_pass.frag.glsl",
                                 instanced=bare)
@@ -94,20 +95,31 @@ class EyePass:
         else:
             self.program[name].value = value
 
-    def render(self, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
-               direction: np.ndarray, up: np.ndarray) -> None:
-        """Draw the cloud seen from `direction` (cloud → viewer) into `viewport` of `fbo`."""
-        basis = view_basis(direction, up)
+    def render(self, target, viewport: tuple[int, int, int, int], direction: np.ndarray,
+               up: np.ndarray) -> None:
+        """Draw the cloud seen from `direction` (cloud → viewer) into `viewport` of `target`,
+        through the orthographic camera fitted to its bounding sphere (an impostor frame)."""
+        self.draw(Camera.fitted(direction, up, np.zeros(3), self.radius), [(target, viewport)])
+
+    def draw(self, camera: Camera, targets: Sequence[tuple[object, Viewport]]) -> None:
+        """Draw the cloud through `camera` into each (FloatTarget or framebuffer, viewport).
+
+        The camera is in the cloud's frame: world coordinates minus the bounding-sphere centre
+        (`self.centre`). Particles are sorted once, for every target. The phase of each light
+        is taken at the camera's axis (exact for an orthographic camera).
+        """
         if self.sort:
-            # Back to front: ascending distance along the direction towards the viewer.
-            depth = self._depth_basis @ basis[2]
-            self.order.write(back_to_front(depth).astype("u4").tobytes())
-        matrix = ortho_view_projection(basis[2], basis[1], np.zeros(3), self.radius)
-        self._set("view_projection", matrix.T.astype("f4").tobytes())
-        self._set("right", tuple(float(v) for v in basis[0]))
-        self._set("up", tuple(float(v) for v in basis[1]))
+            self.order.write(back_to_front(camera.sort_depth(self._depth_basis))
+                             .astype("u4").tobytes())
+        self._set("view_projection", camera.view_projection.T.astype("f4").tobytes())
+        self._set("right", tuple(float(v) for v in camera.right))
+        self._set("up", tuple(float(v) for v in camera.up))
         if len(self._light_dirs):
-            self._set("phases", self._frame_phases(basis[2]).tobytes())
+            self._set("phases", self._frame_phases(camera.back).tobytes())
+        for target, viewport in targets:
+            self._draw_into(getattr(target, "fbo", target), viewport)
+
+    def _draw_into(self, fbo: moderngl.Framebuffer, viewport: Viewport) -> None:
         ctx = self.ctx
         fbo.use()
         fbo.viewport = viewport

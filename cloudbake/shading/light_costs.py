@@ -14,7 +14,8 @@ import time
 import moderngl
 import numpy as np
 
-from cloudbake.gl.context import check_error, load_shader
+from cloudbake.gl.context import check_error
+from cloudbake.gl.shaders import shader_source
 
 OPERATIONS = ("LOOP", "LOAD", "LOAD_STORE", "LOAD_VEC4", "RECORD_IMAGE", "RECORD_SSBO",
               "BARRIER", "INT_DIVISION", "FLOAT_QUOTIENT", "SHARED_EXCHANGE", "IMAGE_EXCHANGE")
@@ -27,7 +28,6 @@ def primitive_costs(
     ctx: moderngl.Context, dispatches: int = 5, repeats: int = 3
 ) -> dict[str, float]:
     """Nanoseconds per step (8 invocations) of each of OPERATIONS, best of `repeats`."""
-    source = load_shader(__file__, "light_costs.comp.glsl")
     resources = [
         ctx.texture((256, 256), 1, np.ones(256 * 256, dtype="f4"), dtype="f4"),
         ctx.texture((64, 256), 4, np.ones(64 * 256 * 4, dtype="f4"), dtype="f4"),
@@ -42,8 +42,8 @@ def primitive_costs(
         resources[3].bind_to_storage_buffer(1)
         resources[4].bind_to_storage_buffer(2)
         for op in OPERATIONS:
-            defined = source.replace("#version 430\n", f"#version 430\n#define OP_{op}\n", 1)
-            program = ctx.compute_shader(defined)
+            program = ctx.compute_shader(
+                shader_source(__file__, "light_costs.comp.glsl", [f"OP_{op}"]))
             program["u_n"] = STEPS
             program.run(1)
             resources[3].read()  # compiled and warm

@@ -37,7 +37,8 @@ import moderngl
 import numpy as np
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.gl.context import check_error, load_shader
+from cloudbake.gl.context import check_error
+from cloudbake.gl.shaders import shader_source
 from cloudbake.shading.gl_programs import cached
 from cloudbake.shading.light_blocks import (
     BLOCK,
@@ -86,19 +87,18 @@ STAGES = ("PATCH", "SPLAT", "COLUMNS")
 def _program(
     ctx: moderngl.Context, padded: int, skip: tuple[str, ...] = ()
 ) -> moderngl.ComputeShader:
-    source = load_shader(__file__, "light_exact.comp.glsl")
     # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
     partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
     run = " + ".join(f"imageLoad(u_atlas, (at) + {i} * (dir)).r" for i in range(BLOCK))
     texel = "splat_texel((at) + ivec2({}, 0), b, sp, colour)"
     splat_run = " + ".join(texel.format(i) for i in range(BLOCK))
-    defines = (
-        f"#define GROUP_SIZE {GROUP_SIZE}\n#define BLOCK_SHIFT {BLOCK_SHIFT}\n"
-        f"#define PADDED {padded}\n#define RECORD_ROW_SHIFT {RECORD_ROW_SHIFT}\n"
-        f"#define SUM_PARTIALS ({partials})\n#define SUM_RUN(at, dir) ({run})\n"
-        f"#define SPLAT_RUN(at) ({splat_run})\n"
-    ) + "".join(f"#define SKIP_{stage}\n" for stage in skip)
-    source = source.replace("#version 430\n", "#version 430\n" + defines, 1)
+    defines = {
+        "GROUP_SIZE": GROUP_SIZE, "BLOCK_SHIFT": BLOCK_SHIFT, "PADDED": padded,
+        "RECORD_ROW_SHIFT": RECORD_ROW_SHIFT, "SUM_PARTIALS": f"({partials})",
+        "SUM_RUN(at, dir)": f"({run})", "SPLAT_RUN(at)": f"({splat_run})",
+        **{f"SKIP_{stage}": None for stage in skip},
+    }
+    source = shader_source(__file__, "light_exact.comp.glsl", defines)
     key = f"light_exact_{padded}" + "".join(skip)
     return cached(ctx, key, lambda: ctx.compute_shader(source))
 

@@ -12,7 +12,8 @@ from contextlib import contextmanager
 import moderngl
 import numpy as np
 
-from cloudbake.gl.context import check_error, load_shader
+from cloudbake.gl.context import check_error
+from cloudbake.gl.shaders import load_shader
 from cloudbake.shading.gl_programs import cached
 from cloudbake.shading.light_upload import SortedParticles
 

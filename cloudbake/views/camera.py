@@ -61,3 +61,62 @@ def ortho_view_projection(
     proj[2, 3] = -(far + near) / (far - near)
     proj[3, 3] = 1.0
     return proj @ view
+
+
+def perspective_view_projection(eye: np.ndarray, target: np.ndarray, up: np.ndarray,
+                                fov_y_deg: float, aspect: float, near: float,
+                                far: float) -> np.ndarray:
+    """4×4 (row-major, float64) world → clip matrix of a pinhole camera at `eye` facing `target`.
+
+    The OpenGL perspective (gluPerspective): clip z runs from -1 at `near` to +1 at `far`.
+    """
+    eye = np.asarray(eye, dtype=np.float64)
+    basis = view_basis(eye - np.asarray(target, dtype=np.float64), up)
+    view = np.eye(4)
+    view[:3, :3] = basis
+    view[:3, 3] = -basis @ eye
+    f = 1.0 / np.tan(np.radians(fov_y_deg) / 2.0)
+    proj = np.zeros((4, 4))
+    proj[0, 0] = f / aspect
+    proj[1, 1] = f
+    proj[2, 2] = (far + near) / (near - far)
+    proj[2, 3] = 2.0 * far * near / (near - far)
+    proj[3, 2] = -1.0
+    return proj @ view
+
+
+class Camera:
+    """What a render needs of a camera: world → clip, the billboards' axes and a sort depth.
+
+    `eye` is None for an orthographic camera (every particle seen along -back); sort_depth
+    ascends from the farthest particle to the nearest, the order to blend them back to front.
+    """
+
+    def __init__(self, view_projection: np.ndarray, basis: np.ndarray,
+                 eye: np.ndarray | None = None):
+        self.view_projection = np.asarray(view_projection, dtype=np.float64)
+        self.right, self.up, self.back = (np.asarray(v, dtype=np.float64) for v in basis)
+        self.eye = None if eye is None else np.asarray(eye, dtype=np.float64)
+
+    @classmethod
+    def fitted(cls, direction: np.ndarray, up: np.ndarray, centre: np.ndarray,
+               radius: float) -> Camera:
+        """The orthographic camera of ortho_view_projection: the sphere fills the image."""
+        basis = view_basis(direction, up)
+        return cls(ortho_view_projection(basis[2], basis[1], centre, radius), basis)
+
+    @classmethod
+    def perspective(cls, eye: np.ndarray, target: np.ndarray, up: np.ndarray,
+                    fov_y_deg: float, aspect: float = 1.0, near: float = 0.1,
+                    far: float = 1e4) -> Camera:
+        """A pinhole camera (perspective_view_projection); billboards face its image plane."""
+        eye = np.asarray(eye, dtype=np.float64)
+        basis = view_basis(eye - np.asarray(target, dtype=np.float64), up)
+        matrix = perspective_view_projection(eye, target, up, fov_y_deg, aspect, near, far)
+        return cls(matrix, basis, eye)
+
+    def sort_depth(self, points: np.ndarray) -> np.ndarray:
+        """(n,) distance along `back` (towards the viewer): ascending is back to front."""
+        if self.eye is None:
+            return points @ self.back
+        return (points - self.eye) @ self.back

@@ -1,0 +1,54 @@
+"""A float RGBA render target: create, clear, draw into, read back top-down, release.
+
+Every render of cloudbake (the bake's atlas, the benchmarks' frames, the tests' tiles) goes
+into one of these: float32 RGBA, so premultiplied colours above 1 and alphas near 0 keep their
+precision, and one place knows that GL rows run bottom-up.
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from cloudbake.gl.context import release_framebuffer
+
+
+class FloatTarget:
+    """A (width, height) float32 RGBA texture attached to a framebuffer of its own."""
+
+    def __init__(self, ctx: moderngl.Context, width: int, height: int | None = None):
+        self.ctx = ctx
+        self.width, self.height = int(width), int(width if height is None else height)
+        self.texture = ctx.texture((self.width, self.height), 4, dtype="f4")
+        self.fbo = ctx.framebuffer(color_attachments=[self.texture])
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.width, self.height
+
+    def use(self) -> None:
+        self.fbo.use()
+
+    def clear(self, rgba: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)) -> None:
+        """Every texel of the target to `rgba` (and make it the one drawn into)."""
+        self.fbo.use()
+        self.fbo.clear(*rgba)
+
+    def read(self, *, bottom_up: bool = False) -> np.ndarray:
+        """(height, width, 4) float32; row 0 is the top row unless `bottom_up` (GL's order)."""
+        raw = self.fbo.read(components=4, dtype="f4")
+        pixels = np.frombuffer(raw, dtype=np.float32).reshape(self.height, self.width, 4)
+        return pixels if bottom_up else np.ascontiguousarray(np.flipud(pixels))
+
+    def finish(self) -> None:
+        """Wait until every draw into the target is done (reads one texel back)."""
+        self.fbo.read(viewport=(0, 0, 1, 1), components=4, dtype="f4")
+
+    def release(self) -> None:
+        release_framebuffer(self.ctx, self.fbo, self.texture)
+
+    def __enter__(self) -> FloatTarget:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()

@@ -1,0 +1,53 @@
+"""Impostor frames: every frame of a layout rendered by the eye pass into its atlas tile."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.atlas.images import downsample
+from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.errors import CloudbakeError
+from cloudbake.gl.context import check_error
+from cloudbake.gl.target import FloatTarget
+from cloudbake.progress import no_progress
+from cloudbake.scene import Cloud, Light
+from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.model import ModelParams
+from cloudbake.views.camera import frame_up
+from cloudbake.views.layouts import Layout
+
+
+def frame_ups(layout: Layout) -> np.ndarray:
+    """(rows, cols, 3): each frame's up vector (world up projected onto its view plane)."""
+    directions = layout.frame_directions()
+    return np.apply_along_axis(frame_up, 2, directions)
+
+
+def render_atlas(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: ModelParams,
+                 layout: Layout, atlas: AtlasLayout, supersample: int = 1,
+                 progress=no_progress) -> np.ndarray:
+    """Every frame straight into its tile of one float target; (H, W, 4), row 0 on top.
+
+    Rendered at `supersample`× the atlas and box-filtered down to it.
+    """
+    k = supersample
+    scaled = atlas.scaled(k)
+    limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
+    if max(scaled.width, scaled.height) > limit:
+        raise CloudbakeError(f"a {scaled.width}×{scaled.height} render is over this OpenGL's "
+                             f"{limit} px texture limit; lower --supersample, --tile or --frames",
+                             prim=cloud.path)
+    target = FloatTarget(ctx, scaled.width, scaled.height)
+    eye = EyePass(ctx, cloud, lights, lit, params)
+    try:
+        target.clear()
+        directions, ups = layout.frame_directions(), frame_ups(layout)
+        for row, col in scaled.cells():
+            eye.render(target, scaled.gl_viewport(row, col), directions[row, col], ups[row, col])
+            progress(1)
+        image = target.read()
+        check_error(ctx, f"rendering the frames of {cloud.path}")
+    finally:
+        eye.release()
+        target.release()
+    return downsample(image, k) if k > 1 else image
