@@ -1,7 +1,8 @@
-"""Orchestration: stage → light pass → frames → atlas → files (spec/product.md).
+"""Orchestration: stage → light pass → frames → atlas → files (README, "Outputs").
 
 Data flows one way. Every choice is made (and every input checked) before the output folder
-is touched; the folder then appears whole or not at all.
+is touched; the folder then appears whole or not at all. What is computed lives in shading/
+and atlas/, what is recorded in records.py, what is written in writers.py.
 """
 
 from __future__ import annotations
@@ -9,28 +10,36 @@ from __future__ import annotations
 import hashlib
 import logging
 import time
+from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
-from cloudbake import __version__
-from cloudbake.atlas.images import write_exr, write_png, write_rgba8
-from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
-from cloudbake.atlas.pack import PACKING_METHOD, Packing
-from cloudbake.atlas.preview import compose_preview
 from cloudbake.config import BakeOptions
-from cloudbake.export.gltf import write_glb
-from cloudbake.gl.context import renderer_info, shared_context
-from cloudbake.output import staged_directory, staged_file, write_json
+from cloudbake.gl.context import shared_context
+from cloudbake.output import staged_directory, staged_file
 from cloudbake.plan import CloudPlan, plan_cloud, plan_pack
 from cloudbake.progress import ProgressBar
+from cloudbake.records import (
+    bake_report,
+    cloud_entry,
+    cloud_manifest,
+    inspect_report,
+    light_records,
+    packing_record,
+    timing_record,
+)
 from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
-from cloudbake.usd.describe import describe
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
+from cloudbake.writers import (
+    CloudResult,
+    PackedAtlas,
+    write_cloud,
+    write_report,
+    write_shading,
+)
 
 log = logging.getLogger("cloudbake")
 
@@ -40,11 +49,9 @@ def input_digest(path: str) -> str:
 
 
 def _read(input_path: str, options: BakeOptions) -> Scene:
+    # The model's albedo applies where the stage authored none.
     scene = read_stage(input_path, list(options.prims) or None, options.time,
-                       options.default_radius)
-    for cloud in scene.clouds:  # the model's albedo applies where the stage authored none
-        if "cloudbake:albedo" not in scene.primvars_used.get(cloud.path, []):
-            cloud.albedo[:] = options.model.albedo
+                       options.default_radius, options.model.albedo)
     for note in scene.notes:
         log.info("%s", note)
     for path, why in scene.skipped:
@@ -52,21 +59,16 @@ def _read(input_path: str, options: BakeOptions) -> Scene:
     return scene
 
 
-def _light_entries(scene: Scene) -> list[dict]:
-    return [{"name": light.name, "path": light.path,
-             "direction": [round(float(v), 9) for v in light.direction],
-             "color": [round(float(v), 9) for v in light.color]} for light in scene.lights]
-
-
-def _particle_colours(cloud: Cloud, shaded: ShadeResult, options: BakeOptions):
+def _shade(ctx, scene: Scene, cloud: Cloud, options: BakeOptions):
+    """The light pass of one cloud and its particles' display colour and opacity (once)."""
+    shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
     colour = display_colors(cloud, shaded.lit, options.model)
-    opacity = display_opacity(cloud, options.model)
-    return colour, opacity
+    return shaded, colour, display_opacity(cloud, options.model)
 
 
 def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bool = False,
                record_timings: bool = False, show_progress: bool = False) -> dict:
-    """Read → shade → bake every cloud; write the outputs of spec/product.md into `out`."""
+    """Read → shade → bake every cloud; write the outputs of the README into `out`."""
     started = time.perf_counter()
     timings: dict[str, float] = {}
     scene = _read(input_path, options)
@@ -76,146 +78,54 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
         plans, packing = plan_pack(scene.clouds, plans, options)
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
-    clouds_report = []
-    lit, colours, opacities = {}, {}, {}
     bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
         with staged_directory(out, overwrite=overwrite) as staging:
-            packed = None if packing is None else _PackedAtlas(packing)
+            entries, results = [], []
+            packed = None if packing is None else PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
-                entry, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
-                                            timings, packed)
-                clouds_report.append(entry)
-                lit[cloud.path] = shaded.lit
-                colours[cloud.path], opacities[cloud.path] = _particle_colours(
-                    cloud, shaded, options)
+                result, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
+                                             timings, packed=packed is not None)
+                t0 = time.perf_counter()
+                facts = write_cloud(result, options)
+                if packed is not None:
+                    facts["region"] = packed.add(result)
+                timings[f"{cloud.name}.files"] = time.perf_counter() - t0
+                entries.append(cloud_entry(cloud, plan, options, shaded.round_trips, facts))
+                results.append(replace(result, image=None))  # the atlas is written: let it go
             if packed is not None:
                 packed.write(staging, options)
-            write_shade_layer(staging / "particles.usda", scene, lit, colours, opacities)
+            write_shading(staging, scene, results)
             timings["total"] = time.perf_counter() - started
-            report = _bake_report(input_path, scene, options, clouds_report, ctx)
-            if packed is not None:
-                report["packing"] = packed.report_entry(options)
+            report = bake_report(input_path, input_digest(input_path), scene, options,
+                                 entries, ctx)
+            if packing is not None:
+                report["packing"] = packing_record(packing, len(results), options)
             if record_timings:
-                report["timings"] = {k: round(v, 4) for k, v in sorted(timings.items())}
-            report["outputs"] = sorted(
-                str(p.relative_to(staging)) for p in staging.rglob("*") if p.is_file()
-            ) + ["report.json"]
-            report["outputs"].sort()
-            write_json(staging / "report.json", report)
+                report["timings"] = timing_record(timings)
+            report = write_report(staging, report)
     finally:
         bar.close()
-    report = dict(report, output=str(out),
-                  timings={k: round(v, 4) for k, v in sorted(timings.items())})
-    return report
-
-
-class _PackedAtlas:
-    """--pack: each cloud's atlas, rendered as it would be alone, copied into its region of
-    one image; the manifests are merged once every cloud is in."""
-
-    def __init__(self, packing: Packing):
-        self.packing = packing
-        self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
-        self.manifests: list[dict] = []
-        self.regions: list[tuple[int, int, int, int]] = []
-
-    def add(self, cloud: Cloud, image: np.ndarray, manifest: dict) -> dict:
-        """Copy one cloud's atlas in; its region as a report entry."""
-        x, y, w, h = self.packing.regions[cloud.path]
-        self.image[y : y + h, x : x + w] = image
-        self.manifests.append(manifest)
-        self.regions.append((x, y, w, h))
-        return {"x": x, "y": y, "w": w, "h": h}
-
-    def write(self, staging: Path, options: BakeOptions) -> None:
-        manifest = build_packed_manifest(self.manifests, self.regions,
-                                         (self.packing.width, self.packing.height),
-                                         PACKING_METHOD)
-        _write_atlas(staging, self.image, manifest, options)
-
-    def report_entry(self, options: BakeOptions) -> dict:
-        return {"manifest": "atlas.json",
-                "images": [f"atlas.{f}" for f in options.format],
-                "atlas": {"w": self.packing.width, "h": self.packing.height},
-                "clouds": len(self.manifests), "method": PACKING_METHOD}
-
-
-def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions) -> None:
-    """atlas.json and the atlas images of one manifest into `folder`."""
-    write_manifest(folder / "atlas.json", manifest)
-    if "exr" in options.format:
-        write_exr(folder / "atlas.exr", image)
-    if "png" in options.format:
-        write_png(folder / "atlas.png", image, alpha=options.alpha)
+    return dict(report, output=str(out), timings=timing_record(timings))
 
 
 def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeOptions,
-                staging: Path, progress, timings: dict, packed: _PackedAtlas | None = None
-                ) -> tuple[dict, ShadeResult]:
+                staging: Path, progress, timings: dict, packed: bool
+                ) -> tuple[CloudResult, ShadeResult]:
+    """The light pass and frames of one cloud: everything its writers need."""
     t0 = time.perf_counter()
-    shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
+    shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
     image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
                          plan.atlas, options.supersample, progress)
-    t2 = time.perf_counter()
+    timings[f"{cloud.name}.light_pass"] = t1 - t0
+    timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
     folder = staging / cloud.name
     folder.mkdir()
-    centre, radius = cloud.bounding_sphere()
-    manifest = build_manifest(
-        cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
-        layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
-        angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model,
-        alpha=options.alpha, formats=options.format, supersample=options.supersample,
-        source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
-    )
-    region = None
-    if packed is None:
-        _write_atlas(folder, image, manifest, options)
-    else:
-        region = packed.add(cloud, image, manifest)
-    colour, opacity = _particle_colours(cloud, shaded, options)
-    clipped = write_glb(folder / "particles.glb", cloud.positions,
-                        np.concatenate([colour, opacity[:, None]], axis=1), cloud.radii,
-                        name=cloud.name)
-    write_rgba8(folder / "preview.png", compose_preview(image, manifest))
-    timings[f"{cloud.name}.light_pass"] = t1 - t0
-    timings[f"{cloud.name}.frames"] = t2 - t1
-    timings[f"{cloud.name}.files"] = time.perf_counter() - t2
-    entry = {
-        "name": cloud.name, "prim": cloud.path, "particles": len(cloud),
-        "bounds": {"centre": [round(float(v), 6) for v in centre], "radius": round(radius, 6),
-                   "units": "m"},
-        "layout": plan.layout.name, "cols": plan.layout.cols, "rows": plan.layout.rows,
-        "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
-        "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
-        "angle_tolerance_deg": round(plan.angle_tolerance_deg, 6),
-        "angular_coverage_deg": round(plan.coverage.nearest_deg, 6),
-        "zoom_error": round(plan.tile.zoom_error, 6), "clamped": plan.tile.clamped,
-        "light_pass": {"method": options.method,
-                       "round_trips": [int(r) for r in shaded.round_trips]},
-        "glb_clipped_components": int(clipped),
-    }
-    if region is not None:
-        entry["region"] = region
-    return entry, shaded
-
-
-def _bake_report(input_path: str, scene: Scene, options: BakeOptions, clouds: list[dict],
-                 ctx) -> dict:
-    return {
-        "cloudbake": {"version": __version__},
-        "input": {"file": Path(input_path).name, "sha256": input_digest(input_path),
-                  "up_axis": scene.up_axis, "meters_per_unit": scene.meters_per_unit,
-                  "time": scene.time},
-        "renderer": renderer_info(ctx),
-        "settings": options.settings(),
-        "lights": _light_entries(scene),
-        "default_light": scene.default_light,
-        "clouds": clouds,
-        "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
-        "notes": list(scene.notes),
-    }
+    result = CloudResult(cloud=cloud, folder=folder, image=image,
+                         manifest=cloud_manifest(cloud, plan, scene, options), lit=shaded.lit,
+                         colour=colour, opacity=opacity, packed=packed)
+    return result, shaded
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
@@ -225,15 +135,14 @@ def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
     ctx = shared_context()
     lit, colours, opacities, clouds = {}, {}, {}, []
     for cloud in scene.clouds:
-        shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
+        shaded, colours[cloud.path], opacities[cloud.path] = _shade(ctx, scene, cloud, options)
         lit[cloud.path] = shaded.lit
-        colours[cloud.path], opacities[cloud.path] = _particle_colours(cloud, shaded, options)
         clouds.append({"name": cloud.name, "prim": cloud.path, "particles": len(cloud),
                        "round_trips": [int(r) for r in shaded.round_trips]})
     with staged_file(out_layer, overwrite=overwrite) as staging:
         write_shade_layer(staging, scene, lit, colours, opacities)
     return {"output": str(out_layer), "input": {"file": Path(input_path).name},
-            "method": options.method, "lights": _light_entries(scene), "clouds": clouds,
+            "method": options.method, "lights": light_records(scene.lights), "clouds": clouds,
             "notes": list(scene.notes)}
 
 
@@ -244,58 +153,4 @@ def inspect_stage(input_path: str, options: BakeOptions) -> dict:
     packing = None
     if options.pack:  # the tiles a packed bake would use
         chosen, packing = plan_pack(scene.clouds, chosen, options)
-    plans = []
-    for cloud, plan in zip(scene.clouds, chosen, strict=True):
-        centre, radius = cloud.bounding_sphere()
-        plans.append({
-            "cloud": cloud.name,
-            "bounds": {"centre": [float(v) for v in centre], "radius": radius, "units": "m"},
-            "layout": plan.layout.name, "convention": plan.layout.convention,
-            "cols": plan.layout.cols, "rows": plan.layout.rows,
-            "angle_tolerance_deg": plan.angle_tolerance_deg,
-            "angular_coverage_deg": plan.coverage.nearest_deg,
-            "blend_coverage_deg": plan.coverage.blend_deg,
-            "frames_reason": plan.frames_reason,
-            "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
-            "required_texels": plan.tile.required_texels, "near_distance": plan.tile.near_distance,
-            "zoom_error": plan.tile.zoom_error, "clamped": plan.tile.clamped,
-            "tile_reason": plan.tile_reason,
-            "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
-            "mip_levels": plan.atlas.mip_levels,
-        })
-        if packing is not None:
-            plans[-1]["region"] = dict(zip("xywh", packing.regions[cloud.path], strict=True))
-    report = {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
-    if packing is not None:
-        report["packing"] = {"atlas": {"w": packing.width, "h": packing.height},
-                             "method": PACKING_METHOD}
-    return report
-
-
-#: Extra lights for `generate --lights N` beyond the generator's sun: (direction it travels,
-#: colour) — a warm low evening sun from the west, then a cool sky fill from the north.
-EXTRA_LIGHTS = (
-    ((0.93, -0.30, 0.20), (1.0, 0.62, 0.35)),
-    ((0.10, -0.60, 0.79), (0.35, 0.45, 0.65)),
-)
-
-
-def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
-                   lights: int = 1, up_axis: str = "Y", meters_per_unit: float = 1.0,
-                   overwrite: bool = False) -> dict:
-    """A procedural cloud stage (cloudbake.generate) written as UsdGeom.Points."""
-    from cloudbake.generate import generate
-    from cloudbake.scene import Light
-    from cloudbake.usd.write import write_points_stage
-
-    clouds, base = generate(kind, seed, particles)
-    chosen = list(base[:lights])
-    for i in range(max(0, lights - len(chosen))):
-        direction, colour = EXTRA_LIGHTS[i % len(EXTRA_LIGHTS)]
-        d = np.asarray(direction) / np.linalg.norm(direction)
-        chosen.append(Light(name=f"light_{i + 2}", path=f"/World/light_{i + 2}",
-                            direction=d, color=np.asarray(colour, dtype=np.float64)))
-    with staged_file(out, overwrite=overwrite) as staging:
-        write_points_stage(staging, clouds, chosen, up_axis, meters_per_unit)
-    return {"output": str(out), "kind": kind, "seed": seed, "clouds": len(clouds),
-            "particles": int(sum(len(c) for c in clouds)), "lights": len(chosen)}
+    return inspect_report(input_path, scene, zip(scene.clouds, chosen, strict=True), packing)

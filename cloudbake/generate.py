@@ -1,4 +1,4 @@
-"""Procedural cloud particle sets (numpy only): `cloudbake generate KIND`.
+"""Procedural cloud particle sets (numpy only; generate_stage writes them): `cloudbake generate`.
 
 Everything is in baked space (Y up, metres) and drawn from np.random.default_rng(seed), so
 the same kind, seed and count give identical arrays. Puff radii come from the volume each
@@ -166,3 +166,31 @@ def generate(kind: str, seed: int, particles: int) -> tuple[list[Cloud], list[Li
     arrays = cumulus_arrays if kind == "cumulus" else stratus_arrays
     positions, radii = arrays(rng, particles)
     return [Cloud.from_arrays(kind, positions, radii, path=f"/World/{kind}")], [sun()]
+
+
+#: Extra lights for `generate --lights N` beyond the generator's sun: (direction it travels,
+#: colour) — a warm low evening sun from the west, then a cool sky fill from the north.
+EXTRA_LIGHTS = (
+    ((0.93, -0.30, 0.20), (1.0, 0.62, 0.35)),
+    ((0.10, -0.60, 0.79), (0.35, 0.45, 0.65)),
+)
+
+
+def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
+                   lights: int = 1, up_axis: str = "Y", meters_per_unit: float = 1.0,
+                   overwrite: bool = False) -> dict:
+    """A procedural cloud stage (generate) written as UsdGeom.Points."""
+    from cloudbake.output import staged_file  # USD and files only when a stage is written
+    from cloudbake.usd.write import write_points_stage
+
+    clouds, base = generate(kind, seed, particles)
+    chosen = list(base[:lights])
+    for i in range(max(0, lights - len(chosen))):
+        direction, colour = EXTRA_LIGHTS[i % len(EXTRA_LIGHTS)]
+        d = np.asarray(direction) / np.linalg.norm(direction)
+        chosen.append(Light(name=f"light_{i + 2}", path=f"/World/light_{i + 2}",
+                            direction=d, color=np.asarray(colour, dtype=np.float64)))
+    with staged_file(out, overwrite=overwrite) as staging:
+        write_points_stage(staging, clouds, chosen, up_axis, meters_per_unit)
+    return {"output": str(out), "kind": kind, "seed": seed, "clouds": len(clouds),
+            "particles": int(sum(len(c) for c in clouds)), "lights": len(chosen)}

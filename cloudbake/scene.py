@@ -10,6 +10,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: A particle's single-scattering albedo where neither the stage (cloudbake:albedo) nor the
+#: model says otherwise: the paper's a = 0.9. ModelParams and Cloud.from_arrays use it.
+DEFAULT_ALBEDO = 0.9
+
 
 @dataclass(frozen=True)
 class Light:
@@ -54,7 +58,7 @@ class Cloud:
         path: str = "",
         opacity: np.ndarray | None = None,
         tint: np.ndarray | None = None,
-        albedo: np.ndarray | float = 0.9,
+        albedo: np.ndarray | float = DEFAULT_ALBEDO,
         density: np.ndarray | None = None,
     ) -> Cloud:
         """A cloud from arrays, filling defaults (the form tests and generators use)."""
@@ -73,7 +77,7 @@ class Cloud:
             radii=r,
             opacity=per_point(opacity, 1.0, (n,)),
             tint=per_point(tint, 1.0, (n, 3)),
-            albedo=per_point(albedo, 0.9, (n,)),
+            albedo=per_point(albedo, DEFAULT_ALBEDO, (n,)),
             density=per_point(density, 1.0, (n,)),
         )
 

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.bake import EXTRA_LIGHTS, generate_stage
-from cloudbake.generate import generate
+from cloudbake.generate import EXTRA_LIGHTS, generate, generate_stage
 from cloudbake.scene import Light
 from cloudbake.usd.write import write_points_stage
 

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
 from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
+from cloudbake.records import cloud_manifest
 from cloudbake.scene import Scene
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.frames import render_atlas
@@ -66,12 +66,7 @@ def _bake(ctx, scene: Scene, shaded, n: int) -> tuple[np.ndarray, dict]:
     plan = plan_cloud(cloud, options)
     image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
                          plan.atlas)
-    centre, radius = cloud.bounding_sphere()
-    manifest = build_manifest(
-        cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
-        layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
-        angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model)
-    return image, manifest
+    return image, cloud_manifest(cloud, plan, scene, options)
 
 
 def _rms(a: np.ndarray, b: np.ndarray) -> float:

@@ -31,9 +31,13 @@ BLEND_RULE = (
 )
 
 
-def _round(value: float) -> float:
-    """A float at FLOAT_DIGITS places, with -0.0 written as 0.0."""
-    return round(float(value), FLOAT_DIGITS) + 0.0
+def rounded(value: float, digits: int = FLOAT_DIGITS) -> float:
+    """The rounding policy of every JSON record cloudbake writes (manifests and reports):
+    `digits` decimal places (FLOAT_DIGITS unless a record says otherwise), -0.0 as 0.0."""
+    return round(float(value), digits) + 0.0
+
+
+_round = rounded
 
 
 def _vector(values) -> list[float]:

@@ -28,7 +28,6 @@ import moderngl
 import numpy as np
 
 from cloudbake.atlas.images import downsample
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.bench.errors import radiance_errors, relative_rms
@@ -37,6 +36,7 @@ from cloudbake.generate import generate
 from cloudbake.gl.context import shared_context
 from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
+from cloudbake.records import cloud_manifest
 from cloudbake.reference.transmittance import alpha_image
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
@@ -316,7 +316,6 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
               judge: _Judge, shaded) -> list[dict]:
     """One row per bake setting: frame-rendering seconds, reconstruction and alpha errors."""
     scene = Scene(source="sweep", clouds=[cloud], lights=lights)
-    centre, radius = cloud.bounding_sphere()
     rows = []
     for index, (knob, setting) in enumerate(plan.bake):
         options = BakeOptions(frames=setting.frames, tile=setting.tile,
@@ -327,11 +326,7 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                          cloud_plan.layout, cloud_plan.atlas, options.supersample)
         atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
             ctx, cloud, scene.lights, shaded.lit, o.model, p.layout, p.atlas, o.supersample))
-        manifest = build_manifest(
-            cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
-            layout=cloud_plan.layout, atlas=cloud_plan.atlas, tile=cloud_plan.tile,
-            coverage=cloud_plan.coverage, angle_tolerance_deg=cloud_plan.angle_tolerance_deg,
-            lights=lights, model=options.model, supersample=setting.supersample)
+        manifest = cloud_manifest(cloud, cloud_plan, scene, options)
         shown = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
                  for d in judge.directions]
         alpha = np.stack([np.abs(s[..., 3] - a) for s, a in zip(shown, judge.alpha,

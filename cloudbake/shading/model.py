@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from cloudbake.scene import DEFAULT_ALBEDO
+
 PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 
 #: `--model NAME`: the parameters each model sets, under whatever the user sets explicitly.
@@ -25,7 +27,7 @@ MODELS: dict[str, dict] = {
 @dataclass(frozen=True)
 class ModelParams:
     extinction: float = 80.0  #: τ
-    albedo: float = 0.9  #: a (per-particle albedo overrides it)
+    albedo: float = DEFAULT_ALBEDO  #: a (per-particle albedo overrides it)
     solid_angle: float = 0.09  #: γ, steradians: the forward-scattering cone
     splat_peak: float = 0.4  #: v0, the splat texture's value at its centre
     ambient: float = 0.3

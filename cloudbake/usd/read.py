@@ -17,7 +17,7 @@ import numpy as np
 from pxr import Sdf, Tf, Usd, UsdGeom, UsdLux
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.scene import Cloud, Scene, default_sun
+from cloudbake.scene import DEFAULT_ALBEDO, Cloud, Scene, default_sun
 from cloudbake.usd.describe import describe
 from cloudbake.usd.lights import read_lights
 from cloudbake.usd.names import unique_names
@@ -46,10 +46,12 @@ def read_stage(
     prims: list[str] | None = None,
     time: float | None = None,
     default_radius: float = 0.5,
+    default_albedo: float = DEFAULT_ALBEDO,
 ) -> StageScene:
     """Every renderable Points prim under `prims` (default: all) and every DistantLight.
 
-    `default_radius` is in metres (baked space) and used where a prim has no widths.
+    `default_radius` is in metres (baked space) and used where a prim has no widths;
+    `default_albedo` where it has no cloudbake:albedo (scene.primvars_used says which had).
     Raises CloudbakeError naming the file, the prim and the first bad index.
     """
     file = str(path)
@@ -57,13 +59,14 @@ def read_stage(
         raise CloudbakeError(f"default radius {default_radius} must be > 0", file=file)
     stage = open_stage(file)
     try:
-        return _read(stage, file, prims or [], time, default_radius)
+        return _read(stage, file, prims or [], time, default_radius, default_albedo)
     except Tf.ErrorException as error:
         raise CloudbakeError(tf_message(error), file=file) from None
 
 
 def _read(
-    stage: Usd.Stage, file: str, selection: list[str], time: float | None, default_radius: float
+    stage: Usd.Stage, file: str, selection: list[str], time: float | None, default_radius: float,
+    default_albedo: float,
 ) -> StageScene:
     up_axis, meters_per_unit, notes = stage_axes(stage, file)
     roots = _selected_roots(stage, file, selection)
@@ -90,6 +93,8 @@ def _read(
         cloud, primvars, cloud_notes = _read_cloud(
             name, prim, cache, code, up_axis, meters_per_unit, default_radius, file
         )
+        if "cloudbake:albedo" not in primvars:
+            cloud.albedo[:] = default_albedo
         clouds.append(cloud)
         used[cloud.path] = primvars
         notes += cloud_notes

@@ -1,0 +1,123 @@
+"""The JSON records of a bake: each cloud's manifest and report entry, the report, the plans.
+
+One serialiser, one rounding policy (atlas.manifest.rounded): floats at FLOAT_DIGITS places,
+except the lights' inputs, echoed in report.json at LIGHT_DIGITS places.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cloudbake import __version__
+from cloudbake.atlas.manifest import build_manifest, rounded
+from cloudbake.atlas.pack import PACKING_METHOD, Packing
+from cloudbake.config import BakeOptions
+from cloudbake.gl.context import renderer_info
+from cloudbake.plan import CloudPlan
+from cloudbake.scene import Cloud, Light, Scene
+from cloudbake.usd.describe import describe
+
+#: Decimal places of the lights' directions and colours in report.json (as the user gave them).
+LIGHT_DIGITS = 9
+
+
+def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOptions) -> dict:
+    """The manifest (atlas.json) of one cloud baked with `plan` from `scene`."""
+    centre, radius = cloud.bounding_sphere()
+    return build_manifest(
+        cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
+        layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
+        angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model,
+        alpha=options.alpha, formats=options.format, supersample=options.supersample,
+        source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
+    )
+
+
+def light_records(lights: list[Light]) -> list[dict]:
+    return [{"name": light.name, "path": light.path,
+             "direction": [rounded(v, LIGHT_DIGITS) for v in light.direction],
+             "color": [rounded(v, LIGHT_DIGITS) for v in light.color]} for light in lights]
+
+
+def cloud_entry(cloud: Cloud, plan: CloudPlan, options: BakeOptions,
+                round_trips, facts: dict) -> dict:
+    """One cloud's entry of report.json; `facts`: what its writers reported (e.g. clipping)."""
+    centre, radius = cloud.bounding_sphere()
+    return {
+        "name": cloud.name, "prim": cloud.path, "particles": len(cloud),
+        "bounds": {"centre": [rounded(v) for v in centre], "radius": rounded(radius),
+                   "units": "m"},
+        "layout": plan.layout.name, "cols": plan.layout.cols, "rows": plan.layout.rows,
+        "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
+        "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
+        "angle_tolerance_deg": rounded(plan.angle_tolerance_deg),
+        "angular_coverage_deg": rounded(plan.coverage.nearest_deg),
+        "zoom_error": rounded(plan.tile.zoom_error), "clamped": plan.tile.clamped,
+        "light_pass": {"method": options.method, "round_trips": [int(r) for r in round_trips]},
+        **facts,
+    }
+
+
+def bake_report(input_path: str, digest: str, scene: Scene, options: BakeOptions,
+                clouds: list[dict], ctx) -> dict:
+    """report.json without its outputs, packing and timings (the bake adds those)."""
+    return {
+        "cloudbake": {"version": __version__},
+        "input": {"file": Path(input_path).name, "sha256": digest, "up_axis": scene.up_axis,
+                  "meters_per_unit": scene.meters_per_unit, "time": scene.time},
+        "renderer": renderer_info(ctx),
+        "settings": options.settings(),
+        "lights": light_records(scene.lights),
+        "default_light": scene.default_light,
+        "clouds": clouds,
+        "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
+        "notes": list(scene.notes),
+    }
+
+
+#: Decimal places of wall-clock seconds (--timings).
+TIMING_DIGITS = 4
+
+
+def timing_record(timings: dict[str, float]) -> dict[str, float]:
+    return {k: rounded(v, TIMING_DIGITS) for k, v in sorted(timings.items())}
+
+
+def plan_record(cloud: Cloud, plan: CloudPlan) -> dict:
+    """What `inspect` says of one cloud's plan (unrounded: nothing is written)."""
+    centre, radius = cloud.bounding_sphere()
+    return {
+        "cloud": cloud.name,
+        "bounds": {"centre": [float(v) for v in centre], "radius": radius, "units": "m"},
+        "layout": plan.layout.name, "convention": plan.layout.convention,
+        "cols": plan.layout.cols, "rows": plan.layout.rows,
+        "angle_tolerance_deg": plan.angle_tolerance_deg,
+        "angular_coverage_deg": plan.coverage.nearest_deg,
+        "blend_coverage_deg": plan.coverage.blend_deg,
+        "frames_reason": plan.frames_reason,
+        "tile": plan.tile.cell, "content": plan.tile.content, "gutter": plan.tile.gutter,
+        "required_texels": plan.tile.required_texels, "near_distance": plan.tile.near_distance,
+        "zoom_error": plan.tile.zoom_error, "clamped": plan.tile.clamped,
+        "tile_reason": plan.tile_reason,
+        "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
+        "mip_levels": plan.atlas.mip_levels,
+    }
+
+
+def inspect_report(input_path: str, scene: Scene, clouds_plans, packing: Packing | None) -> dict:
+    plans = []
+    for cloud, plan in clouds_plans:
+        plans.append(plan_record(cloud, plan))
+        if packing is not None:
+            plans[-1]["region"] = dict(zip("xywh", packing.regions[cloud.path], strict=True))
+    report = {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
+    if packing is not None:
+        report["packing"] = {"atlas": {"w": packing.width, "h": packing.height},
+                             "method": PACKING_METHOD}
+    return report
+
+
+def packing_record(packing: Packing, clouds: int, options: BakeOptions) -> dict:
+    return {"manifest": "atlas.json", "images": [f"atlas.{f}" for f in options.format],
+            "atlas": {"w": packing.width, "h": packing.height}, "clouds": clouds,
+            "method": PACKING_METHOD}

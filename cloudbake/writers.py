@@ -1,0 +1,126 @@
+"""The files of a bake, each written by one writer from arrays the bake has computed.
+
+A writer is an independent job: it takes what it needs (a CloudResult and the options), writes
+its files into the staging folder and returns the facts the report records (possibly none).
+Writers share no state, so they can run in any order or at once; a new output (six-way maps,
+say) is one more writer in CLOUD_WRITERS, not an edit of the bake.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake.atlas.images import write_exr, write_png, write_rgba8
+from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
+from cloudbake.atlas.pack import PACKING_METHOD, Packing
+from cloudbake.atlas.preview import compose_preview
+from cloudbake.config import BakeOptions
+from cloudbake.export.gltf import write_glb
+from cloudbake.output import write_json
+from cloudbake.scene import Cloud, Scene
+from cloudbake.usd.write import write_shade_layer
+
+
+@dataclass(frozen=True)
+class CloudResult:
+    """What the bake computed for one cloud: everything its writers need."""
+
+    cloud: Cloud
+    folder: Path  #: the cloud's folder in the staging directory (exists)
+    image: np.ndarray | None  #: (H, W, 4) float32 premultiplied atlas, row 0 on top
+    manifest: dict  #: the cloud's own manifest (also when packed)
+    lit: np.ndarray  #: (lights, n, 3) L_k,l of the light pass
+    colour: np.ndarray  #: (n, 3) linear display colour of each particle
+    opacity: np.ndarray  #: (n,) display opacity of each particle
+    packed: bool = False  #: its atlas is a region of the packed one (written there)
+
+
+Writer = Callable[[CloudResult, BakeOptions], dict]
+
+
+def write_atlas_files(folder: Path, image: np.ndarray, manifest: dict,
+                      options: BakeOptions) -> None:
+    """atlas.json and the atlas images of one manifest into `folder`."""
+    write_manifest(folder / "atlas.json", manifest)
+    if "exr" in options.format:
+        write_exr(folder / "atlas.exr", image)
+    if "png" in options.format:
+        write_png(folder / "atlas.png", image, alpha=options.alpha)
+
+
+def write_cloud_atlas(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed:
+        write_atlas_files(result.folder, result.image, result.manifest, options)
+    return {}
+
+
+def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
+    cloud = result.cloud
+    clipped = write_glb(result.folder / "particles.glb", cloud.positions,
+                        np.concatenate([result.colour, result.opacity[:, None]], axis=1),
+                        cloud.radii, name=cloud.name)
+    return {"glb_clipped_components": int(clipped)}
+
+
+def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
+    write_rgba8(result.folder / "preview.png", compose_preview(result.image, result.manifest))
+    return {}
+
+
+#: The writers of each cloud's folder.
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_atlas, write_cloud_glb, write_cloud_preview)
+
+
+def write_cloud(result: CloudResult, options: BakeOptions,
+                writers: Sequence[Writer] = CLOUD_WRITERS) -> dict:
+    """Run every writer of one cloud; the facts they report, merged."""
+    facts: dict = {}
+    for writer in writers:
+        facts.update(writer(result, options))
+    return facts
+
+
+def write_shading(staging: Path, scene: Scene, results: Sequence[CloudResult]) -> None:
+    """particles.usda: every cloud's per-particle colours as a layer over the input."""
+    write_shade_layer(staging / "particles.usda", scene,
+                      {r.cloud.path: r.lit for r in results},
+                      {r.cloud.path: r.colour for r in results},
+                      {r.cloud.path: r.opacity for r in results})
+
+
+class PackedAtlas:
+    """--pack: each cloud's atlas, rendered as it would be alone, copied into its region of
+    one image as it comes (so no cloud's image is kept); the manifests merged at the end."""
+
+    def __init__(self, packing: Packing):
+        self.packing = packing
+        self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
+        self.manifests: list[dict] = []
+        self.regions: list[tuple[int, int, int, int]] = []
+
+    def add(self, result: CloudResult) -> dict:
+        """Copy one cloud's atlas in; its region as a report entry."""
+        x, y, w, h = self.packing.regions[result.cloud.path]
+        self.image[y : y + h, x : x + w] = result.image
+        self.manifests.append(result.manifest)
+        self.regions.append((x, y, w, h))
+        return {"x": x, "y": y, "w": w, "h": h}
+
+    def write(self, staging: Path, options: BakeOptions) -> None:
+        """atlas.json and the atlas images at the top of the bake."""
+        manifest = build_packed_manifest(self.manifests, self.regions,
+                                         (self.packing.width, self.packing.height),
+                                         PACKING_METHOD)
+        write_atlas_files(staging, self.image, manifest, options)
+
+
+def write_report(staging: Path, report: dict) -> dict:
+    """report.json, last: it lists every file in the folder, itself included."""
+    outputs = [str(p.relative_to(staging)) for p in staging.rglob("*") if p.is_file()]
+    report = dict(report, outputs=sorted([*outputs, "report.json"]))
+    write_json(staging / "report.json", report)
+    return report
