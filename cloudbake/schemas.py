@@ -4,23 +4,27 @@ from __future__ import annotations
 
 import functools
 import json
+from importlib import resources
+from importlib.resources.abc import Traversable
 from pathlib import Path
 
 import jsonschema
 
 from cloudbake.errors import CloudbakeError
 
-_HERE = Path(__file__).resolve().parent
-#: An installed wheel carries them inside the package; a source checkout has them at the top.
-_CANDIDATES = (_HERE / "schemas", _HERE.parent / "schemas")
+#: A wheel carries them as package resources (cloudbake/schemas/, pyproject's force-include);
+#: a source checkout, and so the editable install, has them at the repository's top.
+_CHECKOUT = Path(__file__).resolve().parent.parent / "schemas"
 
 
-def schema_path(name: str) -> Path:
-    for folder in _CANDIDATES:
-        path = folder / f"{name}.schema.json"
+def schema_path(name: str) -> Traversable:
+    """The one place a schema is found: the package's resources, else the checkout's."""
+    filename = f"{name}.schema.json"
+    packaged = resources.files("cloudbake").joinpath("schemas", filename)
+    for path in (packaged, _CHECKOUT / filename):
         if path.is_file():
             return path
-    raise FileNotFoundError(f"schema {name!r} not found in {', '.join(map(str, _CANDIDATES))}")
+    raise FileNotFoundError(f"schema {name!r} not in cloudbake's resources nor in {_CHECKOUT}")
 
 
 @functools.cache

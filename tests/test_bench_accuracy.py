@@ -10,8 +10,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.bench import accuracy as acc
 from cloudbake.bench.chart import DPI, FIGSIZE, write_chart

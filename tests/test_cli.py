@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from pxr import Usd, UsdGeom
 
-from cli.main import cli
 from cloudbake import __version__
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

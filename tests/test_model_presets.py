@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.config import resolve_options
 from cloudbake.shading.model import MODELS, ModelParams
 

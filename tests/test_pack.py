@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cli.main import cli
 from cloudbake.atlas.images import mip_chain, read_image
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import unpack_manifest

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.atlas.images import read_image
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError

@@ -308,19 +308,10 @@ def write_manifest(path: str | Path, manifest: dict) -> None:
     Path(path).write_text(manifest_text(manifest), encoding="utf-8")
 
 
-def schema_path() -> Path:
-    """schemas/manifest.schema.json: packaged beside the code, or at the repository root."""
-    here = Path(__file__).resolve().parent.parent
-    for candidate in (here / "schemas", here.parent / "schemas"):
-        path = candidate / "manifest.schema.json"
-        if path.is_file():
-            return path
-    raise FileNotFoundError("manifest.schema.json not found beside cloudbake or at the root")
-
-
 def validate_manifest(manifest: dict) -> None:
     """Raise jsonschema.ValidationError unless the manifest matches the schema."""
     import jsonschema
 
-    schema = json.loads(schema_path().read_text(encoding="utf-8"))
-    jsonschema.Draft202012Validator(schema).validate(manifest)
+    from cloudbake.schemas import load_schema
+
+    jsonschema.Draft202012Validator(load_schema("manifest")).validate(manifest)

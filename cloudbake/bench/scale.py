@@ -20,7 +20,7 @@ from cloudbake.errors import CloudbakeError
 # reports at least 1 GiB).
 _CHILD = """
 import json, sys
-from cli.main import cli
+from cloudbake.cli.main import cli
 try:
     cli(sys.argv[1:], standalone_mode=False)
 finally:
