@@ -18,7 +18,7 @@ from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
 from cloudbake.bench.errors import pareto_front, radiance_errors
 from cloudbake.bench.run import write_accuracy_csv
 from cloudbake.reference.density import resolution_for
-from cloudbake.shading.reference import EYE_PASS_ATOL
+from cloudbake.reference.eye_pass import EYE_PASS_ATOL
 from cloudbake.tolerances import LIGHT_PASS_RTOL
 from cloudbake.views.camera import frame_up
 

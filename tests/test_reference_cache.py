@@ -26,7 +26,7 @@ def test_second_call_reads_the_cache_and_returns_the_same_pixels(mitsuba, tmp_pa
     def no_render(*args, **kwargs):
         raise AssertionError("rendered although the reference was cached")
 
-    monkeypatch.setattr(refs, "render_reference", no_render)
+    monkeypatch.setattr(refs, "path_traced_image", no_render)
     again = refs.load_or_render(*tiny_inputs(), cache_dir=tmp_path, resolution=16)
     assert again.shape == (8, 8, 4) and again.dtype == np.float32
     assert np.array_equal(again, first)

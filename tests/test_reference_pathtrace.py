@@ -14,7 +14,7 @@ import pytest
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.reference.density import VOXEL_ALPHA_COEFF, voxelize
-from cloudbake.reference.pathtrace import phase_dict, render_reference
+from cloudbake.reference.pathtrace import path_traced_image, phase_dict
 from cloudbake.reference.transmittance import alpha_image, optical_depth_image
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.model import ModelParams
@@ -38,7 +38,7 @@ def test_missing_mitsuba_is_a_clear_cloudbake_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "mitsuba", None)  # makes `import mitsuba` fail
     cloud = Cloud.from_arrays("c", [[0.0, 0.0, 0.0]], [1.0])
     with pytest.raises(CloudbakeError, match=r"pip install cloudbake\[reference\]"):
-        render_reference(cloud, [light([0, -1, 0])], ModelParams(), FRONT, frame_up(FRONT), 4, 1)
+        path_traced_image(cloud, [light([0, -1, 0])], ModelParams(), FRONT, frame_up(FRONT), 4, 1)
 
 
 def test_phase_functions_are_named_and_checked():
@@ -69,7 +69,7 @@ def test_smoke_finite_alpha_in_range_and_agreeing_with_the_oracle(mitsuba, case)
     cloud = Cloud.from_arrays("c", positions, radii)
     size, spp = 16, 16
     grid = voxelize(cloud, params, 64)
-    image = render_reference(cloud, [light([-0.4, -0.8, -0.45])], params, direction,
+    image = path_traced_image(cloud, [light([-0.4, -0.8, -0.45])], params, direction,
                              frame_up(direction), size, spp, grid=grid)
     assert image.shape == (size, size, 4) and image.dtype == np.float32
     assert np.all(np.isfinite(image))
@@ -100,7 +100,7 @@ def test_lit_side_is_brighter_than_the_shadowed_side(mitsuba):
     cloud = Cloud.from_arrays("blob", puffs, rng.uniform(0.5, 0.8, 40))
     params = ModelParams(splat_peak=0.9)
     # Light travels along -x: it enters on the +x side, which is the image's right half.
-    image = render_reference(cloud, [light([-1.0, 0.0, 0.0])], params, FRONT, frame_up(FRONT),
+    image = path_traced_image(cloud, [light([-1.0, 0.0, 0.0])], params, FRONT, frame_up(FRONT),
                              16, 8, phase="isotropic", resolution=24)
     radiance = image[..., :3].sum(axis=2)
     left, right = radiance[:, :8].sum(), radiance[:, 8:].sum()
@@ -114,7 +114,7 @@ def test_thin_cloud_single_scattering_radiance_is_irradiance_albedo_phase(mitsub
     params = ModelParams(splat_peak=0.05)
     cloud = Cloud.from_arrays("thin", [[0.0, 0.0, 0.0], [0.6, 0.2, -0.1]], [1.0, 0.7])
     color = (1.0, 0.5, 0.25)
-    image = render_reference(cloud, [light([0.3, -1.0, 0.2], color)], params, FRONT,
+    image = path_traced_image(cloud, [light([0.3, -1.0, 0.2], color)], params, FRONT,
                              frame_up(FRONT), 16, 64, albedo=0.8, phase="isotropic",
                              max_depth=2, resolution=24)
     alpha = image[..., 3]
@@ -130,5 +130,5 @@ def test_same_seed_gives_the_same_image(mitsuba):
     cloud = Cloud.from_arrays("c", [[0.0, 0.0, 0.0], [0.8, 0.1, 0.0]], [1.0, 0.5])
     grid = voxelize(cloud, ModelParams(), 16)
     args = (cloud, [light([0, -1, 0])], ModelParams(), FRONT, frame_up(FRONT), 8, 4)
-    first = render_reference(*args, grid=grid, seed=3)
-    assert np.array_equal(first, render_reference(*args, grid=grid, seed=3))
+    first = path_traced_image(*args, grid=grid, seed=3)
+    assert np.array_equal(first, path_traced_image(*args, grid=grid, seed=3))

@@ -7,15 +7,15 @@ from clouds import cumulus_cloud
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.oracle import oracle_transmittance
 from cloudbake.tolerances import LIGHT_PASS_RTOL
 
 
 def assert_matches_oracle(ctx, cloud: Cloud, light: Light, params: ModelParams, method: str):
-    expected = oracle_transmittance(cloud, light, params)
+    expected = light_pass_oracle(cloud, light, params)
     result = light_pass(ctx, cloud, light, params, method)
     assert result.transmittance.shape == (len(cloud),)
     assert np.all(np.isfinite(result.transmittance))
@@ -112,7 +112,7 @@ def test_without_attenuation_every_particle_sees_the_full_light(ctx):
     result = light_pass(ctx, dense_cloud(), default_sun(), params)
     assert result.round_trips == 0
     assert np.all(result.transmittance == 1.0)
-    assert np.all(oracle_transmittance(dense_cloud(), default_sun(), params) == 1.0)
+    assert np.all(light_pass_oracle(dense_cloud(), default_sun(), params) == 1.0)
 
 
 def test_slices_is_approximate_in_range_and_exact_with_one_particle_per_slice(ctx):
@@ -129,7 +129,7 @@ def test_slices_is_approximate_in_range_and_exact_with_one_particle_per_slice(ct
 def test_no_particles_gives_no_transmittance(ctx):
     empty = Cloud.from_arrays("empty", np.zeros((0, 3)), np.zeros(0))
     assert light_pass(ctx, empty, default_sun(), ModelParams()).transmittance.shape == (0,)
-    assert oracle_transmittance(empty, default_sun(), ModelParams()).shape == (0,)
+    assert light_pass_oracle(empty, default_sun(), ModelParams()).shape == (0,)
 
 
 def test_the_same_input_gives_bit_identical_transmittances(ctx):

@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cloudbake.generate import generate
+from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.light_blocks import (
     BLOCK,
@@ -19,7 +20,6 @@ from cloudbake.shading.light_exact import dispatch_bounds, exact_light_pass
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.light_upload import SortedParticles, sorted_particles
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.oracle import oracle_transmittance
 from cloudbake.tolerances import LIGHT_PASS_RTOL
 
 
@@ -97,7 +97,7 @@ def dense_cumulus(count: int) -> tuple[Cloud, object]:
 def test_exact_matches_the_oracle_on_a_dense_ten_thousand_particle_cloud(ctx):
     cloud, sun = dense_cumulus(10_000)
     params = ModelParams()  # the default 256² light buffer: patches of ~1800 texels
-    expected = oracle_transmittance(cloud, sun, params)
+    expected = light_pass_oracle(cloud, sun, params)
     assert expected.min() < 1e-3  # it really is deep
     result = light_pass(ctx, cloud, sun, params, "exact")
     np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
@@ -163,7 +163,7 @@ def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size,
     direction = rng.normal(size=3)
     light = Light("l", "", direction / np.linalg.norm(direction), np.ones(3))
     params = ModelParams(light_buffer=size)
-    expected = oracle_transmittance(cloud, light, params)
+    expected = light_pass_oracle(cloud, light, params)
     result = light_pass(ctx, cloud, light, params, "exact")
     np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
 

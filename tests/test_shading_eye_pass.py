@@ -1,4 +1,4 @@
-"""The GL eye pass against the numpy reference (cloudbake/shading/reference.py)."""
+"""The GL eye pass against the numpy reference (cloudbake/reference/eye_pass.py)."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from clouds import cumulus_cloud
 
+from cloudbake.reference.eye_pass import EYE_PASS_ATOL, EYE_PASS_RTOL, eye_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass, bare_billboards
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.reference import EYE_PASS_ATOL, EYE_PASS_RTOL, render_reference
 from cloudbake.shading.shade import shade
 from cloudbake.views.camera import frame_up
 
@@ -40,7 +40,7 @@ def test_eye_pass_matches_the_reference_in_its_viewport_only(ctx, atlas, params,
     eye.render(atlas, (96, 0, 96, 96), d, frame_up(d))
     eye.release()
     untouched, tile = read_tiles(atlas)
-    expected = render_reference(cloud, shaded.lit, params, d, frame_up(d), 96, lights=LIGHTS)
+    expected = eye_pass_oracle(cloud, shaded.lit, params, d, frame_up(d), 96, lights=LIGHTS)
     assert np.all(untouched == 0.0)
     assert np.all(np.isfinite(tile))
     assert np.all((tile[..., 3] >= 0.0) & (tile[..., 3] <= 1.0))

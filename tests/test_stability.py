@@ -116,7 +116,7 @@ def test_particles_on_a_line_along_the_light(ctx):
     """A column along the light, each puff exactly behind the last: the method still matches the
     oracle. (I is not monotone down the column: deeper read patches are wider and take in
     unshadowed buffer around the column, as spec/shading.md defines them.)"""
-    from cloudbake.shading.oracle import oracle_transmittance
+    from cloudbake.reference.light_pass import light_pass_oracle
 
     positions = np.column_stack([np.zeros(40), -np.arange(40) * 0.2, np.zeros(40)])
     cloud = Cloud.from_arrays("column", positions, 0.5)
@@ -124,7 +124,7 @@ def test_particles_on_a_line_along_the_light(ctx):
     in_range(image, shaded)
     transmittance = shaded.transmittance[0]  # SUN travels −y: particle 0 is nearest the light
     assert transmittance[0] == pytest.approx(1.0, abs=1e-6) and transmittance[1] < 0.95
-    expected = oracle_transmittance(cloud, SUN, ModelParams())
+    expected = light_pass_oracle(cloud, SUN, ModelParams())
     np.testing.assert_allclose(transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
 
 

@@ -4,8 +4,8 @@ Every setting of a knob that trades speed for accuracy is timed and judged again
 that does not use the method it judges:
 
 - light pass (light-buffer size L; exact, readback, slices with K): I_k against the float64
-  sequential recurrence (shading/oracle.py) at L = plan.oracle_light_buffer; the difference from
-  the recurrence at the setting's own L is recorded too (the method's error alone);
+  sequential recurrence (reference/light_pass.py) at L = plan.oracle_light_buffer; the
+  difference from the recurrence at the setting's own L is recorded too (the method's error alone);
 - bake (frame count N, tile size, supersampling): the impostor atlas/runtime.reconstruct
   rebuilds at seeded random view directions against a direct eye-pass render at that direction,
   both shown at plan.display px, and at seeded frame directions (one frame shown: what tile
@@ -37,6 +37,7 @@ from cloudbake.gl.context import shared_context
 from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
 from cloudbake.records import cloud_manifest
+from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.reference.transmittance import alpha_image
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
@@ -44,7 +45,6 @@ from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.oracle import oracle_transmittance
 from cloudbake.shading.shade import shade
 from cloudbake.views.camera import frame_up
 
@@ -230,7 +230,7 @@ def _light_values(ctx, cloud: Cloud, lights: list[Light], setting: LightSetting,
 
 def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[dict]:
     """One row per light-pass setting: seconds and I_k error against the oracle recurrence."""
-    reference = np.stack([oracle_transmittance(cloud, light,
+    reference = np.stack([light_pass_oracle(cloud, light,
                                                ModelParams(light_buffer=plan.oracle_light_buffer))
                           for light in lights])
     same_l: dict[int, np.ndarray] = {}
@@ -239,7 +239,7 @@ def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[
         values, seconds = _light_values(ctx, cloud, lights, setting, plan.repeats)
         size = setting.light_buffer
         if size not in same_l:
-            same_l[size] = np.stack([oracle_transmittance(cloud, light,
+            same_l[size] = np.stack([light_pass_oracle(cloud, light,
                                                           ModelParams(light_buffer=size))
                                      for light in lights])
         exact = same_l[size]
@@ -426,7 +426,7 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
     finally:
         eye.release()
     notes = [
-        f"light: I_k vs the float64 sequential recurrence (shading/oracle.py) at "
+        f"light: I_k vs the float64 sequential recurrence (reference/light_pass.py) at "
         f"L = {plan.oracle_light_buffer}; cumulus seed {plan.seed}, {len(cloud)} particles",
         f"reconstruction: atlas/runtime.reconstruct at {plan.views} seeded random views (and "
         f"at {FRAME_SAMPLES} seeded frame directions) vs a direct eye-pass render "

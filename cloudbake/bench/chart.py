@@ -37,7 +37,7 @@ class Panel:
 
 
 PANELS = (
-    Panel("per-particle light vs the oracle recurrence (shading/oracle.py)", ("light pass",),
+    Panel("per-particle light vs the oracle recurrence (reference/light_pass.py)", ("light pass",),
           "seconds", "light_rel_rms", "light pass seconds (sweep cloud)",
           "relative RMS of I_k vs oracle at the finest L"),
     Panel("impostor (runtime.reconstruct) vs a direct eye-pass render", ("bake",),

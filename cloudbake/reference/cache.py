@@ -20,7 +20,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from cloudbake.reference.density import resolution_for
-from cloudbake.reference.pathtrace import render_reference
+from cloudbake.reference.pathtrace import path_traced_image
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
@@ -81,7 +81,7 @@ def reference_inputs() -> tuple[Cloud, list[Light], ModelParams]:
 
 
 def view_options(view: ReferenceView, resolution: int) -> dict:
-    """The render_reference options of a view (they are part of its cache key)."""
+    """The path_traced_image options of a view (they are part of its cache key)."""
     return dict(albedo=view.albedo, phase=view.phase, g=view.g, resolution=resolution,
                 **view.extra)
 
@@ -169,7 +169,7 @@ def load_or_render(
 ) -> np.ndarray:
     """(size, size, 4) float32 reference from the cache, rendering and storing it if absent.
 
-    `options` go to render_reference (albedo, phase, g, resolution, max_depth, seed) and into
+    `options` go to path_traced_image (albedo, phase, g, resolution, max_depth, seed) and into
     the key; `resolution` defaults to resolution_for(cloud).
     """
     options.setdefault("resolution", resolution_for(cloud))
@@ -177,7 +177,7 @@ def load_or_render(
                       **options)
     if path.exists():
         return read_rgba(path)
-    image = render_reference(cloud, lights, params, np.asarray(direction, float),
+    image = path_traced_image(cloud, lights, params, np.asarray(direction, float),
                              np.asarray(up, float), size, spp, **options)
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_suffix(".partial.exr")

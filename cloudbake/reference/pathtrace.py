@@ -63,7 +63,7 @@ def load_mitsuba() -> ModuleType:
     return mi
 
 
-def render_reference(
+def path_traced_image(
     cloud: Cloud,
     lights: Sequence[Light],
     params: ModelParams,

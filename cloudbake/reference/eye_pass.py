@@ -28,7 +28,7 @@ EYE_PASS_ATOL = 1e-4
 EYE_PASS_RTOL = 2e-4
 
 
-def render_reference(
+def eye_pass_oracle(
     cloud: Cloud,
     lit: np.ndarray,
     params: ModelParams,

@@ -23,7 +23,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase_at_zero
 
 
-def oracle_transmittance(cloud: Cloud, light: Light, params: ModelParams) -> np.ndarray:
+def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.ndarray:
     """I_k for every particle, in the cloud's original order (float64)."""
     n = len(cloud)
     if not params.attenuation or n == 0:
