@@ -5,13 +5,14 @@
     PYTHONPATH=. python benchmarks/light_pass.py --costs
 
 --profile prints where the exact pass's time goes instead (footprints, µs/particle by stage);
---costs what one step of each operation it is built from costs (cloudbake/shading/light_costs.py).
+--costs what one step of each operation it is built from costs (cloudbake/bench/light_costs.py).
 """
 
 from __future__ import annotations
 
 import click
 
+from cloudbake.bench.light_costs import primitive_costs
 from cloudbake.bench.light_pass import (
     bench_light_pass,
     format_profile,
@@ -19,7 +20,6 @@ from cloudbake.bench.light_pass import (
     profile_exact_light_pass,
 )
 from cloudbake.gl.context import shared_context
-from cloudbake.shading.light_costs import primitive_costs
 from cloudbake.shading.model import ModelParams
 
 

@@ -51,7 +51,7 @@ def test_the_manifest_records_the_model(tmp_path):
 def test_calibrated_is_closer_to_the_path_tracer_than_the_paper(ctx):
     """Against the cached Mitsuba references (benchmarks/render_references.py), the fitted
     constants must beat the paper's by a wide margin; the cache is not in the repository."""
-    from benchmarks import calibrate
+    from cloudbake.bench import calibrate
     from cloudbake.reference.cache import DEFAULT_CACHE
 
     try:

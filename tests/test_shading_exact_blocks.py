@@ -169,7 +169,7 @@ def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size,
 
 
 def test_every_primitive_cost_compiles_and_runs(ctx):
-    from cloudbake.shading.light_costs import OPERATIONS, primitive_costs
+    from cloudbake.bench.light_costs import OPERATIONS, primitive_costs
 
     costs = primitive_costs(ctx, dispatches=1, repeats=1)
     assert list(costs) == [op.lower() for op in OPERATIONS]

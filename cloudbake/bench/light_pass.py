@@ -20,6 +20,10 @@ from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import LIGHT_PASS_RTOL
 
+#: Steps of light_exact.comp.glsl a profile may leave out, each by defining SKIP_<name> (its
+#: I_k are then wrong: for timing the stages only).
+STAGES = ("PATCH", "SPLAT", "COLUMNS")
+
 
 def bench_scene(count: int, seed: int) -> tuple[Cloud, Light]:
     """The generator's cumulus of `count` particles and its sun (cloudbake.generate)."""
@@ -117,12 +121,7 @@ def profile_exact_light_pass(
     each shader stage as the time it adds to a shader with every stage left out.
     """
     from cloudbake.shading.light_blocks import patch_terms, tight_boxes
-    from cloudbake.shading.light_exact import (
-        GROUP_SIZE,
-        STAGES,
-        dispatch_bounds,
-        run_exact_shader,
-    )
+    from cloudbake.shading.light_exact import GROUP_SIZE, dispatch_bounds, exact_light_pass
     from cloudbake.shading.light_upload import sorted_particles
 
     ctx = ctx or shared_context()
@@ -145,7 +144,8 @@ def profile_exact_light_pass(
             repeats, light_pass, ctx, *scene, params, "exact") / count * 1e6
         variants = {"none": STAGES, "full": ()}
         variants |= {s.lower(): tuple(t for t in STAGES if t != s) for s in STAGES}
-        seconds = {name: _best_cpu_seconds(repeats, run_exact_shader, ctx, particles, skip=skip)
+        seconds = {name: _best_cpu_seconds(repeats, exact_light_pass, ctx, particles,
+                                           extra_defines=tuple(f"SKIP_{s}" for s in sorted(skip)))
                    for name, skip in variants.items()}
         row["shader_us"] = seconds["full"] / count * 1e6
         row["per_particle_us"] = seconds["none"] / count * 1e6

@@ -80,13 +80,8 @@ def dispatch_bounds(
     return np.append(firsts, n)
 
 
-#: Steps of the shader a profile may leave out (cloudbake/bench/light_pass.py), as SKIP_<name>.
-STAGES = ("PATCH", "SPLAT", "COLUMNS")
-
-
-def _program(
-    ctx: moderngl.Context, padded: int, skip: tuple[str, ...] = ()
-) -> moderngl.ComputeShader:
+def exact_shader_source(padded: int, extra_defines: tuple[str, ...] = ()) -> str:
+    """The compute shader's text for a light buffer padded to `padded` texels."""
     # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
     partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
     run = " + ".join(f"imageLoad(u_atlas, (at) + {i} * (dir)).r" for i in range(BLOCK))
@@ -96,35 +91,35 @@ def _program(
         "GROUP_SIZE": GROUP_SIZE, "BLOCK_SHIFT": BLOCK_SHIFT, "PADDED": padded,
         "RECORD_ROW_SHIFT": RECORD_ROW_SHIFT, "SUM_PARTIALS": f"({partials})",
         "SUM_RUN(at, dir)": f"({run})", "SPLAT_RUN(at)": f"({splat_run})",
-        **{f"SKIP_{stage}": None for stage in skip},
+        **{name: None for name in extra_defines},
     }
-    source = shader_source(__file__, "light_exact.comp.glsl", defines)
-    key = f"light_exact_{padded}" + "".join(skip)
-    return cached(ctx, key, lambda: ctx.compute_shader(source))
+    return shader_source(__file__, "light_exact.comp.glsl", defines)
+
+
+def exact_program(ctx: moderngl.Context, padded: int,
+                  extra_defines: tuple[str, ...] = ()) -> moderngl.ComputeShader:
+    """The compiled shader (once per context); `extra_defines` make a benchmark's variants."""
+    key = f"light_exact_{padded}" + "".join(extra_defines)
+    return cached(ctx, key,
+                  lambda: ctx.compute_shader(exact_shader_source(padded, extra_defines)))
 
 
 def exact_light_pass(
-    ctx: moderngl.Context, particles: SortedParticles, *, budget: int = LOOP_BUDGET
-) -> tuple[np.ndarray, int, int]:
-    """(I_k in light order, round trips = 1, sequential steps = n).
-
-    `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
-    """
-    return run_exact_shader(ctx, particles, budget=budget)
-
-
-def run_exact_shader(
     ctx: moderngl.Context,
     particles: SortedParticles,
     *,
     budget: int = LOOP_BUDGET,
-    skip: tuple[str, ...] = (),
+    extra_defines: tuple[str, ...] = (),
 ) -> tuple[np.ndarray, int, int]:
-    """exact_light_pass, leaving out the STAGES in `skip` (wrong I_k: for timing them only)."""
+    """(I_k in light order, round trips = 1, sequential steps = n).
+
+    `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
+    `extra_defines`: compile with these too (cloudbake/bench/light_pass.py leaves stages out).
+    """
     n = len(particles)
     if n == 0:
         return np.zeros(0), 0, 0
-    program = _program(ctx, padded_size(particles.size), tuple(sorted(skip)))
+    program = exact_program(ctx, padded_size(particles.size), extra_defines)
     atlas = initial_atlas(particles.size)
     boxes = tight_boxes(particles)
     records = particle_records(particles, boxes)
