@@ -202,36 +202,23 @@ def _meta(formats: Sequence[str], width: int, height: int) -> dict:
     }
 
 
-def build_manifest(
-    *,
-    cloud_name: str,
-    cloud_prim: str,
-    centre: np.ndarray,
-    radius: float,
-    layout: Layout,
-    atlas: AtlasLayout,
-    tile: TileChoice,
-    coverage: Coverage,
-    angle_tolerance_deg: float,
-    lights: Sequence[Light],
-    model: ModelParams,
-    alpha: str = "straight",
-    formats: Sequence[str] = IMAGE_FORMATS,
-    supersample: int = 1,
-    source_up_axis: str = "Y",
-    source_meters_per_unit: float = 1.0,
-) -> dict:
-    """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable)."""
-    section = cloud_section(
-        cloud_name=cloud_name, cloud_prim=cloud_prim, centre=centre, radius=radius,
-        layout=layout, atlas=atlas, tile=tile, coverage=coverage,
-        angle_tolerance_deg=angle_tolerance_deg, supersample=supersample,
-        source_up_axis=source_up_axis, source_meters_per_unit=source_meters_per_unit,
-    )
-    shared = shared_section(lights=lights, model=model, alpha=alpha, formats=formats)
+#: The keywords of build_manifest that go to shared_section; the rest go to cloud_section.
+_SHARED_ARGS = ("lights", "model", "alpha", "formats")
+
+
+def build_manifest(**keywords) -> dict:
+    """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable).
+
+    `keywords`: those of shared_section (lights, model, alpha, formats) and of cloud_section
+    (the cloud, its bounds, layout, atlas and errors).
+    """
+    shared_args = {k: keywords.pop(k) for k in _SHARED_ARGS if k in keywords}
+    shared = shared_section(**shared_args)
+    section = cloud_section(**keywords)
+    atlas = keywords["atlas"]
     return {
         "frames": _packer_frames(atlas),
-        "meta": _meta(formats, atlas.width, atlas.height),
+        "meta": _meta(shared_args.get("formats", IMAGE_FORMATS), atlas.width, atlas.height),
         "cloudbake": {**shared, **section},
     }
 

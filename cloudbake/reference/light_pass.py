@@ -10,15 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_buffer import (
-    geometry_patches,
-    light_geometry,
-    particle_opacity,
-    splat_boxes,
-    splat_colors_factor,
-    splat_footprint,
-    splat_kernel,
-)
+from cloudbake.shading import light_buffer as geometry  # the only code it shares
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase_at_zero
 
@@ -28,16 +20,17 @@ def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.nda
     n = len(cloud)
     if not params.attenuation or n == 0:
         return np.ones(n)
-    geom = light_geometry(cloud, light, params)
+    geom = geometry.light_geometry(cloud, light, params)
     if geom.texel <= 0:
         return np.ones(n)
     size = geom.size
     # Step 1: the light buffer, cleared to I0 = 1; indexed [j, i] (row = up, column = right).
     buffer = np.ones((size, size))
-    x0, x1, y0, y1 = geometry_patches(geom, params)
-    rho, weight = splat_footprint(cloud.radii, geom.texel, particle_opacity(cloud, params))
-    colour_factor = splat_colors_factor(cloud, params, phase_at_zero(params))
-    i0, i1, j0, j1 = splat_boxes(geom.x, geom.y, rho, size)
+    x0, x1, y0, y1 = geometry.geometry_patches(geom, params)
+    opacity = geometry.particle_opacity(cloud, params)
+    rho, weight = geometry.splat_footprint(cloud.radii, geom.texel, opacity)
+    colour_factor = geometry.splat_colors_factor(cloud, params, phase_at_zero(params))
+    i0, i1, j0, j1 = geometry.splat_boxes(geom.x, geom.y, rho, size)
     centres = np.arange(size) + 0.5
     transmittance = np.empty(n)
     # Step 2: nearest to the light first.
@@ -51,7 +44,7 @@ def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.nda
         dx = centres[i0[k]:i1[k]] - geom.x[k]
         dy = centres[j0[k]:j1[k]] - geom.y[k]
         f = np.sqrt(dy[:, None] ** 2 + dx[None, :] ** 2) / rho[k]
-        s = weight[k] * params.splat_peak * splat_kernel(f)
+        s = weight[k] * params.splat_peak * geometry.splat_kernel(f)
         window = buffer[j0[k]:j1[k], i0[k]:i1[k]]
         # dst = c·s + (1 − s)·dst: the paper's recurrence I_(k+1) = g_k + T_k·I_k.
         window[...] = colour * s + (1.0 - s) * window
