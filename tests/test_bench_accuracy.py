@@ -14,6 +14,7 @@ from cloudbake.cli.main import cli
 
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.bench import accuracy as acc
+from cloudbake.bench import sweep
 from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
 from cloudbake.bench.errors import pareto_front, radiance_errors
 from cloudbake.bench.run import write_accuracy_csv
@@ -23,18 +24,18 @@ from cloudbake.tolerances import LIGHT_PASS_RTOL
 from cloudbake.views.camera import frame_up
 
 #: A sweep small enough for a test (~2 s on llvmpipe) that still has every kind of row.
-TINY = acc.SweepPlan(
+TINY = sweep.SweepPlan(
     "tiny",
-    light=(("light buffer", acc.LightSetting("exact", 32)),
-           ("light buffer", acc.LightSetting("exact", 64)),
-           ("slices K", acc.LightSetting("slices", 64, 4)),
-           ("method", acc.LightSetting("readback", 64))),
-    bake=(("frames", acc.BakeSetting(4, 32)), ("frames", acc.BakeSetting(16, 32)),
-          ("tile", acc.BakeSetting(4, 64))),
+    light=(("light buffer", sweep.LightSetting("exact", 32)),
+           ("light buffer", sweep.LightSetting("exact", 64)),
+           ("slices K", sweep.LightSetting("slices", 64, 4)),
+           ("method", sweep.LightSetting("readback", 64))),
+    bake=(("frames", sweep.BakeSetting(4, 32)), ("frames", sweep.BakeSetting(16, 32)),
+          ("tile", sweep.BakeSetting(4, 64))),
     particles=150, views=4, display=64, oracle_light_buffer=128, repeats=1, radiance=False,
 )
 TIME_COLUMNS = {"seconds", "time_ratio", "radiance_seconds"}
-_RESULTS: dict[str, acc.SweepResult] = {}
+_RESULTS: dict[str, sweep.SweepResult] = {}
 
 
 @pytest.fixture
@@ -45,7 +46,7 @@ def tiny(ctx):
     return _RESULTS["tiny"]
 
 
-def _by_setting(result: acc.SweepResult) -> dict[str, dict]:
+def _by_setting(result: sweep.SweepResult) -> dict[str, dict]:
     return {row["setting"]: row for row in result.rows}
 
 
@@ -113,7 +114,7 @@ def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
     path = write_accuracy_csv(tmp_path / "accuracy.csv", tiny)
     with path.open(newline="", encoding="utf-8") as handle:
         reader = csv.DictReader(handle)
-        assert tuple(reader.fieldnames) == acc.COLUMNS
+        assert tuple(reader.fieldnames) == sweep.COLUMNS
         rows = list(reader)
     assert [r["setting"] for r in rows] == [r["setting"] for r in tiny.rows]
     wanted = {"light pass": ["light_rel_rms", "light_max_rel_same_L"],
@@ -181,7 +182,7 @@ def test_radiance_against_the_cached_path_tracer(ctx):
     if why:
         print(f"skipped: {why}")
         pytest.skip(f"no cached path-traced references: {why}")
-    plan = acc.SweepPlan("radiance", light=(("light buffer", acc.LightSetting("exact", 64)),),
+    plan = sweep.SweepPlan("radiance", light=(("light buffer", sweep.LightSetting("exact", 64)),),
                          bake=(), particles=60, views=1, display=16,
                          oracle_light_buffer=64, repeats=1)
     result = acc.accuracy_sweep(plan, ctx=ctx)

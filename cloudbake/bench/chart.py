@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.bench.accuracy import SweepResult
 from cloudbake.bench.errors import pareto_front
+from cloudbake.bench.sweep import SweepResult
 
 MISSING_CHART = "the chart needs matplotlib: pip install cloudbake[chart]"
 #: Use a log axis when the values span more than this ratio.

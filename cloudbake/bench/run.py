@@ -6,7 +6,7 @@ import csv
 from collections.abc import Callable
 from pathlib import Path
 
-from cloudbake.bench.accuracy import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
+from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
