@@ -8,6 +8,7 @@ import pytest
 
 from cloudbake.atlas.images import mip_chain
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.tolerances import TOL
 
 
 def _bilinear_taps(size: int, coordinate: float, level: int) -> list[tuple[int, float]]:
@@ -50,7 +51,7 @@ def _bleeding_frames(atlas: AtlasLayout, chain: list[np.ndarray], level: int) ->
         xs = np.linspace(x, x + w, 9)  # edges included: the quad's UV range
         ys = np.linspace(y, y + h, 9)
         samples = [_sample(chain[level], sx, sy, level) for sx in xs for sy in ys]
-        bad += any(not np.allclose(s, colour, atol=1e-12) for s in samples)
+        bad += any(not np.allclose(s, colour, atol=TOL.float64) for s in samples)
     return bad
 
 

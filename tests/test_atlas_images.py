@@ -16,6 +16,7 @@ from cloudbake.atlas.images import (
     write_exr,
     write_png,
 )
+from cloudbake.tolerances import TOL
 
 
 def _blob_atlas() -> np.ndarray:
@@ -42,10 +43,10 @@ def _srgb8(linear: np.ndarray) -> np.ndarray:
 
 
 def test_srgb_reference_values_and_inverse():
-    assert srgb_encode(0.5) == pytest.approx(0.735357, abs=1e-6)
-    assert srgb_decode(0.5) == pytest.approx(0.214041, abs=1e-6)
+    assert srgb_encode(0.5) == pytest.approx(0.735357, abs=TOL.printed)
+    assert srgb_decode(0.5) == pytest.approx(0.214041, abs=TOL.printed)
     x = np.linspace(0, 1, 1001)
-    assert np.allclose(srgb_decode(srgb_encode(x)), x, atol=1e-12)
+    assert np.allclose(srgb_decode(srgb_encode(x)), x, atol=TOL.float64)
     assert srgb_encode(np.float32([0.25])).dtype == np.float32
 
 

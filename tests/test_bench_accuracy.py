@@ -19,8 +19,7 @@ from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
 from cloudbake.bench.errors import pareto_front, radiance_errors
 from cloudbake.bench.run import write_accuracy_csv
 from cloudbake.reference.density import resolution_for
-from cloudbake.reference.eye_pass import EYE_PASS_ATOL
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 #: A sweep small enough for a test (~2 s on llvmpipe) that still has every kind of row.
@@ -65,12 +64,12 @@ def test_radiance_errors_of_scaled_references():
     same = radiance_errors([2.0 * p1, 2.0 * p2], [p1, p2])
     assert same["radiance_rel_rms"] == pytest.approx(1.0)  # 2P − P = P
     assert same["exposure_scale"] == pytest.approx(0.5)
-    assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=1e-12)
+    assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=TOL.float64)
     # Views off by 2× and 4×: s = (2 + 4) / (2² + 4²) = 0.3, errors |0.6 − 1|, |1.2 − 1|.
     apart = radiance_errors([2.0 * p1, 4.0 * p2], [p1, p2])
     assert apart["exposure_scale"] == pytest.approx(0.3)
     assert apart["radiance_rel_rms_scaled"] == pytest.approx(np.sqrt((0.4**2 + 0.2**2) / 2))
-    assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=1e-12)
+    assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=TOL.float64)
     assert apart["radiance_rel_rms"] == pytest.approx(np.sqrt((1.0 + 9.0) / 2))
 
 
@@ -92,8 +91,8 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert stages.count("eye pass") == 2
     rows = _by_setting(tiny)
     # Exact and readback equal the recurrence at their own L; slices miss in-slice shadows.
-    assert rows["exact L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
-    assert rows["readback L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
+    assert rows["exact L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
+    assert rows["readback L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
     assert rows["slices K4 L64"]["light_max_rel_same_L"] > 1e-3
     # Against the finest oracle a finer buffer is closer, and slices add their own error.
     assert rows["exact L64"]["light_rel_rms"] < rows["exact L32"]["light_rel_rms"]
@@ -105,7 +104,7 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert rows["N4 t64"]["frame_rel_rms"] < rows["N4 t32"]["frame_rel_rms"]
     for row in tiny.rows:
         if row["stage"] == "eye pass":  # the direct render agrees with the numpy oracle
-            assert row["alpha_max_abs"] < EYE_PASS_ATOL, row
+            assert row["alpha_max_abs"] < TOL.eye_pass_atol, row
         assert row["seconds"] > 0 and np.isfinite(row["time_ratio"])
     assert any(n.startswith("radiance not measured") for n in tiny.notes)
 

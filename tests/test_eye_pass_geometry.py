@@ -7,10 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cloudbake.reference.eye_pass import EYE_PASS_ATOL, EYE_PASS_RTOL, eye_pass_oracle
+from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass, back_to_front
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 
 SIZE = 64
 TOWARDS_Z = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
@@ -62,8 +63,8 @@ def test_coincident_particles_blend_in_index_order(ctx, tile):
     tile.clear()
     image = _render(ctx, tile, cloud, lit, [light])
     expected = eye_pass_oracle(cloud, lit, ModelParams(), *TOWARDS_Z, SIZE, lights=[light])
-    np.testing.assert_allclose(image, expected, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(image, expected, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
     swapped = Cloud.from_arrays("ties", positions, [2.5, 2.5, 1.5], tint=tint[[1, 0, 2]])
     other = eye_pass_oracle(swapped, lit[:, [1, 0, 2]], ModelParams(), *TOWARDS_Z, SIZE,
                              lights=[light])
-    assert np.abs(other - expected).max() > 10 * EYE_PASS_ATOL  # the order is visible
+    assert np.abs(other - expected).max() > 10 * TOL.eye_pass_atol  # the order is visible

@@ -7,6 +7,7 @@ import pytest
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.generate import CUMULUS_BASE, KINDS, STRATUS_BASE, generate
+from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage, write_points_stage
 
 
@@ -118,4 +119,4 @@ def test_generated_stage_reads_back(tmp_path, kind):
     assert not scene.default_light and scene.notes == []
     for got, want in zip(scene.clouds, clouds, strict=True):
         np.testing.assert_allclose(got.positions, want.positions, atol=1e-3)
-        np.testing.assert_allclose(got.radii, want.radii, rtol=1e-6)
+        np.testing.assert_allclose(got.radii, want.radii, rtol=TOL.float32)

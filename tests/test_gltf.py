@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from cloudbake.export import write_glb
+from cloudbake.tolerances import TOL
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPONENTS = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
@@ -66,8 +67,8 @@ def test_glb_round_trip(tmp_path, offset):
     translation = np.array(document["nodes"][0]["translation"])
     # World position = node translation (float64 in JSON) + float32 local position.
     np.testing.assert_allclose(arrays["POSITION"] + translation, positions, rtol=0, atol=1e-4)
-    np.testing.assert_allclose(arrays["COLOR_0"], colors, rtol=1e-7)
-    np.testing.assert_allclose(arrays["_RADIUS"][:, 0], radii, rtol=1e-7)
+    np.testing.assert_allclose(arrays["COLOR_0"], colors, rtol=TOL.float32_storage)
+    np.testing.assert_allclose(arrays["_RADIUS"][:, 0], radii, rtol=TOL.float32_storage)
     accessor = document["accessors"][primitive["attributes"]["POSITION"]]
     np.testing.assert_array_equal(accessor["min"], arrays["POSITION"].min(axis=0))
     np.testing.assert_array_equal(accessor["max"], arrays["POSITION"].max(axis=0))

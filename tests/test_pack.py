@@ -26,6 +26,7 @@ from cloudbake.config import resolve_options
 from cloudbake.errors import CloudbakeError
 from cloudbake.plan import plan_cloud, plan_pack
 from cloudbake.schemas import validation_errors
+from cloudbake.tolerances import TOL
 from cloudbake.usd.read import read_stage
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -254,7 +255,7 @@ def test_no_frame_bleeds_across_cloud_boundaries_at_declared_mips():
                 for sx in np.linspace(x, x + w, 7):
                     for sy in np.linspace(y, y + h, 7):
                         value = _bilinear(chain[level], sx, sy, level)
-                        assert np.allclose(value, colours[block.key, row, col], atol=1e-12), (
+                        assert np.allclose(value, colours[block.key, row, col], atol=TOL.float64), (
                             block.key, level, row, col)
 
 

@@ -14,6 +14,7 @@ from cloudbake.reference.density import (
 from cloudbake.reference.transmittance import alpha_image, optical_depth_image
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 
@@ -85,7 +86,7 @@ def test_overlapping_particles_add_their_density():
     params = ModelParams()
     one = voxelize(Cloud.from_arrays("one", [[0.0, 0.0, 0.0]], [1.0]), params, 24)
     three = voxelize(Cloud.from_arrays("three", [[0.0, 0.0, 0.0]] * 3, [1.0] * 3), params, 24)
-    np.testing.assert_allclose(three.sigma_t, 3.0 * one.sigma_t, rtol=1e-6)
+    np.testing.assert_allclose(three.sigma_t, 3.0 * one.sigma_t, rtol=TOL.float32)
 
 
 def test_grid_is_non_negative_zero_on_its_faces_and_bounds_every_particle():

@@ -9,6 +9,7 @@ from cloudbake.reference.kernel import PEAK_OPACITY_CAP
 from cloudbake.reference.transmittance import alpha_image, sample_offsets
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 FRONT = np.array([0.0, 0.0, 1.0])  # viewer on +z: right = +x, up = +y
@@ -22,8 +23,8 @@ def test_single_particle_centre_pixel_is_the_peak_opacity():
     params = ModelParams()
     alpha = alpha_image(one_particle(), params, FRONT, frame_up(FRONT), 9)
     # An odd image puts a pixel centre on the particle's centre: alpha = v0 · w, w = 1.
-    assert alpha[4, 4] == pytest.approx(params.splat_peak, rel=1e-12)
-    assert alpha.max() == pytest.approx(params.splat_peak, rel=1e-12)
+    assert alpha[4, 4] == pytest.approx(params.splat_peak, rel=TOL.float64)
+    assert alpha.max() == pytest.approx(params.splat_peak, rel=TOL.float64)
 
 
 def test_single_particle_profile_matches_the_splat_polynomial():
@@ -34,7 +35,7 @@ def test_single_particle_profile_matches_the_splat_polynomial():
     x = sample_offsets(size, 1.0)
     f = np.hypot(x[None, :], x[:, None])
     expected = np.where(f < 1, 0.7 * (1 - 3 * f**2 + 2 * f**3), 0.0)
-    np.testing.assert_allclose(alpha, expected, atol=1e-12)
+    np.testing.assert_allclose(alpha, expected, atol=TOL.float64)
 
 
 def test_two_coincident_particles_compose_as_one_minus_the_square_of_transmittance():
@@ -45,8 +46,8 @@ def test_two_coincident_particles_compose_as_one_minus_the_square_of_transmittan
     up = frame_up(direction)
     single = alpha_image(one, params, direction, up, 15)
     double = alpha_image(two, params, direction, up, 15)
-    np.testing.assert_allclose(double, 1 - (1 - single) ** 2, atol=1e-12)
-    assert double[7, 7] == pytest.approx(1 - (1 - params.splat_peak) ** 2, rel=1e-12)
+    np.testing.assert_allclose(double, 1 - (1 - single) ** 2, atol=TOL.float64)
+    assert double[7, 7] == pytest.approx(1 - (1 - params.splat_peak) ** 2, rel=TOL.float64)
 
 
 def test_opacity_and_density_scale_the_peak_as_the_spec_says():
@@ -54,7 +55,7 @@ def test_opacity_and_density_scale_the_peak_as_the_spec_says():
     cloud = one_particle(opacity=[0.5], density=[0.2])
     alpha = alpha_image(cloud, params, FRONT, frame_up(FRONT), 9)
     w = 0.5 * (1 - np.exp(-3.0 * 0.2)) / (1 - np.exp(-3.0))
-    assert alpha[4, 4] == pytest.approx(params.splat_peak * w, rel=1e-12)
+    assert alpha[4, 4] == pytest.approx(params.splat_peak * w, rel=TOL.float64)
 
 
 def test_peak_opacity_is_capped_so_alpha_stays_below_one():

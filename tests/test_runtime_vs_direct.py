@@ -25,6 +25,7 @@ from cloudbake.scene import Scene
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 TILE = 64  #: cell texels; the default 8-texel gutter leaves 48 of content
@@ -140,7 +141,7 @@ def test_frames_auto_meets_the_tolerance_with_the_smallest_grid(tolerance):
     n = plan.layout.cols
     assert plan.layout.rows == n and plan.layout.name == "hemi-octahedral"
     frames = _hemi_octahedral_frames(n)
-    assert np.allclose(plan.layout.frame_directions().reshape(-1, 3), frames, atol=1e-12)
+    assert np.allclose(plan.layout.frame_directions().reshape(-1, 3), frames, atol=TOL.float64)
     gap = _sampled_gap_deg(frames)
     smaller = _sampled_gap_deg(_hemi_octahedral_frames(n - 1))
     print(f"tolerance {tolerance}°: {n}×{n}, sampled gap {gap:.3f}° (manifest "

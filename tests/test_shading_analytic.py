@@ -10,6 +10,7 @@ from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 
 DOWN = Light("down", "", np.array([0.0, -1.0, 0.0]), np.array([1.0, 0.8, 0.6]))
 
@@ -21,7 +22,7 @@ def test_one_particle_sees_the_full_light_and_stores_scatter_times_colour(ctx):
     assert result.transmittance.tolist() == [1.0]
     lit = lit_colors(cloud, [DOWN], result.transmittance[None, :], params)
     scatter = 0.7 * 80.0 * 0.09 / (4.0 * math.pi)
-    np.testing.assert_allclose(lit[0, 0], scatter * np.array([1.0, 0.8, 0.6]), rtol=1e-12)
+    np.testing.assert_allclose(lit[0, 0], scatter * np.array([1.0, 0.8, 0.6]), rtol=TOL.float64)
 
 
 def test_second_of_two_in_a_row_matches_the_blend_formula(ctx):

@@ -11,7 +11,7 @@ from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.model import ModelParams
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 
 
 def assert_matches_oracle(ctx, cloud: Cloud, light: Light, params: ModelParams, method: str):
@@ -19,7 +19,7 @@ def assert_matches_oracle(ctx, cloud: Cloud, light: Light, params: ModelParams, 
     result = light_pass(ctx, cloud, light, params, method)
     assert result.transmittance.shape == (len(cloud),)
     assert np.all(np.isfinite(result.transmittance))
-    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
     return result
 
 
@@ -96,7 +96,7 @@ def test_a_cloud_far_from_the_origin_matches_the_oracle_and_the_cloud_at_the_ori
     far = Cloud.from_arrays("far", near.positions + np.array([1e5, -3e4, 1e5]), near.radii)
     result = assert_matches_oracle(ctx, far, default_sun(), params, "exact")
     at_origin = light_pass(ctx, near, default_sun(), params).transmittance
-    np.testing.assert_allclose(result.transmittance, at_origin, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, at_origin, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_exact_needs_far_fewer_round_trips_than_particles(ctx):
@@ -123,7 +123,7 @@ def test_slices_is_approximate_in_range_and_exact_with_one_particle_per_slice(ct
     assert coarse.round_trips == 4
     assert np.all((coarse.transmittance > 0) & (coarse.transmittance <= 1.0 + 1e-6))
     fine = light_pass(ctx, cloud, default_sun(), params, "slices", slices=len(cloud))
-    np.testing.assert_allclose(fine.transmittance, exact, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(fine.transmittance, exact, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_no_particles_gives_no_transmittance(ctx):

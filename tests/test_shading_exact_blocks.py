@@ -20,7 +20,7 @@ from cloudbake.shading.light_exact import dispatch_bounds, exact_light_pass
 from cloudbake.shading.light_pass import light_pass
 from cloudbake.shading.light_upload import SortedParticles, sorted_particles
 from cloudbake.shading.model import ModelParams
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 
 
 @st.composite
@@ -100,7 +100,7 @@ def test_exact_matches_the_oracle_on_a_dense_ten_thousand_particle_cloud(ctx):
     expected = light_pass_oracle(cloud, sun, params)
     assert expected.min() < 1e-3  # it really is deep
     result = light_pass(ctx, cloud, sun, params, "exact")
-    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_cutting_the_pass_into_many_dispatches_changes_no_bit(ctx):
@@ -165,7 +165,7 @@ def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size,
     params = ModelParams(light_buffer=size)
     expected = light_pass_oracle(cloud, light, params)
     result = light_pass(ctx, cloud, light, params, "exact")
-    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_every_primitive_cost_compiles_and_runs(ctx):

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from clouds import cumulus_cloud
 
-from cloudbake.reference.eye_pass import EYE_PASS_ATOL, EYE_PASS_RTOL, eye_pass_oracle
+from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass, bare_billboards
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 LIGHTS = [default_sun(), Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))]
@@ -45,7 +46,7 @@ def test_eye_pass_matches_the_reference_in_its_viewport_only(ctx, atlas, params,
     assert np.all(np.isfinite(tile))
     assert np.all((tile[..., 3] >= 0.0) & (tile[..., 3] <= 1.0))
     assert expected[..., 3].max() > 0.9  # the view is actually covered
-    np.testing.assert_allclose(tile, expected, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(tile, expected, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
 
 
 def test_a_cloud_far_from_the_origin_renders_as_at_the_origin(ctx, atlas):
@@ -59,7 +60,7 @@ def test_a_cloud_far_from_the_origin_renders_as_at_the_origin(ctx, atlas):
         eye.render(atlas, (tile, 0, 96, 96), d, frame_up(d))
         eye.release()
     left, right = read_tiles(atlas)
-    np.testing.assert_allclose(right, left, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(right, left, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
 
 
 def test_a_single_opaque_particle_has_the_splat_profile_in_alpha(ctx, atlas):

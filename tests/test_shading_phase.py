@@ -10,6 +10,7 @@ import pytest
 from cloudbake.errors import CloudbakeError
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase, phase_at_zero
+from cloudbake.tolerances import TOL
 
 
 def mean_over_sphere(params: ModelParams) -> float:
@@ -21,7 +22,7 @@ def mean_over_sphere(params: ModelParams) -> float:
 def test_rayleigh_at_known_angles():
     params = ModelParams(phase="rayleigh")
     np.testing.assert_allclose(phase(np.cos(np.radians([0, 60, 90, 180])), params),
-                               [1.5, 0.75 * 1.25, 0.75, 1.5], atol=1e-12)
+                               [1.5, 0.75 * 1.25, 0.75, 1.5], atol=TOL.float64)
     assert phase_at_zero(params) == 1.5
 
 

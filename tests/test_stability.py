@@ -10,7 +10,7 @@ from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 SUN = Light("sun", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
@@ -125,7 +125,7 @@ def test_particles_on_a_line_along_the_light(ctx):
     transmittance = shaded.transmittance[0]  # SUN travels −y: particle 0 is nearest the light
     assert transmittance[0] == pytest.approx(1.0, abs=1e-6) and transmittance[1] < 0.95
     expected = light_pass_oracle(cloud, SUN, ModelParams())
-    np.testing.assert_allclose(transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 @pytest.mark.parametrize("direction", [[1, 0, 0], [0, 1, 0], [0.6, 0.0, 0.8]])

@@ -9,6 +9,7 @@ import pytest
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdUtils
 
 from cloudbake.scene import default_sun
+from cloudbake.tolerances import TOL
 from cloudbake.usd import describe, read_stage
 
 POINTS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 2.0, 0.0)]
@@ -70,7 +71,7 @@ def test_primvars_constant_and_vertex(tmp_path):
     stage.Save()
     scene = read_stage(tmp_path / "s.usda")
     cloud = scene.clouds[0]
-    np.testing.assert_allclose(cloud.opacity, [0.1, 0.2, 0.3], rtol=1e-7)
+    np.testing.assert_allclose(cloud.opacity, [0.1, 0.2, 0.3], rtol=TOL.float32_storage)
     np.testing.assert_array_equal(cloud.tint, [[0.5, 0.25, 1.0]] * 3)
     np.testing.assert_array_equal(cloud.albedo, [0.75, 0.5, 0.75])
     np.testing.assert_array_equal(cloud.density, [2.0] * 3)
@@ -156,10 +157,10 @@ def test_two_distant_lights_with_exposure(tmp_path):
     stage.Save()
     scene = read_stage(tmp_path / "s.usda")
     lights = {light.name: light for light in scene.lights}
-    np.testing.assert_allclose(lights["key"].color, [12.0, 6.0, 3.0], rtol=1e-6)
-    np.testing.assert_allclose(lights["key"].direction, [0.0, -1.0, 0.0], atol=1e-7)
-    np.testing.assert_allclose(lights["fill"].color, [0.25, 0.25, 0.25], rtol=1e-6)
-    np.testing.assert_allclose(lights["fill"].direction, [0.0, 0.0, -1.0], atol=1e-12)
+    np.testing.assert_allclose(lights["key"].color, [12.0, 6.0, 3.0], rtol=TOL.float32)
+    np.testing.assert_allclose(lights["key"].direction, [0.0, -1.0, 0.0], atol=TOL.float32_storage)
+    np.testing.assert_allclose(lights["fill"].color, [0.25, 0.25, 0.25], rtol=TOL.float32)
+    np.testing.assert_allclose(lights["fill"].direction, [0.0, 0.0, -1.0], atol=TOL.float64)
     assert not scene.default_light
 
 
@@ -285,7 +286,7 @@ def test_unauthored_intensity_and_colour_temperature(tmp_path):
     stage.Save()
     scene = read_stage(tmp_path / "s.usda")
     expected = np.array(UsdLux.BlackbodyTemperatureAsRgb(3000.0))
-    np.testing.assert_allclose(scene.lights[0].color, expected, rtol=1e-6)
+    np.testing.assert_allclose(scene.lights[0].color, expected, rtol=TOL.float32)
     assert expected[0] > expected[2]  # 3000 K is reddish
     assert any("/warm" in note and "intensity not authored" in note for note in scene.notes)
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pxr import Gf, Usd, UsdGeom, UsdLux
 
+from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage
 
 LOCAL = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 20.0, 0.0], [3.0, -4.0, 50.0]])
@@ -133,7 +134,7 @@ def test_light_direction_is_local_minus_z_in_world_then_y_up(zup_cm):
     (light,) = scene.lights
     d = expected["sun"][:3, :3] @ np.array([0.0, 0.0, -1.0])
     d = Z_TO_Y @ (d / np.linalg.norm(d))
-    np.testing.assert_allclose(light.direction, d, atol=1e-12)
+    np.testing.assert_allclose(light.direction, d, atol=TOL.float64)
     assert light.path == "/World/group/sun" and not scene.default_light
 
 
@@ -142,9 +143,9 @@ def test_up_axis_conversion_keeps_handedness(zup_cm):
     cloud = next(c for c in read_stage(path).clouds if c.name == "reset")
     # Source +Z (up) must come out as baked +Y, source +Y as baked −Z.
     origin, x_axis, y_axis = cloud.positions[0], cloud.positions[1], cloud.positions[2]
-    np.testing.assert_allclose(x_axis - origin, [0.1, 0.0, 0.0], atol=1e-12)
-    np.testing.assert_allclose(y_axis - origin, [0.0, 0.0, -0.2], atol=1e-12)
-    np.testing.assert_allclose(cloud.positions[3] - origin, [0.03, 0.5, 0.04], atol=1e-12)
+    np.testing.assert_allclose(x_axis - origin, [0.1, 0.0, 0.0], atol=TOL.float64)
+    np.testing.assert_allclose(y_axis - origin, [0.0, 0.0, -0.2], atol=TOL.float64)
+    np.testing.assert_allclose(cloud.positions[3] - origin, [0.03, 0.5, 0.04], atol=TOL.float64)
 
 
 def timed_stage(path, with_default: bool) -> None:
@@ -203,6 +204,6 @@ def test_far_from_origin_keeps_float64_precision(tmp_path):
     stage.Save()
     cloud = read_stage(path).clouds[0]
     np.testing.assert_allclose(
-        cloud.positions[1] - cloud.positions[0], [0.001, 0.0, 0.0], rtol=1e-6
+        cloud.positions[1] - cloud.positions[0], [0.001, 0.0, 0.0], rtol=TOL.float32
     )
     assert cloud.positions[0, 0] == 123456.789

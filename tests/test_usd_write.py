@@ -7,6 +7,7 @@ import pytest
 from pxr import Sdf, Usd, UsdGeom, UsdLux
 
 from cloudbake.scene import Cloud, Light
+from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage, write_points_stage, write_shade_layer
 
 
@@ -129,13 +130,13 @@ def test_points_stage_round_trip(tmp_path, up_axis, mpu, offset):
         # float32 points relative to a float64 centre: ~1e-7 of the cloud size, not of 1e5.
         np.testing.assert_allclose(got.positions, want.positions, rtol=0, atol=1e-4)
         for field in ("radii", "opacity", "tint", "albedo", "density"):
-            np.testing.assert_allclose(getattr(got, field), getattr(want, field), rtol=1e-6)
+            np.testing.assert_allclose(getattr(got, field), getattr(want, field), rtol=TOL.float32)
     read = {light.name: light for light in scene.lights}
     assert sorted(read) == ["back", "key", "top"]
     for want in lights:
         # quatf orientation: float32 components.
-        np.testing.assert_allclose(read[want.name].direction, want.direction, atol=1e-6)
-        np.testing.assert_allclose(read[want.name].color, want.color, rtol=1e-6)
+        np.testing.assert_allclose(read[want.name].direction, want.direction, atol=TOL.float32)
+        np.testing.assert_allclose(read[want.name].color, want.color, rtol=TOL.float32)
     assert read["top"].path == "/Lights/top"
 
 

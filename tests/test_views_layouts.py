@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
 
 GRID_LAYOUTS = ("hemi-octahedral", "octahedral", "latlong")
@@ -86,7 +87,7 @@ def test_hemi_octahedral_matches_the_amplify_shader_encoding():
     d[:, 1] = np.abs(d[:, 1])
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     expected = np.array([_amplify_hemi_encode(x) for x in d]) * 15
-    assert np.allclose(layout.direction_to_grid(d), expected, atol=1e-12)
+    assert np.allclose(layout.direction_to_grid(d), expected, atol=TOL.float64)
 
 
 def test_godot_convention_swaps_x_and_z():

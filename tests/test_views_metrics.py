@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
 from cloudbake.views.metrics import (
     DEFAULT_ANGLE_TOLERANCE_DEG,
@@ -122,7 +123,8 @@ def test_tile_clamps_to_the_atlas_limit_and_records_the_zoom_error():
 
 def test_fixed_tile_records_its_zoom_error():
     tile = evaluate_tile(128, radius=1.0, gutter=4)
-    assert tile.content == 120 and tile.zoom_error == pytest.approx(233.826859 / 120, rel=1e-6)
+    assert tile.content == 120
+    assert tile.zoom_error == pytest.approx(233.826859 / 120, rel=TOL.printed)
 
 
 def test_bad_tile_inputs_are_user_errors():

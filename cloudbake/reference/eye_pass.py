@@ -18,15 +18,6 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase
 from cloudbake.views.camera import view_basis
 
-#: GL eye pass vs this reference, absolute on premultiplied RGBA. float32 blending over ≤ 300
-#: layers costs ≲ 300 × 6e-8 relative, and f at a pixel centre differs by ~1e-6 (interpolated
-#: vs exact), moving s by ≲ 1e-6; colours here are ≲ 3, so 1e-4 leaves a 10× margin over the
-#: 2e-6 measured (llvmpipe), yet fails any wrong texel, order or colour term.
-EYE_PASS_ATOL = 1e-4
-#: ... plus this relative part for bright views (colours ~ 10–100 under forward-peaked phases,
-#: where float32 blending differs by up to 5e-5 relative, measured).
-EYE_PASS_RTOL = 2e-4
-
 
 def eye_pass_oracle(
     cloud: Cloud,
