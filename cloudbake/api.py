@@ -46,17 +46,19 @@ def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
     return inspect_stage(input_path, options or BakeOptions())
 
 
-def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.02,
-            hardfail: float = 0.012, warn: float | None = None, warnpercent: float | None = None,
-            diff_dir: str | None = None) -> tuple[dict, str]:
+def compare(ref: str, new: str, *, fail: float | None = None, failpercent: float | None = None,
+            hardfail: float | None = None, warn: float | None = None,
+            warnpercent: float | None = None, diff_dir: str | None = None) -> tuple[dict, str]:
     """Golden check of a bake folder (or one image) against a reference.
 
+    A threshold left None takes compare.Thresholds' default (the one place they are written).
     Returns the verdict as a JSON-able document (`passed` says it all) and as a table.
     """
     from cloudbake.compare import Thresholds, compare_paths, format_table, verdict_to_dict
 
-    thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn,
-                            warnpercent=warnpercent)
+    given = {"fail": fail, "failpercent": failpercent, "hardfail": hardfail, "warn": warn,
+             "warnpercent": warnpercent}
+    thresholds = Thresholds(**{k: v for k, v in given.items() if v is not None})
     verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
     return verdict_to_dict(verdict, thresholds), format_table(verdict, thresholds)
 
