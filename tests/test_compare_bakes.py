@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import OpenImageIO as oiio
 import pytest
-from test_compare_support import edit_manifest, make_bake, read_float, write_exr
+from compare_builders import edit_manifest, make_bake, read_float, write_exr
 
 from cloudbake.compare import Thresholds, compare_bakes
 

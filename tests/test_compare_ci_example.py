@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_compare_support import make_bake, write_png
+from compare_builders import make_bake, write_png
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPT = REPO / "examples" / "ci" / "bake_and_compare.sh"

@@ -7,9 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from test_compare_support import (
+from compare_builders import (
     is_close,
     oracle,
     random_rgba,
@@ -17,6 +15,8 @@ from test_compare_support import (
     write_exr,
     write_png,
 )
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cloudbake.compare import DIFF_GAIN, Thresholds, compare_images, write_diff
 from cloudbake.errors import CloudbakeError

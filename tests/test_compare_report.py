@@ -7,7 +7,7 @@ import shutil
 
 import numpy as np
 import pytest
-from test_compare_support import make_bake, write_png
+from compare_builders import make_bake, write_png
 
 from cloudbake.compare import (
     BakeVerdict,

@@ -58,13 +58,19 @@ def test_a_real_change_fails_against_the_golden(tmp_path):
     out = bake(tmp_path, source, [*options, "--phase", "isotropic"])
     result = CliRunner().invoke(cli, ["compare", str(GOLDEN / name), str(out)])
     assert result.exit_code == 1, result.output
+    assert "FAIL: 1 of 1 clouds failed" in result.output, result.output
+    # The manifest names the change (the phase it records), as well as the images failing.
+    assert 'model.phase: "rayleigh" in REF, "isotropic" in NEW' in result.output, result.output
 
 
 def test_missing_golden_fails(tmp_path):
     name, source, options = CASES[0]
     out = bake(tmp_path, source, options)
-    result = CliRunner().invoke(cli, ["compare", str(tmp_path / "no-golden"), str(out)])
-    assert result.exit_code == 1
+    missing = tmp_path / "no-golden"
+    result = CliRunner().invoke(cli, ["compare", str(missing), str(out)])
+    assert result.exit_code == 1, result.output
+    assert f"problem: REF bake directory missing: {missing}" in result.output, result.output
+    assert "FAIL:" in result.output and "Traceback" not in result.output
 
 
 def test_two_bakes_are_byte_identical(tmp_path):
