@@ -126,12 +126,6 @@ def test_slices_is_approximate_in_range_and_exact_with_one_particle_per_slice(ct
     np.testing.assert_allclose(fine.transmittance, exact, rtol=TOL.light_pass_rtol, atol=0)
 
 
-def test_no_particles_gives_no_transmittance(ctx):
-    empty = Cloud.from_arrays("empty", np.zeros((0, 3)), np.zeros(0))
-    assert light_pass(ctx, empty, default_sun(), ModelParams()).transmittance.shape == (0,)
-    assert light_pass_oracle(empty, default_sun(), ModelParams()).shape == (0,)
-
-
 def test_the_same_input_gives_bit_identical_transmittances(ctx):
     cloud = cumulus_cloud(500, seed=6, size=100.0)
     params = ModelParams(light_buffer=64)
