@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from clouds import synthetic_manifest
+from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
@@ -56,15 +57,14 @@ def test_reconstruction_is_exact_at_frame_directions(name):
 
 @pytest.mark.parametrize("name", ["hemi-octahedral", "octahedral", "latlong"])
 def test_reconstruction_error_falls_as_the_grid_grows(name):
-    errors = []
+    errors = {}
     for n in (4, 8, 16, 32):
         layout = make_layout(name, n)
         image, manifest = _synthetic_bake(layout)
         views = _random_views(layout, 150, seed=n)
-        worst = max(np.abs(reconstruct(image, manifest, d)[0, 0] - _smooth(d)).max() for d in views)
-        errors.append(worst)
-    assert all(b < a for a, b in zip(errors, errors[1:], strict=False)), errors
-    assert errors[-1] < 0.25 * errors[0]
+        errors[n] = max(np.abs(reconstruct(image, manifest, d)[0, 0] - _smooth(d)).max()
+                        for d in views)
+    ConvergenceCheck(f"{name} reconstruction", ratio=0.25).check(errors)
 
 
 def test_explicit_layout_shows_the_nearest_listed_frame():

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.runtime import reconstruct
@@ -80,16 +81,16 @@ def test_reconstruction_error_falls_as_the_grid_grows(ctx):
     views = _upper_hemisphere(VIEWS, seed=2)
     direct = _direct(ctx, scene, shaded, views)
     signal = float(np.mean([np.sqrt(np.mean(image**2)) for image in direct]))
-    mean, worst = {}, {}
+    mean, worst, atlases = {}, {}, {}
     for n in (4, 8, 16):
-        atlas, manifest = _bake(ctx, scene, shaded, n)
-        errors = [_rms(reconstruct(atlas, manifest, d), image)
+        atlases[f"atlas_{n}x{n}"], manifest = _bake(ctx, scene, shaded, n)
+        errors = [_rms(reconstruct(atlases[f"atlas_{n}x{n}"], manifest, d), image)
                   for d, image in zip(views, direct, strict=True)]
         mean[n], worst[n] = float(np.mean(errors)), float(np.max(errors))
     print(f"RMS premultiplied RGBA vs direct (image RMS {signal:.4f}): mean {mean}, max {worst}")
-    assert mean[4] > mean[8] > mean[16] and worst[4] > worst[8] > worst[16]
-    assert mean[16] < 0.5 * mean[4]
-    assert mean[16] < 0.2 * signal  # under a fifth of the picture's own RMS
+    # The mean ends under half its start and under a fifth of the picture's own RMS.
+    ConvergenceCheck("mean impostor error", bound=0.2 * signal, ratio=0.5).check(mean, atlases)
+    ConvergenceCheck("worst impostor error").check(worst, atlases)
 
 
 def test_direct_render_matches_the_bake_at_frame_directions(ctx):

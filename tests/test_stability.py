@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from convergence import ConvergenceCheck
 
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
@@ -152,8 +153,9 @@ def test_light_buffer_resolution_error_falls(ctx):
     cloud = blob(400, seed=5, radius=0.25)
     values = [light_pass(ctx, cloud, SUN, ModelParams(light_buffer=size)).transmittance
               for size in (16, 32, 64, 128)]
-    steps = [np.abs(b - a).mean() for a, b in zip(values[:-1], values[1:], strict=True)]
-    assert steps[0] > steps[1] > steps[2]
+    steps = {f"{16 << i}->{32 << i}": np.abs(b - a).mean()
+             for i, (a, b) in enumerate(zip(values[:-1], values[1:], strict=True))}
+    ConvergenceCheck("light-buffer refinement").check(steps)
 
 
 def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
@@ -163,10 +165,9 @@ def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
     cloud = blob(400, seed=6, radius=0.25)
     params = ModelParams(light_buffer=64)
     exact = light_pass(ctx, cloud, SUN, params).transmittance
-    errors = [np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
-                     - exact).mean() for k in (2, 8, 32)]
-    assert all(e <= 1.0 for e in errors)
-    assert errors[0] > errors[1] > errors[2]
+    errors = {k: np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
+                        - exact).mean() for k in (2, 8, 32)}
+    ConvergenceCheck("slices", ceiling=1.0).check(errors)
     # (One particle per slice is the exact recurrence: tests/test_shading_exact.py.)
 
 

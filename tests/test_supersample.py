@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
+from convergence import ConvergenceCheck
 
 from cloudbake.atlas.images import read_image
 from cloudbake.config import BakeOptions
@@ -78,12 +79,12 @@ def test_error_against_a_fine_reference_falls_from_k1_to_k2(ctx):
     scene = _scene()
     shaded = shade(ctx, scene.clouds[0], scene.lights, SMALL.model)
     reference, _ = _render(ctx, scene, replace(SMALL, supersample=4), shaded)
-    rms = {}
+    rms, images = {}, {"reference_k4": reference}
     for k in (1, 2):
-        image, _ = _render(ctx, scene, replace(SMALL, supersample=k), shaded)
-        rms[k] = float(np.sqrt(np.mean((image.astype(np.float64) - reference) ** 2)))
+        images[f"k{k}"], _ = _render(ctx, scene, replace(SMALL, supersample=k), shaded)
+        rms[k] = float(np.sqrt(np.mean((images[f"k{k}"].astype(np.float64) - reference) ** 2)))
     print(f"RMS premultiplied RGBA against the K=4 render: K=1 {rms[1]:.5f}, K=2 {rms[2]:.5f}")
-    assert rms[2] < 0.75 * rms[1], rms
+    ConvergenceCheck("supersampling", ratio=0.75).check(rms, images)
 
 
 def test_manifest_and_report_record_k(tmp_path):

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from convergence import ConvergenceCheck
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.tolerances import TOL
@@ -59,10 +60,11 @@ def test_coverage_agrees_with_brute_force_sampling(name, n):
 
 
 def test_coverage_falls_as_the_grid_grows():
-    values = [angular_coverage(make_layout("hemi-octahedral", n)) for n in range(2, 18)]
-    assert all(b < a for a, b in zip(values, values[1:], strict=False))
-    blends = [blend_coverage(make_layout("hemi-octahedral", n)) for n in (4, 8, 16)]
-    assert blends[0] > blends[1] > blends[2] > 0
+    ConvergenceCheck("angular coverage").check(
+        {n: angular_coverage(make_layout("hemi-octahedral", n)) for n in range(2, 18)})
+    blends = {n: blend_coverage(make_layout("hemi-octahedral", n)) for n in (4, 8, 16)}
+    ConvergenceCheck("blend coverage").check(blends)
+    assert blends[16] > 0
 
 
 def test_default_tolerance_chooses_16x16_hemi_octahedral():
