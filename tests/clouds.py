@@ -44,3 +44,12 @@ def synthetic_manifest(layout, atlas) -> dict:
         lights=[default_sun()],
         model=ModelParams(),
     )
+
+
+def random_directions(count: int, seed: int, *, upper: bool = True) -> np.ndarray:
+    """(count, 3) seeded unit directions, uniform over the sphere or (upper) the hemisphere
+    y ≥ 0 that hemi-octahedral layouts cover."""
+    d = np.random.default_rng(seed).normal(size=(count, 3))
+    if upper:
+        d[:, 1] = np.abs(d[:, 1])
+    return d / np.linalg.norm(d, axis=1, keepdims=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clouds import synthetic_manifest
+from clouds import random_directions, synthetic_manifest
 from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
@@ -33,11 +33,7 @@ def _synthetic_bake(layout):
 
 
 def _random_views(layout, count: int, seed: int) -> np.ndarray:
-    d = np.random.default_rng(seed).normal(size=(count, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    if layout.name == "hemi-octahedral":
-        d[:, 1] = np.abs(d[:, 1])
-    return d
+    return random_directions(count, seed, upper=layout.name == "hemi-octahedral")
 
 
 @pytest.mark.parametrize("name", ["hemi-octahedral", "octahedral", "latlong"])

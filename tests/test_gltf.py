@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import struct
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from node_tools import need_node_package
 
 from cloudbake.export import write_glb
 from cloudbake.tolerances import TOL
@@ -105,16 +104,8 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])))
 
 
 def validator_module() -> Path:
-    node = shutil.which("node")
-    modules = Path(
-        os.environ.get("CLOUDBAKE_NODE_MODULES", ROOT / ".cache" / "node" / "node_modules")
-    )
-    module = modules / "gltf-validator"
-    if node is None:
-        pytest.skip("node is not on PATH: the Khronos glTF validator cannot run")
-    if not (module / "package.json").exists():
-        pytest.skip(f"gltf-validator not found in {modules} (set CLOUDBAKE_NODE_MODULES)")
-    return module
+    _, modules = need_node_package("gltf-validator/package.json", "the Khronos glTF validator")
+    return modules / "gltf-validator"
 
 
 @pytest.mark.parametrize(("n", "offset"), [(1, 0.0), (300, 1e5)])

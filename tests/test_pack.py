@@ -3,7 +3,6 @@ against each cloud's own unpacked bake of the same options."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 import subprocess
@@ -14,8 +13,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
+from clouds import random_directions
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from node_tools import PIXI_SCRIPT, need_node_package
 
 from cloudbake.atlas.images import mip_chain, read_image
 from cloudbake.atlas.layout import AtlasLayout
@@ -120,10 +121,7 @@ def test_each_cloud_is_its_own_unpacked_bake(bakes):
     packed, unpacked = bakes
     manifest = _json(packed / "atlas.json")
     exr, png = read_image(packed / "atlas.exr"), read_image(packed / "atlas.png")
-    rng = np.random.default_rng(11)
-    views = rng.normal(size=(10, 3))
-    views[:, 1] = np.abs(views[:, 1])
-    views /= np.linalg.norm(views, axis=1, keepdims=True)
+    views = random_directions(10, seed=11)
     for entry in manifest["cloudbake"]["clouds"]:
         name, region = entry["cloud"]["name"], entry["region"]
         own = _json(unpacked / name / "atlas.json")
@@ -260,17 +258,8 @@ def test_no_frame_bleeds_across_cloud_boundaries_at_declared_mips():
 
 
 def test_pixi_reads_the_packed_manifest(bakes, tmp_path):
-    # The PixiJS loader script and where its modules live: one copy, in test_atlas_pixi.
-    spec = importlib.util.spec_from_file_location("pixi_check", Path(__file__).parent
-                                                  / "test_atlas_pixi.py")
-    pixi = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(pixi)
-    node, modules = shutil.which("node"), pixi._node_modules()
-    if node is None:
-        pytest.skip("node is not on PATH: cannot run the PixiJS loader")
-    if not (modules / "pixi.js" / "lib" / "index.mjs").is_file():
-        pytest.skip(f"pixi.js not found under {modules} (set CLOUDBAKE_NODE_MODULES)")
-    (tmp_path / "load.mjs").write_text(pixi.SCRIPT)
+    node, modules = need_node_package("pixi.js/lib/index.mjs", "the PixiJS loader")
+    (tmp_path / "load.mjs").write_text(PIXI_SCRIPT)
     result = subprocess.run([node, str(tmp_path / "load.mjs"), str(modules),
                              str(bakes[0] / "atlas.json")],
                             capture_output=True, text=True, timeout=60)

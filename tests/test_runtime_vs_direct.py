@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from clouds import random_directions
 from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
@@ -36,12 +37,6 @@ VIEWS = 20
 def _scene() -> Scene:
     clouds, lights = generate("cumulus", 3, 300)
     return Scene(source="generated", clouds=clouds, lights=lights)
-
-
-def _upper_hemisphere(count: int, seed: int) -> np.ndarray:
-    d = np.random.default_rng(seed).normal(size=(count, 3))
-    d[:, 1] = np.abs(d[:, 1])
-    return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
 def _direct(ctx, scene: Scene, shaded, directions: np.ndarray) -> list[np.ndarray]:
@@ -78,7 +73,7 @@ def _rms(a: np.ndarray, b: np.ndarray) -> float:
 def test_reconstruction_error_falls_as_the_grid_grows(ctx):
     scene = _scene()
     shaded = shade(ctx, scene.clouds[0], scene.lights, BakeOptions().model)
-    views = _upper_hemisphere(VIEWS, seed=2)
+    views = random_directions(VIEWS, seed=2)
     direct = _direct(ctx, scene, shaded, views)
     signal = float(np.mean([np.sqrt(np.mean(image**2)) for image in direct]))
     mean, worst, atlases = {}, {}, {}
@@ -121,7 +116,7 @@ def _dense_samples() -> np.ndarray:
     """Uniform over the upper hemisphere plus a dense horizon ring (its edge, where gaps peak)."""
     t = np.linspace(0.0, 2 * math.pi, 7200, endpoint=False)
     ring = np.stack([np.cos(t), np.zeros_like(t), np.sin(t)], axis=-1)
-    return np.concatenate([_upper_hemisphere(150_000, seed=9), ring])
+    return np.concatenate([random_directions(150_000, seed=9), ring])
 
 
 _SAMPLES = _dense_samples()

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from clouds import random_directions
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -82,10 +83,7 @@ def _amplify_hemi_encode(d: np.ndarray) -> np.ndarray:
 
 def test_hemi_octahedral_matches_the_amplify_shader_encoding():
     layout = make_layout("hemi-octahedral", 16)
-    rng = np.random.default_rng(7)
-    d = rng.normal(size=(200, 3))
-    d[:, 1] = np.abs(d[:, 1])
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    d = random_directions(200, seed=7)
     expected = np.array([_amplify_hemi_encode(x) for x in d]) * 15
     assert np.allclose(layout.direction_to_grid(d), expected, atol=TOL.float64)
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from clouds import random_directions
 from convergence import ConvergenceCheck
 
 from cloudbake.errors import CloudbakeError
@@ -25,11 +26,7 @@ from cloudbake.views.metrics import (
 
 def _brute_force_coverage(layout, count: int, seed: int) -> float:
     """Max over random covered directions of the angle to the nearest frame (independent)."""
-    rng = np.random.default_rng(seed)
-    d = rng.normal(size=(count, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    if layout.name == "hemi-octahedral":
-        d[:, 1] = np.abs(d[:, 1])
+    d = random_directions(count, seed, upper=layout.name == "hemi-octahedral")
     frames = layout.frame_directions().reshape(-1, 3)
     best = np.max(d @ frames.T, axis=1)
     return math.degrees(float(np.arccos(np.clip(best.min(), -1, 1))))
