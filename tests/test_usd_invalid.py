@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from pxr import Sdf, Usd, UsdGeom
+from pxr import Sdf, UsdGeom
+from stages import new_stage
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.usd import read_stage
@@ -15,8 +16,7 @@ GOOD = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0), (3.0, 0.0, 0.0)]
 
 def stage_with(path, points=GOOD, widths=(1.0,), primvar=None) -> str:
     """One Points prim /World/cloud; `primvar` = (name, Sdf type, values)."""
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    stage = new_stage(path, meters_per_unit=1.0)
     prim = UsdGeom.Points.Define(stage, "/World/cloud")
     if points is not None:
         prim.GetPointsAttr().Set(points)
@@ -116,14 +116,14 @@ def test_a_directory_is_not_a_stage(tmp_path):
 
 
 def test_stage_without_points(tmp_path):
-    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    stage = new_stage(tmp_path / "s.usda")
     UsdGeom.Xform.Define(stage, "/World")
     stage.Save()
     raises(tmp_path / "s.usda", "no UsdGeom.Points prim", prim=None)
 
 
 def test_only_guides_is_an_error_that_says_why(tmp_path):
-    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    stage = new_stage(tmp_path / "s.usda")
     UsdGeom.Points.Define(stage, "/g").CreatePurposeAttr(UsdGeom.Tokens.guide)
     stage.Save()
     raises(tmp_path / "s.usda", "no UsdGeom.Points prim", "/g: guide purpose", prim=None)
@@ -145,7 +145,7 @@ def test_unknown_prim_selection(tmp_path, selection, fragment):
 
 
 def test_selection_without_points_under_it(tmp_path):
-    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    stage = new_stage(tmp_path / "s.usda")
     UsdGeom.Points.Define(stage, "/A/cloud").GetPointsAttr().Set(GOOD)
     UsdGeom.Xform.Define(stage, "/B")
     stage.Save()
@@ -155,7 +155,7 @@ def test_selection_without_points_under_it(tmp_path):
 
 
 def test_missing_referenced_layer(tmp_path):
-    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    stage = new_stage(tmp_path / "s.usda")
     stage.DefinePrim("/World").GetReferences().AddReference("./gone.usda")
     stage.Save()
     raises(tmp_path / "s.usda", "does not compose", "gone.usda", prim=None)

@@ -6,28 +6,17 @@ import json
 
 import numpy as np
 import pytest
+import stages
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdUtils
+from stages import POINTS, add_points
 
 from cloudbake.scene import default_sun
 from cloudbake.tolerances import TOL
 from cloudbake.usd import describe, read_stage
 
-POINTS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 2.0, 0.0)]
-
 
 def new_stage(path, mpu: float = 1.0) -> Usd.Stage:
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
-    UsdGeom.SetStageMetersPerUnit(stage, mpu)
-    return stage
-
-
-def add_points(stage, path, points=POINTS, widths=None) -> UsdGeom.Points:
-    prim = UsdGeom.Points.Define(stage, path)
-    prim.GetPointsAttr().Set(points)
-    if widths is not None:
-        prim.GetWidthsAttr().Set(widths)
-    return prim
+    return stages.new_stage(path, "Y", mpu)
 
 
 def test_constant_widths_are_diameters(tmp_path):

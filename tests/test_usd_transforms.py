@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from pxr import Gf, Usd, UsdGeom, UsdLux
+from stages import new_stage
 
 from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage
@@ -99,9 +100,7 @@ def build_nested(stage: Usd.Stage) -> dict[str, np.ndarray]:
 @pytest.fixture
 def zup_cm(tmp_path):
     path = tmp_path / "zup_cm.usda"
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
-    UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    stage = new_stage(path, "Z", 0.01)
     expected = build_nested(stage)
     stage.Save()
     return path, expected
@@ -149,9 +148,7 @@ def test_up_axis_conversion_keeps_handedness(zup_cm):
 
 
 def timed_stage(path, with_default: bool) -> None:
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    stage = new_stage(path, "Y", 1.0)
     xform = UsdGeom.Xform.Define(stage, "/World")
     op = xform.AddTranslateOp()
     op.Set(Gf.Vec3d(0.0, 0.0, 0.0), 2.0)
@@ -196,8 +193,7 @@ def test_no_time_reads_authored_default_values(tmp_path):
 
 def test_far_from_origin_keeps_float64_precision(tmp_path):
     path = tmp_path / "far.usda"
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    stage = new_stage(path, meters_per_unit=1.0)
     points = UsdGeom.Points.Define(stage, "/far")
     points.AddTranslateOp().Set(Gf.Vec3d(123456.789, 0.0, -98765.4321))
     points.GetPointsAttr().Set([(0.0, 0.0, 0.0), (0.001, 0.0, 0.0)])

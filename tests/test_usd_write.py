@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pxr import Sdf, Usd, UsdGeom, UsdLux
+from stages import new_stage
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.tolerances import TOL
@@ -15,8 +16,7 @@ def make_input(tmp_path) -> str:
     """A Z-up stage of two clouds (one nested) and two lights, written by hand with pxr."""
     path = tmp_path / "in" / "clouds.usda"
     path.parent.mkdir()
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
+    stage = new_stage(path, "Z")
     for prim_path, n in [("/World/a", 3), ("/World/group/b", 5)]:
         points = UsdGeom.Points.Define(stage, prim_path)
         points.GetPointsAttr().Set([(float(i), 0.0, 0.0) for i in range(n)])
