@@ -1,22 +1,18 @@
 """The exact light pass: the sequential recurrence run on the device in one workgroup.
 
-Why one workgroup: in a cumulus the read patches (side sqrt(γ)·d, up to 0.6 R) overlap most
-earlier splats, so even texel-exact read-after-write dependency levels number 0.45–0.48 n at
-every buffer size (measured at 1k and 10k particles, L = 64…256); one round trip per level
-would be barely better than one per particle. Keeping the whole chain inside one compute
-workgroup of GROUP_SIZE invocations (one llvmpipe SIMD coroutine) costs a workgroup barrier per
-step instead of a host round trip: one round trip in all.
+The chain of particles in light order stays inside one compute workgroup of GROUP_SIZE
+invocations, with a workgroup barrier per step instead of a host round trip: one round trip in
+all. Read patches overlap most earlier splats, so dependency levels would not save many steps
+(README, "Benchmarks", has the figures behind this design).
 
-Why block sums: on the generator's cumulus at L = 256 a read patch averages ~1800 texels and a
-splat box 100 texels (10k particles) or 26 (100k), so summing each patch texel by texel was
-~95% of the work. So the pass keeps, in one image beside the buffer, sums over 4-texel row and
-column runs and 4 × 4 blocks (light_blocks.py): a patch sum takes ~165 look-ups instead of
-~1800 (whole blocks, the edge columns' and rows' runs, the corner texels). Per particle k, in
-light order, with a workgroup barrier after each step:
+Beside the light buffer one image keeps sums over 4-texel row and column runs and 4 × 4 blocks
+(light_blocks.py), so a patch sum is whole blocks, the edge columns' and rows' runs and the
+corner texels rather than every texel. Per particle k, in light order, with a workgroup
+barrier after each step:
 
 1. patch: each invocation sums a share of patch k's look-ups (one loop over the whole block
-   rows, one over the edge rows, the column picking the kind of look-up); the
-   shares are added in a fixed order and I_k = Σ / area (spec/shading.md, "Light pass" 3);
+   rows, one over the edge rows, the column picking the kind of look-up); the shares are
+   added in a fixed order and I_k = Σ / area (Harris & Lastra 2001, the light pass);
 2. splat: each invocation takes whole row runs of k's splat box, splats their texels,
    dst = c·s + (1 − s)·dst where f < 1, and stores each run's new sum;
 3. columns: it recomputes the column runs over the box and the blocks (from the fresh row
@@ -24,11 +20,11 @@ light order, with a workgroup barrier after each step:
 
 Every sum is a float32 sum of non-negative terms recomputed from the current values (never
 updated by differences, whose rounding would pile up over a deep cloud), so I_k agree with the
-float64 oracle to float rounding (tests/test_shading_exact*.py, down to I ≈ 1e-4). Particle
-data is read from an image (llvmpipe loads an SSBO vec4 ~15× slower); splat boxes drop the
-spare row and column splat_boxes leaves (light_blocks.tight_boxes). Device memory is the
-(5L/4)² image plus one 48-byte record (rows rounded up to a power of two) and one float per
-particle: linear in n (tests/test_shading_exact_blocks.py).
+float64 oracle to float rounding (tests/test_shading_exact*.py). Particle data is read from an
+image, not an SSBO (README, "Benchmarks"); splat boxes drop the spare row and column
+splat_boxes leaves (light_blocks.tight_boxes). Device memory is the (5L/4)² image plus one
+48-byte record (rows rounded up to a power of two) and one float per particle: linear in n
+(tests/test_shading_exact_blocks.py).
 """
 
 from __future__ import annotations
