@@ -1,4 +1,4 @@
-"""Render and cache the path-traced radiance/alpha references (spec/quality.md).
+"""Render and cache the path-traced radiance/alpha references (README, "Benchmarks").
 
     PYTHONPATH=. python benchmarks/render_references.py [--cache DIR] [--size N] [--spp N]
 

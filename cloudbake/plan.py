@@ -1,6 +1,6 @@
 """Planning: what a bake renders for each cloud, chosen by the error metrics before any GL.
 
-spec/impostors.md: frames from the angular tolerance, the tile from Harris's zoom rule, the
+README, "`bake` options": frames from the angular tolerance, the tile from Harris's zoom rule, the
 atlas size limit; `--pack` fits every cloud's block into one atlas (atlas/pack.py).
 """
 
@@ -41,7 +41,7 @@ class CloudPlan:
 
 
 def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
-    """Frames and tile for one cloud from Harris's error metrics (spec/impostors.md)."""
+    """Frames and tile for one cloud from Harris's error metrics (README, "`bake` options")."""
     k = options.supersample
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:
         raise CloudbakeError(f"--supersample must be a whole number ≥ 1, not {k!r}",

@@ -76,7 +76,7 @@ def random_rgba(rng: np.random.Generator, size: int = 128) -> np.ndarray:
 
 
 def _hemi_octahedral(col: int, row: int) -> list[float]:
-    """spec/impostors.md, "Layouts": grid node -> direction (a plausible manifest, not a test)."""
+    """README, "`bake` options": grid node -> direction (a plausible manifest, not a test)."""
     px, py = 2.0 * col / (GRID - 1) - 1.0, 2.0 * row / (GRID - 1) - 1.0
     ox, oz = (px + py) / 2.0, (px - py) / 2.0
     v = np.array([ox, 1.0 - abs(ox) - abs(oz), oz])

@@ -48,7 +48,7 @@ def float_target(ctx):
 
 @pytest.fixture
 def validate_outputs():
-    """Checks a bake folder holds every output of spec/product.md, valid against the schemas."""
+    """Checks a bake folder holds every output README "Output" lists, valid against the schemas."""
     import json
     from pathlib import Path
 

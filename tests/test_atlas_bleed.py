@@ -1,5 +1,5 @@
-"""No frame bleeds into its neighbour at any declared mip level (spec/impostors.md, "Atlas
-hygiene"): box-filtered mips, bilinear sampling inside each content rect."""
+"""No frame bleeds into its neighbour at any declared mip level (README,
+"Output"): box-filtered mips, bilinear sampling inside each content rect."""
 
 from __future__ import annotations
 

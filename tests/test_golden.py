@@ -1,4 +1,4 @@
-"""Golden bakes of the examples, checked through `cloudbake compare` itself (spec/quality.md).
+"""Golden bakes of the examples, checked by `cloudbake compare` itself (README, "Golden checks").
 
 A missing golden fails. To rewrite them after an intended change, run
     CLOUDBAKE_UPDATE_GOLDENS=1 .venv/bin/python -m pytest tests/test_golden.py

@@ -1,4 +1,4 @@
-"""`--pack`: every cloud's frames in one atlas and one manifest (spec/product.md), checked
+"""`--pack`: every cloud's frames in one atlas and one manifest (README, "Output"), checked
 against each cloud's own unpacked bake of the same options."""
 
 from __future__ import annotations

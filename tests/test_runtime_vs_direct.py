@@ -1,5 +1,5 @@
-"""The reference runtime against a direct particle render (spec/impostors.md, "A reference
-runtime"): the reconstruction error at random directions falls as the grid grows, and at
+"""The reference runtime against a direct particle render (README, "Output"): the
+reconstruction error at random directions falls as the grid grows, and at
 `--frames auto` the achieved angular gap is within the tolerance with the smallest grid.
 
 Metric: RMS over a frame's content texels of the premultiplied linear RGBA difference between
@@ -104,7 +104,7 @@ def test_direct_render_matches_the_bake_at_frame_directions(ctx):
 # --- `--frames auto`: the gap re-measured here by dense sampling, not by views.metrics ---
 
 def _hemi_octahedral_frames(n: int) -> np.ndarray:
-    """(n², 3) frame directions by spec/impostors.md's hemi-octahedral rule (amplify)."""
+    """(n², 3) frame directions by the hemi-octahedral rule (README, "`bake` options") (amplify)."""
     f = np.stack(np.meshgrid(np.arange(n), np.arange(n)), axis=-1).reshape(-1, 2) / (n - 1)
     p = 2.0 * f - 1.0
     o = np.stack([(p[:, 0] + p[:, 1]) / 2, (p[:, 0] - p[:, 1]) / 2], axis=-1)

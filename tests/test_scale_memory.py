@@ -1,4 +1,4 @@
-"""A million particles bake within bounded memory (spec/quality.md, "huge counts").
+"""A million particles bake within bounded memory (README, "Benchmarks": scale).
 
 Each bake runs in a Python process of its own that reports its own peak resident set (the
 operating system's count, independent of cloudbake), so the figure is the bake's and not the

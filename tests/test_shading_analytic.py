@@ -1,4 +1,4 @@
-"""Light pass on cases worked out by hand from spec/shading.md (no oracle code involved)."""
+"""Light pass on cases worked out by hand from Harris & Lastra 2001 (no oracle code involved)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The GPU light passes against the float64 oracle (spec/shading.md, "exact")."""
+"""The GPU light passes against the float64 oracle (README, "Benchmarks")."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Where methods fail (spec/quality.md, "the stability suite"): what must hold in each case."""
+"""Where methods fail (degenerate inputs): what must hold in each case."""
 
 from __future__ import annotations
 
@@ -110,7 +110,7 @@ def test_a_very_sparse_cloud_is_unshadowed(ctx):
 def test_particles_on_a_line_along_the_light(ctx):
     """A column along the light, each puff exactly behind the last: the method still matches the
     oracle. (I is not monotone down the column: deeper read patches are wider and take in
-    unshadowed buffer around the column, as spec/shading.md defines them.)"""
+    unshadowed buffer around the column, as the paper defines them.)"""
     from cloudbake.reference.light_pass import light_pass_oracle
 
     positions = np.column_stack([np.zeros(40), -np.arange(40) * 0.2, np.zeros(40)])

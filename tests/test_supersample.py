@@ -1,4 +1,4 @@
-"""`--supersample K` (spec/impostors.md, "Rendering a frame"): render at K× and box-filter down;
+"""`--supersample K` (README, "`bake` options"): render at K× and box-filter down;
 the manifest says what was used."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Malformed USD (spec/quality.md): a CloudbakeError naming the file, the prim and the index."""
+"""Malformed USD (README, "Commands"): a CloudbakeError naming the file, the prim and the index."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Atlas image files through OpenImageIO, and the pixel arithmetic they need
-(spec/impostors.md, "Atlas hygiene"; spec/product.md, outputs).
+(README, "Output").
 
 Arrays are (height, width, 4) RGBA with row 0 at the top. In memory, colour is linear and
 premultiplied by alpha unless a name says otherwise.
@@ -262,7 +262,7 @@ def write_png(path: str | Path, rgba_premultiplied: np.ndarray, alpha: str = "st
     """8-bit sRGB PNG of a linear premultiplied image, alpha stored straight or premultiplied.
 
     `oiio:UnassociatedAlpha` = 1 tells OIIO the values are to be stored as given: without it
-    OIIO would divide colour by alpha again on the way out (spec/impostors.md).
+    OIIO would divide colour by alpha again on the way out (README, "Output").
     """
     pixels = png_pixels(rgba_premultiplied, alpha)
     _write(Path(path), pixels, "uint8",

@@ -1,4 +1,4 @@
-"""The atlas manifest, `atlas.json` (spec/product.md, "Output"; schemas/manifest.schema.json).
+"""The atlas manifest, `atlas.json` (README, "Output"; schemas/manifest.schema.json).
 
 Two parts: TexturePacker "JSON Hash" `frames`/`meta` that sprite loaders read as they are, and
 a `cloudbake` section with everything an impostor shader needs and nothing it must guess.

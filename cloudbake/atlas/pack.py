@@ -1,5 +1,5 @@
-"""`--pack`: every cloud's block of cells in one atlas (spec/product.md, "Several clouds per
-stage"). Plain arithmetic, no GL, like layout.py: rectangles are (x, y, w, h), y from the TOP.
+"""`--pack`: every cloud's block of cells in one atlas (README, "`bake` options", --pack).
+Plain arithmetic, no GL, like layout.py: rectangles are (x, y, w, h), y from the TOP.
 
 Each cloud keeps its own grid, cell and gutter (AtlasLayout); its whole block is placed by
 shelf packing. A block's origin is a multiple of its own cell, so every cell boundary stays on

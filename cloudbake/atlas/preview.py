@@ -1,4 +1,4 @@
-"""`preview.png`: a picture a person looks at (spec/product.md) — a few reconstructed views
+"""`preview.png`: a picture a person looks at (README, "Output") — a few reconstructed views
 over a sky gradient beside a contact sheet of the whole atlas.
 """
 

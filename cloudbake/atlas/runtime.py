@@ -1,5 +1,5 @@
 """The engine side in numpy: an impostor for any view direction from an atlas and its manifest
-(spec/impostors.md, "A reference runtime"), the way engines draw it.
+(README, "Output"), the way engines draw it.
 
 Like Amplify Impostors without parallax offsets: the grid cell's triangle holding the view's
 grid coordinate gives three frames and barycentric weights; their content rects are blended.

@@ -1,1 +1,1 @@
-"""Benchmarks: every figure is a ratio measured in one run on one machine (spec/quality.md)."""
+"""Benchmarks: every figure is a ratio measured in one run on one machine (README, "Benchmarks")."""

@@ -1,4 +1,4 @@
-"""The speed–accuracy sweep (spec/quality.md, "The speed–accuracy chart").
+"""The speed–accuracy sweep (README, "Speed and accuracy").
 
 Every setting of a knob that trades speed for accuracy is timed and judged against a reference
 that does not use the method it judges:

@@ -1,4 +1,4 @@
-"""Bake benchmark: a bake's GL work vs a bare instanced-billboard draw (spec/quality.md).
+"""Bake benchmark: a bake's GL work vs a bare instanced-billboard draw (README, "Benchmarks").
 
 Both draw the same particles into the same atlas layout in the same process. The bake is
 timed whole, as `cloudbake bake` runs it on the device: the light pass, the upload, every frame

@@ -1,4 +1,4 @@
-"""Light-pass benchmark: the exact method against the readback baseline (spec/quality.md).
+"""Light-pass benchmark: the exact method against the readback baseline (README, "Benchmarks").
 
 Both methods run in one process on the same cloud, the project generator's cumulus under its
 sun (as the bake benchmark uses); their I_k are compared, and the table reports the largest

@@ -1,4 +1,4 @@
-"""`cloudbake bench`: the benchmarks, each a ratio measured in one run (spec/quality.md)."""
+"""`cloudbake bench`: the benchmarks, each a ratio measured in one run (README, "Benchmarks")."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Scale benchmark: time and peak memory as the particle count and the frame count double.
 
-spec/quality.md, "Benchmarks": each bake runs in a Python process of its own that reports its
+README, "Benchmarks": each bake runs in a Python process of its own that reports its
 own peak resident set, so a figure belongs to one bake and not to whatever ran before it.
 """
 

@@ -1,4 +1,4 @@
-"""Image-against-golden comparison with the OpenImageIO testsuite policy (spec/quality.md, "Tests").
+"""Image-against-golden comparison, the OpenImageIO testsuite's policy (README, "Golden checks").
 
 A pixel fails when any channel differs by more than `fail` (values on 0..1; 8-bit files are read
 normalised). An image fails when more than `failpercent` percent of its pixels fail, or when any
@@ -94,7 +94,7 @@ def _load(path: Path) -> _Image | str:
         return f"missing: {path}"
     config = ImageSpec()
     # Straight-alpha PNGs must read back as stored: OIIO would otherwise multiply colour by alpha
-    # and hide the dilated colour under zero alpha (spec/impostors.md, "Atlas hygiene").
+    # and hide the dilated colour under zero alpha (README, "Output").
     config.attribute("oiio:UnassociatedAlpha", 1)
     image_input = ImageInput.open(str(path), config)
     if image_input is None:

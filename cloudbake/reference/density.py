@@ -3,7 +3,7 @@
 Derivation (exact inverse Abel transform, then point sampling)
 -------------------------------------------------------------
 A Harris splat is a camera-facing billboard, so the same opacity profile is seen from every
-direction (spec/shading.md, "The particle model"). A spherically symmetric density σ_k(ρ), ρ the
+direction (Harris & Lastra 2001, the particle splat). A spherically symmetric density σ_k(ρ), ρ the
 distance from the particle's centre, projects the same way from every direction too. Along a
 ray at impact distance r its optical depth is the Abel transform
 

@@ -1,4 +1,4 @@
-"""An independent eye-pass oracle: pure numpy, per pixel centre (spec/shading.md, "Eye pass").
+"""An eye-pass oracle: pure numpy, per pixel centre (Harris & Lastra 2001, the eye pass).
 
 Shares no code with eye_pass.py beyond the model's definitions (phase, opacity) and the camera
 basis: every pixel composites the particles back to front, rgb' = C·s + (1 − s)·rgb,

@@ -1,4 +1,4 @@
-"""The Harris splat as an opacity profile per particle (spec/shading.md, "The particle model").
+"""The Harris splat as an opacity profile per particle (Harris & Lastra 2001, the particle splat).
 
 A particle k seen along any ray at impact distance r from its centre has opacity
 

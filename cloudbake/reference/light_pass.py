@@ -1,6 +1,6 @@
 """The light pass as the spec states it, in float64 numpy with no GL: the tests' oracle.
 
-Read it against spec/shading.md, "Light pass", steps 1–4. It shares only the geometry
+Read it against Harris & Lastra 2001, the light pass. It shares only the geometry
 (cloudbake/shading/light_buffer.py) with the GPU methods; it is slow (a Python loop per particle)
 and meant for small clouds.
 """

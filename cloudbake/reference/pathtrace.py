@@ -1,6 +1,6 @@
 """A path-traced reference of the voxelised cloud with Mitsuba 3 (the `reference` extra).
 
-What is rendered (spec/quality.md, "The speed–accuracy chart"):
+What is rendered (README, "Speed and accuracy"):
 
 - the medium: `heterogeneous`, σ_t from the DensityGrid (density.py) as a `gridvolume` (trilinear,
   cell-centred, clamped), bounded by a cube with a `null` BSDF that encloses the grid box;

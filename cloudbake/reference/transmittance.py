@@ -6,7 +6,7 @@ unit vector cloud → viewer, the image covers the bounding sphere's [−R, R]²
 sample). Along an orthographic ray a particle's impact distance is its distance from the ray in
 the image plane, so per pixel
 
-    alpha = 1 − Π_k (1 − α_k(r_k))      (spec/shading.md, "Eye pass": alpha is 1 − Π(1 − s)).
+    alpha = 1 − Π_k (1 − α_k(r_k))      (Harris & Lastra 2001, the eye pass: alpha is 1 − Π(1 − s)).
 
 `optical_depth_image` instead ray-marches a DensityGrid, so a test can show that the voxelised
 field reproduces that alpha as 1 − e^(−depth).

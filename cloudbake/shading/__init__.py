@@ -1,1 +1,1 @@
-"""The Harris–Lastra cloud model: light pass, eye pass, phase functions (spec/shading.md)."""
+"""The Harris–Lastra cloud model: light pass, eye pass, phase functions (Harris & Lastra 2001)."""

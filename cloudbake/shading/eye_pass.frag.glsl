@@ -1,5 +1,5 @@
 #version 430
-// s(f) = v0·w·(2f³ − 3f² + 1), f = r/R (spec/shading.md, "The particle model"), premultiplied.
+// s(f) = v0·w·(2f³ − 3f² + 1), f = r/R (Harris & Lastra 2001, the particle splat), premultiplied.
 noperspective in vec2 corner;
 flat in vec4 colour_opacity;
 out vec4 frag;

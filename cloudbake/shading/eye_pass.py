@@ -1,4 +1,4 @@
-"""The eye pass: one impostor frame of the shaded cloud (spec/shading.md, "Eye pass").
+"""The eye pass: one impostor frame of the shaded cloud (Harris & Lastra 2001, the eye pass).
 
 Particles are uploaded once (positions relative to the bounding-sphere centre, so a cloud far
 from the origin keeps its float32 precision, colours premultiplied by the splat's peak opacity);
@@ -136,7 +136,7 @@ class EyePass:
         fbo.scissor = (0, 0, *fbo.size)
 
     def _frame_phases(self, towards_eye: np.ndarray) -> np.ndarray:
-        """p(θ_l), cos θ_l = l_dir · w, per light (spec/shading.md, "Eye pass")."""
+        """p(θ_l), cos θ_l = l_dir · w, per light (Harris & Lastra 2001, the eye pass)."""
         unit = self._light_dirs / np.linalg.norm(self._light_dirs, axis=1, keepdims=True)
         phases = np.zeros(MAX_LIGHTS, dtype="f4")
         phases[: len(unit)] = phase(unit @ towards_eye, self._params)

@@ -1,5 +1,5 @@
 #version 430
-// Eye pass (spec/shading.md, "Eye pass"): camera-facing billboards, colour with the phase per light.
+// Eye pass (Harris & Lastra 2001, the eye pass): camera-facing billboards, colour with the phase per light.
 // The eye pass draws 4 vertices per particle from an index buffer (llvmpipe shades vertices 8 at a
 // time; an instance of 4 wastes half of them); the bare floor keeps its instanced quad (INSTANCED).
 layout(std430, binding = 0) readonly buffer Particles { vec4 centre_radius[]; };   // xyz: from the centre

@@ -1,4 +1,4 @@
-"""Light-buffer geometry shared by the oracle and the GPU passes (spec/shading.md, "Light pass").
+"""Light-buffer geometry shared by the oracle and the GPU passes (Harris & Lastra 2001).
 
 Everything here is float64 numpy and has no GL in it: the oracle and the GPU methods both take
 their texel ranges, depths and order from these functions, so they agree on which texels each
@@ -66,7 +66,7 @@ def read_patches(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Texel ranges [x0, x1) × [y0, y1) (int64) of each particle's read patch.
 
-    The patch is a square of side max(t, sqrt(γ)·d) centred on the projection (spec/shading.md,
+    The patch is a square of side max(t, sqrt(γ)·d) centred on the projection (Harris & Lastra 2001,
     "Light pass" 3): the texels whose centres lie in it, half-open, clipped to the buffer; if
     that is empty, the single texel holding the projection.
     """
@@ -127,7 +127,7 @@ def splat_boxes(
 
 
 def splat_kernel(f: np.ndarray) -> np.ndarray:
-    """2f³ − 3f² + 1 for f < 1, else 0 (spec/shading.md, "The particle model"; without v0)."""
+    """2f³ − 3f² + 1 for f < 1, else 0 (Harris & Lastra 2001, the particle splat; without v0)."""
     return np.where(f < 1.0, (2.0 * f - 3.0) * f * f + 1.0, 0.0)
 
 

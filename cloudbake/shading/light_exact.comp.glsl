@@ -1,5 +1,5 @@
 #version 430
-// The exact light pass (spec/shading.md, "Light pass" 3) as ONE workgroup that walks the particles
+// The exact light pass (Harris & Lastra 2001, the light pass) as ONE workgroup that walks the particles
 // in light order: the group sums each read patch from the buffer's block and run sums, splats the
 // particle, then recomputes the sums its splat changed (light_exact.py, light_blocks.py).
 // light_exact.py prepends GROUP_SIZE, BLOCK_SHIFT, PADDED (Lp), RECORD_ROW_SHIFT, SUM_PARTIALS and
@@ -109,7 +109,7 @@ ivec2 touched(int lo, int hi) {
 }
 
 // The splat at texel t, dst = c·s + (1 − s)·dst where t is in the box and its centre has
-// f = r/ρ < 1 (spec/shading.md, "Light pass" 3): its new value.
+// f = r/ρ < 1 (Harris & Lastra 2001, the light pass): its new value.
 float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
     float f = length(vec2(t) + 0.5 - sp.xy) * sp.z;
     float dst = imageLoad(u_atlas, t).r;

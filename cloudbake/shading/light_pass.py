@@ -1,4 +1,4 @@
-"""The light pass, once per directional light (spec/shading.md, "Light pass").
+"""The light pass, once per directional light (Harris & Lastra 2001, the light pass).
 
 `light_pass` picks a method; every method takes its texel ranges from light_buffer.py and
 returns I_k in the cloud's original particle order:
@@ -49,7 +49,7 @@ def light_pass(
     *,
     slices: int = 16,
 ) -> LightPassResult:
-    """I_k of every particle of `cloud` under `light` (spec/shading.md, "Light pass")."""
+    """I_k of every particle of `cloud` under `light` (Harris & Lastra 2001, the light pass)."""
     if method not in METHODS:
         raise CloudbakeError(f"unknown light-pass method {method!r}; choose one of {METHODS}")
     n = len(cloud)

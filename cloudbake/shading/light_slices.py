@@ -4,7 +4,7 @@ Particles are split, in light order, into K groups of (nearly) equal count; for 
 buffer is read back once, every I_k of the group is a patch mean from a float64 summed-area
 table (4 look-ups), and the group's splats are drawn in one instanced draw in light order. A
 particle therefore misses the shadow of earlier particles of its own slice: the error this
-costs is measured against the exact pass (the speed–accuracy chart, spec/quality.md).
+costs is measured against the exact pass (README, "Speed and accuracy").
 """
 
 from __future__ import annotations

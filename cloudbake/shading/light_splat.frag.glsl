@@ -1,5 +1,5 @@
 #version 430
-// s = opacity·(2f³ − 3f² + 1), f = r/ρ at the texel centre (spec/shading.md, "The particle model").
+// s = opacity·(2f³ − 3f² + 1), f = r/ρ at the texel centre (Harris & Lastra 2001, the particle splat).
 flat in vec4 v_splat;  // x, y, rho, opacity
 flat in float v_colour;
 

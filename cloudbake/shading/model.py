@@ -1,4 +1,4 @@
-"""Model parameters and their SkyWorks defaults (spec/shading.md, "Constants")."""
+"""Model parameters and their SkyWorks defaults (README, "Model options")."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Phase functions, normalised so that isotropic scattering is 1 (spec/shading.md, "Eye pass").
+"""Phase functions, normalised so that isotropic scattering is 1 (the paper's eye pass).
 
 θ is the angle between the direction the light travels and the direction towards the viewer, so
 θ = 0 is forward scattering (the viewer looks into the light).

@@ -25,7 +25,7 @@ class ShadeResult:
 
 def shade(ctx: moderngl.Context, cloud: Cloud, lights: list[Light], params: ModelParams,
           method: str = "exact") -> ShadeResult:
-    """One light pass per light (spec/shading.md, "Two lights and more")."""
+    """One light pass per light (README, "Model options")."""
     transmittance, round_trips, seconds = [], [], []
     for light in lights:
         started = time.perf_counter()

@@ -24,7 +24,7 @@ class PointPrimvar:
     high: float = float("inf")
 
 
-#: What each primvar means: spec/shading.md, "The particle model".
+#: What each primvar means: Harris & Lastra 2001, the particle splat.
 POINT_PRIMVARS = (
     PointPrimvar("displayOpacity", "opacity", 1, 0.0, 1.0),
     PointPrimvar("displayColor", "tint", 3, 0.0),

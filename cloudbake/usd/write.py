@@ -63,7 +63,7 @@ def write_shade_layer(
     `lit[cloud.path]` is (n_lights, n, 3) in scene.lights order, written as
     `primvars:cloudbake:lit:<light name>`; display colour (n, 3) and opacity (n,) as
     `primvars:displayColor` and `primvars:displayOpacity`; all vertex interpolation
-    (spec/product.md, "Per-particle colours").
+    (README, "Output").
     """
     stage = Usd.Stage.CreateInMemory()
     for cloud in scene.clouds:

@@ -1,1 +1,1 @@
-"""View directions, layouts, cameras and error metrics: pure maths, no GL (spec/impostors.md)."""
+"""View directions, layouts, cameras, error metrics: pure maths, no GL (README, "Commands")."""

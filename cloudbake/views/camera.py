@@ -1,4 +1,4 @@
-"""Orthographic cameras fitted to a bounding sphere (spec/impostors.md, "Rendering a frame")."""
+"""Orthographic cameras fitted to a bounding sphere (README, "`bake` options")."""
 
 from __future__ import annotations
 

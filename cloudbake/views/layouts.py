@@ -1,4 +1,4 @@
-"""Frame layouts: which view direction each atlas frame holds (spec/impostors.md, "Layouts").
+"""Frame layouts: which view direction each atlas frame holds (README, "`bake` options").
 
 Every grid layout puts frame (col, row) on a grid node, f = (col/(cols − 1), row/(rows − 1)),
 with row 0 the TOP row of the atlas. Directions are unit vectors in baked space (Y up), from
@@ -21,7 +21,7 @@ DEFAULT_LAYOUT = "hemi-octahedral"
 #: z as the spec writes it); "godot": the Godot / three.js plugins' variant with x and z swapped.
 CONVENTIONS = ("amplify", "godot")
 DEFAULT_CONVENTION = "amplify"
-#: spec/impostors.md (hemi-octahedral inverse): clamp y ≥ 0.001 before encoding.
+#: The hemi-octahedral inverse (README, "`bake` options"): clamp y ≥ 0.001 before encoding.
 HEMI_MIN_Y = 0.001
 
 _GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))

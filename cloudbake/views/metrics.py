@@ -1,5 +1,5 @@
-"""Harris–Lastra error metrics, and the bake choices they make (spec/impostors.md,
-"Error metrics (Harris–Lastra), and how they choose the bake").
+"""Harris–Lastra error metrics, and the bake choices they make (README, "`bake` options";
+Harris & Lastra 2001).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ MAX_GRID_FRAMES = 64
 COVERAGE_SAMPLES = 20000
 #: Worst samples whose Voronoi vertices are solved for exactly.
 COVERAGE_REFINED = 256
-#: Harris's zoom rule inputs (spec/impostors.md): a 1080-line screen, 60° vertical field of
+#: Harris's zoom rule inputs (README, "`bake` options"): a 1080-line screen, 60° vertical field of
 #: view, the nearest view 8 radii away, atlases at most 8192 texels on a side.
 DEFAULT_SCREEN_HEIGHT = 1080
 DEFAULT_FOV_DEG = 60.0
@@ -161,7 +161,7 @@ def choose_frames(
 
 @dataclass(frozen=True)
 class TileChoice:
-    """Frame resolution from Harris's zoom rule (spec/impostors.md, "tile resolution").
+    """Frame resolution from Harris's zoom rule (README, "`bake` options").
 
     A cell is a power of two (so every box-filtered mip texel stays inside one cell) and holds
     the frame's content plus `gutter` texels on each side: content = cell − 2·gutter.
