@@ -53,3 +53,15 @@ def random_directions(count: int, seed: int, *, upper: bool = True) -> np.ndarra
     if upper:
         d[:, 1] = np.abs(d[:, 1])
     return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def rect_inside(inner: dict, outer: dict) -> bool:
+    """True when rectangle `inner` ({x, y, w, h}) lies within `outer`."""
+    return (outer["x"] <= inner["x"] and inner["x"] + inner["w"] <= outer["x"] + outer["w"]
+            and outer["y"] <= inner["y"] and inner["y"] + inner["h"] <= outer["y"] + outer["h"])
+
+
+def rects_overlap(a: dict, b: dict) -> bool:
+    """True when rectangles `a` and `b` share any area."""
+    return (a["x"] < b["x"] + b["w"] and b["x"] < a["x"] + a["w"]
+            and a["y"] < b["y"] + b["h"] and b["y"] < a["y"] + a["h"])

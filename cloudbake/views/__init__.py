@@ -1,1 +1,1 @@
-"""View directions, layouts, cameras, error metrics: pure maths, no GL (README, "Commands")."""
+"""Directions, layouts, cameras, error metrics: pure maths, no GL (README, "`bake` options")."""
