@@ -8,7 +8,7 @@ import numpy as np
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import TOL
 

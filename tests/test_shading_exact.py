@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import TOL
 

@@ -1,4 +1,4 @@
-"""The exact light pass's block sums, dispatch cuts and memory (light_blocks.py, light_exact.py)."""
+"""The exact light pass's block sums, dispatch cuts and memory (light/blocks.py, light/exact.py)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,16 @@ from hypothesis import strategies as st
 from cloudbake.generate import generate
 from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_blocks import (
+from cloudbake.shading.light.blocks import (
     BLOCK,
     initial_atlas,
     padded_size,
     patch_terms,
     tight_boxes,
 )
-from cloudbake.shading.light_exact import dispatch_bounds, exact_light_pass
-from cloudbake.shading.light_pass import light_pass
-from cloudbake.shading.light_upload import SortedParticles, sorted_particles
+from cloudbake.shading.light.dispatch import light_pass
+from cloudbake.shading.light.exact import dispatch_bounds, exact_light_pass
+from cloudbake.shading.light.upload import SortedParticles, sorted_particles
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import TOL
 
@@ -68,7 +68,7 @@ def splats(draw):
 @settings(max_examples=100, deadline=None)
 @given(splats())
 def test_a_tight_box_holds_every_texel_centre_inside_its_splat(scene):
-    from cloudbake.shading.light_buffer import splat_boxes
+    from cloudbake.shading.light.buffer import splat_boxes
 
     size, xy, rho = scene
     loose = np.stack(splat_boxes(xy[:, 0], xy[:, 1], rho, size), axis=1).astype(np.int32)

@@ -1,4 +1,4 @@
-"""Light-buffer geometry (cloudbake/shading/light_buffer.py) against its definitions."""
+"""Light-buffer geometry (cloudbake/shading/light/buffer.py) against its definitions."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_buffer import (
+from cloudbake.shading.light.buffer import (
     light_geometry,
     particle_opacity,
     read_patches,

@@ -148,7 +148,7 @@ def test_grazing_horizontal_and_vertical_light(ctx, travel):
 
 def test_light_buffer_resolution_error_falls(ctx):
     """I_k converge as the light buffer grows: the change from L to 2L shrinks with L."""
-    from cloudbake.shading.light_pass import light_pass
+    from cloudbake.shading.light.dispatch import light_pass
 
     cloud = blob(400, seed=5, radius=0.25)
     values = [light_pass(ctx, cloud, SUN, ModelParams(light_buffer=size)).transmittance
@@ -160,7 +160,7 @@ def test_light_buffer_resolution_error_falls(ctx):
 
 def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
     """The approximate light pass: its error against exact shrinks as K grows, never > 1."""
-    from cloudbake.shading.light_pass import light_pass
+    from cloudbake.shading.light.dispatch import light_pass
 
     cloud = blob(400, seed=6, radius=0.25)
     params = ModelParams(light_buffer=64)

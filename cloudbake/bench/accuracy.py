@@ -54,7 +54,7 @@ from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.frames import render_atlas
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.views.camera import frame_up

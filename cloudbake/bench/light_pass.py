@@ -16,7 +16,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import LIGHT_PASS_RTOL
 
@@ -120,9 +120,9 @@ def profile_exact_light_pass(
     particle, best of `repeats`, CPU time): the whole light_pass call, the shader alone, and
     each shader stage as the time it adds to a shader with every stage left out.
     """
-    from cloudbake.shading.light_blocks import patch_terms, tight_boxes
-    from cloudbake.shading.light_exact import GROUP_SIZE, dispatch_bounds, exact_light_pass
-    from cloudbake.shading.light_upload import sorted_particles
+    from cloudbake.shading.light.blocks import patch_terms, tight_boxes
+    from cloudbake.shading.light.exact import GROUP_SIZE, dispatch_bounds, exact_light_pass
+    from cloudbake.shading.light.upload import sorted_particles
 
     ctx = ctx or shared_context()
     rows = []

@@ -13,7 +13,7 @@ import numpy as np
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
-from cloudbake.shading.light_buffer import splat_kernel
+from cloudbake.shading.light.buffer import splat_kernel
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase
 from cloudbake.views.camera import view_basis

@@ -1,7 +1,7 @@
 """The light pass as the spec states it, in float64 numpy with no GL: the tests' oracle.
 
 Read it against Harris & Lastra 2001, the light pass. It shares only the geometry
-(cloudbake/shading/light_buffer.py) with the GPU methods; it is slow (a Python loop per particle)
+(cloudbake/shading/light/buffer.py) with the GPU methods; it is slow (a Python loop per particle)
 and meant for small clouds.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading import light_buffer as geometry  # the only code it shares
+from cloudbake.shading.light import buffer as geometry  # the only code it shares
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase_at_zero
 

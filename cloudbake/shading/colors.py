@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_buffer import particle_opacity
+from cloudbake.shading.light.buffer import particle_opacity
 from cloudbake.shading.model import ModelParams
 
 

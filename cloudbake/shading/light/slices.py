@@ -12,8 +12,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from cloudbake.shading.light_readback import splat_draws
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.readback import splat_draws
+from cloudbake.shading.light.upload import SortedParticles
 
 
 def patch_means(buffer: np.ndarray, patches: np.ndarray) -> np.ndarray:

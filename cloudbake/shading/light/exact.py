@@ -6,7 +6,7 @@ all. Read patches overlap most earlier splats, so dependency levels would not sa
 (README, "Benchmarks", has the figures behind this design).
 
 Beside the light buffer one image keeps sums over 4-texel row and column runs and 4 × 4 blocks
-(light_blocks.py), so a patch sum is whole blocks, the edge columns' and rows' runs and the
+(light/blocks.py), so a patch sum is whole blocks, the edge columns' and rows' runs and the
 corner texels rather than every texel. Per particle k, in light order, with a workgroup
 barrier after each step:
 
@@ -22,7 +22,7 @@ Every sum is a float32 sum of non-negative terms recomputed from the current val
 updated by differences, whose rounding would pile up over a deep cloud), so I_k agree with the
 float64 oracle to float rounding (tests/test_shading_exact*.py). Particle data is read from an
 image, not an SSBO (README, "Benchmarks"); splat boxes drop the spare row and column
-splat_boxes leaves (light_blocks.tight_boxes). Device memory is the (5L/4)² image plus one
+splat_boxes leaves (blocks.tight_boxes). Device memory is the (5L/4)² image plus one
 48-byte record (rows rounded up to a power of two) and one float per particle: linear in n
 (tests/test_shading_exact_blocks.py).
 """
@@ -36,7 +36,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.gl.context import check_error
 from cloudbake.gl.shaders import shader_source
 from cloudbake.shading.gl_programs import cached
-from cloudbake.shading.light_blocks import (
+from cloudbake.shading.light.blocks import (
     BLOCK,
     BLOCK_SHIFT,
     RECORD_ROW_SHIFT,
@@ -46,7 +46,7 @@ from cloudbake.shading.light_blocks import (
     particle_records,
     tight_boxes,
 )
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.upload import SortedParticles
 
 #: Invocations of the one workgroup: each takes 1/GROUP_SIZE of every loop of a step.
 GROUP_SIZE = 8

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_buffer import (
+from cloudbake.shading.light.buffer import (
     geometry_patches,
     light_geometry,
     particle_opacity,

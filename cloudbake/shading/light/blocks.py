@@ -1,7 +1,7 @@
 """The light buffer with its run and block sums, as the exact light pass keeps it (no GL here).
 
 Beside the L × L light buffer T (padded to Lp, a multiple of the block side B = 2^BLOCK_SHIFT)
-the exact pass (light_exact.py) keeps, in ONE float32 image of (Lp + K)² texels, K = Lp / B:
+the exact pass (light/exact.py) keeps, in ONE float32 image of (Lp + K)² texels, K = Lp / B:
 
     T(i, j)                                 at (i, j)            the light buffer
     R(m, j) = Σ_{t<B} T(B·m + t, j)         at (Lp + m, j)       row runs
@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.upload import SortedParticles
 
 #: log2 of the block side B: 4 beat 8 by 7% at 10k and 12% at 100k particles (CPU time,
 #: generator's cumulus, L = 256), as a splat's row runs overhang its box less.

@@ -15,7 +15,7 @@ import numpy as np
 from cloudbake.gl.context import check_error
 from cloudbake.gl.shaders import load_shader
 from cloudbake.shading.gl_programs import cached
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.upload import SortedParticles
 
 
 def light_splat_program(ctx: moderngl.Context) -> moderngl.Program:

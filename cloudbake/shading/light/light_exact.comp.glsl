@@ -1,15 +1,15 @@
 #version 430
 // The exact light pass (Harris & Lastra 2001, the light pass) as ONE workgroup that walks the particles
 // in light order: the group sums each read patch from the buffer's block and run sums, splats the
-// particle, then recomputes the sums its splat changed (light_exact.py, light_blocks.py).
-// light_exact.py prepends GROUP_SIZE, BLOCK_SHIFT, PADDED (Lp), RECORD_ROW_SHIFT, SUM_PARTIALS and
+// particle, then recomputes the sums its splat changed (light/exact.py, light/blocks.py).
+// light/exact.py prepends GROUP_SIZE, BLOCK_SHIFT, PADDED (Lp), RECORD_ROW_SHIFT, SUM_PARTIALS and
 // SUM_RUN(at, dir): the sum of BLOCK atlas texels from `at` along `dir`, and SPLAT_RUN(at):
 // the sum of splat_texel over BLOCK texels from `at` along a row, both unrolled in order.
 layout(local_size_x = GROUP_SIZE) in;
 
 #define BLOCK (1 << BLOCK_SHIFT)
 
-// T, R, C and S in one image (light_blocks.py): an image, not an SSBO, as llvmpipe loads images
+// T, R, C and S in one image (light/blocks.py): an image, not an SSBO, as llvmpipe loads images
 // several times faster.
 layout(r32f, binding = 0) coherent uniform image2D u_atlas;
 // Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.

@@ -1,10 +1,10 @@
 """The light pass, once per directional light (Harris & Lastra 2001, the light pass).
 
-`light_pass` picks a method; every method takes its texel ranges from light_buffer.py and
+`light_pass` picks a method; every method takes its texel ranges from light/buffer.py and
 returns I_k in the cloud's original particle order:
 
-- "exact": the sequential recurrence kept on the device (light_exact.py): one round trip;
-- "readback": the seed's way, one patch read back per particle (light_readback.py);
+- "exact": the sequential recurrence kept on the device (light/exact.py): one round trip;
+- "readback": the seed's way, one patch read back per particle (light/readback.py);
 - "slices": approximate, K depth slices each reading the buffer as it was before the slice.
 """
 
@@ -17,10 +17,10 @@ import numpy as np
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_exact import exact_light_pass
-from cloudbake.shading.light_readback import readback_light_pass
-from cloudbake.shading.light_slices import sliced_light_pass
-from cloudbake.shading.light_upload import sorted_particles, unsort
+from cloudbake.shading.light.exact import exact_light_pass
+from cloudbake.shading.light.readback import readback_light_pass
+from cloudbake.shading.light.slices import sliced_light_pass
+from cloudbake.shading.light.upload import sorted_particles, unsort
 from cloudbake.shading.model import ModelParams
 
 METHODS = ("exact", "readback", "slices")

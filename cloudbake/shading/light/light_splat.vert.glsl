@@ -1,5 +1,5 @@
 #version 430
-// One quad per particle around its splat disc, in light-buffer texel space (light_buffer.py).
+// One quad per particle around its splat disc, in light-buffer texel space (light/buffer.py).
 layout(std430, binding = 0) readonly buffer Splats { vec4 splats[]; };  // x, y, rho, opacity
 layout(std430, binding = 1) readonly buffer Colours { float colours[]; };
 
