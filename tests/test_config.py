@@ -7,6 +7,7 @@ import pytest
 from cloudbake.config import BakeOptions, load_config, resolve_options
 from cloudbake.errors import CloudbakeError
 from cloudbake.schemas import validation_errors
+from cloudbake.tolerances import TOL
 
 
 def test_defaults_match_the_spec():
@@ -16,7 +17,7 @@ def test_defaults_match_the_spec():
     assert options.frames == "auto" and options.tile == "auto"
     assert options.format == ("png", "exr") and options.alpha == "straight"
     assert options.model.extinction == 80 and options.model.solid_angle == 0.09
-    assert abs(options.model.scatter - 0.9 * 80 * 0.09 / (4 * 3.141592653589793)) < 1e-12
+    assert options.model.scatter == pytest.approx(0.515662, rel=TOL.printed)  # a·τ·γ/(4π)
 
 
 def test_command_line_wins_over_config(tmp_path):

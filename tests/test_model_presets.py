@@ -22,9 +22,8 @@ def test_harris_is_the_papers_constants():
 
 def test_calibrated_sets_its_constants_and_the_user_still_wins():
     fitted = resolve_options(overrides={"model": {"model": "calibrated"}}).model
-    assert fitted.model == "calibrated"
-    for key, value in MODELS["calibrated"].items():
-        assert getattr(fitted, key) == value
+    assert fitted.model == "calibrated" and fitted.phase == "henyey-greenstein"
+    assert fitted != ModelParams()  # (its constants are the fit's: see the path-tracer test)
     tuned = resolve_options({"model": {"model": "calibrated", "g": 0.5}}).model
     assert tuned.g == 0.5 and tuned.albedo == MODELS["calibrated"]["albedo"]
 
