@@ -22,6 +22,9 @@ class Tolerances:
 
     #: The same float64 quantity computed two ways (O(1) values): a few thousand ulps of 2⁻⁵².
     float64: float = 1e-12
+    #: float64 coordinates up to ~1e5 from the origin (an ulp there is ~1.5e-11) after a chain
+    #: of transforms or a voxel grid's offsets: absolute, and relative for O(1) ratios.
+    float64_far: float = 1e-9
     #: A float64 value stored as float32 and read back (USD float arrays, glTF): one ulp,
     #: 2⁻²³ ≈ 1.2e-7, relative.
     float32_storage: float = 1.2e-7

@@ -19,6 +19,7 @@ from cloudbake.atlas.manifest import (
 )
 from cloudbake.scene import default_sun
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
 from cloudbake.views.metrics import evaluate_tile, measure_coverage
 
@@ -82,7 +83,7 @@ def test_frames_match_the_layouts():
         rect = packer[record["name"]]["frame"]
         assert (rect["x"], rect["y"], rect["w"], rect["h"]) == atlas.content_rect(row, col)
         d, up = np.array(record["direction"]), np.array(record["up"])
-        assert np.allclose(d, directions[row, col], atol=1e-6)
+        assert np.allclose(d, directions[row, col], atol=TOL.printed)  # 6 decimals
         assert abs(d @ up) < 1e-5 and abs(np.linalg.norm(up) - 1) < 1e-5
     meta = manifest["meta"]
     assert meta["size"] == {"w": 128, "h": 128} and meta["image"] == "atlas.png"

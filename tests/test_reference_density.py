@@ -112,7 +112,7 @@ def test_far_from_the_origin_voxelises_the_same():
     far = voxelize(Cloud.from_arrays("f", positions + 1e5, radii), ModelParams(), 32)
     assert far.sigma_t.shape == near.sigma_t.shape
     np.testing.assert_allclose(far.sigma_t, near.sigma_t, atol=1e-5 * near.sigma_t.max())
-    np.testing.assert_allclose(far.lo - 1e5, near.lo, atol=1e-9)
+    np.testing.assert_allclose(far.lo - 1e5, near.lo, atol=TOL.float64_far)
 
 
 def test_bad_inputs_are_refused():

@@ -87,4 +87,4 @@ def test_far_from_the_origin_gives_the_same_image():
     near = alpha_image(Cloud.from_arrays("n", positions, radii), ModelParams(), direction, up, 32)
     far = alpha_image(Cloud.from_arrays("f", positions + 1e5, radii), ModelParams(), direction,
                       up, 32)
-    np.testing.assert_allclose(far, near, atol=1e-9)
+    np.testing.assert_allclose(far, near, atol=TOL.float64_far)

@@ -118,7 +118,7 @@ def test_particles_on_a_line_along_the_light(ctx):
     image, shaded = render(ctx, cloud, ModelParams(), [1, 0, 0])
     in_range(image, shaded)
     transmittance = shaded.transmittance[0]  # SUN travels −y: particle 0 is nearest the light
-    assert transmittance[0] == pytest.approx(1.0, abs=1e-6) and transmittance[1] < 0.95
+    assert transmittance[0] == pytest.approx(1.0, abs=TOL.float32) and transmittance[1] < 0.95
     expected = light_pass_oracle(cloud, SUN, ModelParams())
     np.testing.assert_allclose(transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 

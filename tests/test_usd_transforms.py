@@ -114,7 +114,8 @@ def test_nested_transforms_in_a_z_up_centimetre_stage(zup_cm):
     for name in ("cloud", "reset"):
         world = apply(expected[name], LOCAL)
         baked = world @ Z_TO_Y.T * 0.01
-        np.testing.assert_allclose(clouds[name].positions, baked, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(clouds[name].positions, baked, rtol=TOL.float64_far,
+                                   atol=TOL.float64_far)
 
 
 def test_radii_follow_the_world_scale_and_units(zup_cm):
@@ -122,7 +123,7 @@ def test_radii_follow_the_world_scale_and_units(zup_cm):
     scene = read_stage(path)
     cloud = next(c for c in scene.clouds if c.name == "cloud")
     scale_factor = abs(np.linalg.det(expected["cloud"][:3, :3])) ** (1 / 3)
-    np.testing.assert_allclose(cloud.radii, 1.0 * scale_factor * 0.01, rtol=1e-9)
+    np.testing.assert_allclose(cloud.radii, 1.0 * scale_factor * 0.01, rtol=TOL.float64_far)
     # MATRIX shears, so the scale is not uniform and the reader says what it did.
     assert any("non-uniform scale" in note and "/World/group/cloud" in note for note in scene.notes)
 
