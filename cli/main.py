@@ -113,6 +113,8 @@ def _overrides(kw: dict) -> dict:
             "format": _formats(kw.get("formats")),
             "alpha": kw.get("alpha"),
             "pack": True if kw.get("pack") else None,
+            "maps": _formats(kw.get("maps")),
+            "maps_method": kw.get("maps_method"),
         },
         "view": {
             "near_distance": kw.get("near_distance"),
@@ -163,6 +165,10 @@ def cli() -> None:
 @click.option("--alpha", type=click.Choice(["straight", "premultiplied"]),
               help="Alpha of atlas.png (default straight; the EXR is always premultiplied).")
 @click.option("--pack", is_flag=True, help="All clouds' frames in one atlas and one manifest.")
+@click.option("--maps", "maps", metavar="LIST",
+              help="Relightable maps beside the colour atlas: six-way (README).")
+@click.option("--maps-method", type=click.Choice(["fast", "exact"]),
+              help="Six-way lights: fast (default; interpolated light passes) or exact.")
 @click.option("--timings", is_flag=True,
               help="Record wall-clock timings in report.json (makes it differ run to run).")
 @model_options

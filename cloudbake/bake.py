@@ -31,6 +31,7 @@ from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
+from cloudbake.shading.sixway.render import render_sixway
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
 from cloudbake.writers import (
@@ -78,7 +79,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
         plans, packing = plan_pack(scene.clouds, plans, options)
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
-    bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
+    passes = 2 if options.maps else 1  # the six-way maps draw every frame once more
+    bar = ProgressBar(passes * sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
         with staged_directory(out, overwrite=overwrite) as staging:
             entries, results = [], []
@@ -92,7 +94,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                     facts["region"] = packed.add(result)
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
                 entries.append(cloud_entry(cloud, plan, options, shaded.round_trips, facts))
-                results.append(replace(result, image=None))  # the atlas is written: let it go
+                results.append(replace(result, image=None, maps={}))  # written: let them go
             if packed is not None:
                 packed.write(staging, options)
             write_shading(staging, scene, results)
@@ -120,11 +122,18 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                          plan.atlas, options.supersample, progress)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
+    maps = {}
+    if options.maps:
+        t2 = time.perf_counter()
+        maps = render_sixway(ctx, cloud, options.model, plan.layout, plan.atlas,
+                             route=options.maps_method, method=options.method,
+                             supersample=options.supersample, progress=progress)
+        timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
     folder = staging / cloud.name
     folder.mkdir()
     result = CloudResult(cloud=cloud, folder=folder, image=image,
                          manifest=cloud_manifest(cloud, plan, scene, options), lit=shaded.lit,
-                         colour=colour, opacity=opacity, packed=packed)
+                         colour=colour, opacity=opacity, packed=packed, maps=maps)
     return result, shaded
 
 

@@ -17,6 +17,8 @@ from cloudbake.shading.model import ModelParams
 
 #: Where each option lives in the config file.
 SECTIONS = ("bake", "view", "model")
+#: Settings recorded only when a bake has --maps.
+_ONLY_WITH_MAPS = ("maps", "maps_method")
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,8 @@ class BakeOptions:
     alpha: str = "straight"
     method: str = "exact"
     pack: bool = False
+    maps: tuple[str, ...] = ()  #: relightable maps to bake beside the colour atlas ("six-way")
+    maps_method: str = "fast"  #: how the six-way maps' lights are computed: fast or exact
     default_radius: float = 0.5
     view: ViewOptions = field(default_factory=ViewOptions)
     model: ModelParams = field(default_factory=ModelParams)
@@ -54,6 +58,8 @@ class BakeOptions:
         out = {}
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in _ONLY_WITH_MAPS and not self.maps:
+                continue  # a bake without maps reports exactly what it did before they existed
             if f.name == "view":
                 value = {v.name: getattr(value, v.name) for v in fields(ViewOptions)}
             elif f.name == "model":
@@ -90,6 +96,8 @@ def resolve_options(config: dict | None = None, overrides: dict | None = None) -
     bake = dict(merged.get("bake", {}))
     if "format" in bake:
         bake["format"] = tuple(bake["format"])
+    if "maps" in bake:
+        bake["maps"] = tuple(bake["maps"])
     if "prims" in bake:
         bake["prims"] = tuple(bake["prims"])
     if isinstance(bake.get("frames"), list):

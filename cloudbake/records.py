@@ -11,6 +11,7 @@ from pathlib import Path
 from cloudbake import __version__
 from cloudbake.atlas.manifest import build_manifest, rounded
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
+from cloudbake.atlas.sixway import sixway_section
 from cloudbake.config import BakeOptions
 from cloudbake.gl.context import renderer_info
 from cloudbake.plan import CloudPlan
@@ -24,13 +25,17 @@ LIGHT_DIGITS = 9
 def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOptions) -> dict:
     """The manifest (atlas.json) of one cloud baked with `plan` from `scene`."""
     centre, radius = cloud.bounding_sphere()
-    return build_manifest(
+    manifest = build_manifest(
         cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
         layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
         angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model,
         alpha=options.alpha, formats=options.format, supersample=options.supersample,
         source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
     )
+    if options.maps:
+        manifest["cloudbake"]["maps"] = sixway_section(options.format, options.alpha,
+                                                       options.maps_method)
+    return manifest
 
 
 def light_records(lights: list[Light]) -> list[dict]:

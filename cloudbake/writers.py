@@ -9,7 +9,7 @@ say) is one more writer in CLOUD_WRITERS, not an edit of the bake.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +18,8 @@ from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
 from cloudbake.atlas.preview import compose_preview
+from cloudbake.atlas.sixway import NEGATIVE, POSITIVE, write_sixway
+from cloudbake.atlas.sixway_preview import compose_sixway_preview
 from cloudbake.config import BakeOptions
 from cloudbake.export.gltf import write_glb
 from cloudbake.output import write_json
@@ -37,6 +39,8 @@ class CloudResult:
     colour: np.ndarray  #: (n, 3) linear display colour of each particle
     opacity: np.ndarray  #: (n,) display opacity of each particle
     packed: bool = False  #: its atlas is a region of the packed one (written there)
+    #: --maps: name → (H, W, 4) float32 premultiplied, tiled like `image` (atlas/sixway.py)
+    maps: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 Writer = Callable[[CloudResult, BakeOptions], dict]
@@ -67,12 +71,24 @@ def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
 
 
 def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
-    write_rgba8(result.folder / "preview.png", compose_preview(result.image, result.manifest))
+    if result.maps:  # a six-way bake: one view under four suns
+        pixels = compose_sixway_preview(result.maps[POSITIVE], result.maps[NEGATIVE],
+                                        result.manifest)
+    else:
+        pixels = compose_preview(result.image, result.manifest)
+    write_rgba8(result.folder / "preview.png", pixels)
     return {}
 
 
+def write_cloud_sixway(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.maps or result.packed:
+        return {}
+    return write_sixway(result.folder, result.maps, options.format, options.alpha)
+
+
 #: The writers of each cloud's folder.
-CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_atlas, write_cloud_glb, write_cloud_preview)
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_atlas, write_cloud_glb, write_cloud_preview,
+                                     write_cloud_sixway)
 
 
 def write_cloud(result: CloudResult, options: BakeOptions,
@@ -100,12 +116,16 @@ class PackedAtlas:
         self.packing = packing
         self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
         self.manifests: list[dict] = []
+        self.maps: dict[str, np.ndarray] = {}  #: --maps: each map packed like `image`
         self.regions: list[tuple[int, int, int, int]] = []
 
     def add(self, result: CloudResult) -> dict:
         """Copy one cloud's atlas in; its region as a report entry."""
         x, y, w, h = self.packing.regions[result.cloud.path]
         self.image[y : y + h, x : x + w] = result.image
+        for name, image in result.maps.items():
+            packed = self.maps.setdefault(name, np.zeros_like(self.image))
+            packed[y : y + h, x : x + w] = image
         self.manifests.append(result.manifest)
         self.regions.append((x, y, w, h))
         return {"x": x, "y": y, "w": w, "h": h}
@@ -116,6 +136,8 @@ class PackedAtlas:
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
         write_atlas_files(staging, self.image, manifest, options)
+        if self.maps:
+            write_sixway(staging, self.maps, options.format, options.alpha)
 
 
 def write_report(staging: Path, report: dict) -> dict:

@@ -1,0 +1,73 @@
+"""Six-way relighting in numpy, the way engines do it (README, "Relightable frames").
+
+Unity's runtime (Unity-Technologies/Graphics, com.unity.render-pipelines.universal/
+ShaderLibrary/SixWayLighting.hlsl, SixWayLightBlend; HDRP's SixWaySmokeLit.hlsl,
+EvaluateBSDF): the light's direction in the frame's basis d, the weights
+w_i = d_i ≥ 0 ? rightTopBack_i : leftBottomFront_i, T = Σ d_i² w_i, times the light's colour.
+Here the frame's basis is its own (x right, y up, z back, away from the capture camera), so a
+reconstructed view relights each of its frames in that frame's basis, then blends them with
+the impostor runtime's weights (atlas/runtime.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.atlas.runtime import cloud_section, frame_image, frame_rects, layout_from_manifest
+from cloudbake.shading.sixway.axes import sixway_basis, towards_light
+
+
+def relight_frame(positive: np.ndarray, negative: np.ndarray, basis: np.ndarray,
+                  light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0),
+                  ambient: float = 0.0) -> np.ndarray:
+    """(h, w, 4) premultiplied RGBA of one frame's maps under a light travelling along
+    `light_direction` with `light_colour`, plus `ambient` × opacity (the model's ambient term:
+    exact for untinted particles)."""
+    d = towards_light(basis, light_direction)
+    pos = np.asarray(positive, dtype=np.float64)
+    neg = np.asarray(negative, dtype=np.float64)
+    weights = np.where(d >= 0.0, pos[..., :3], neg[..., :3])
+    transmission = weights @ (d * d)
+    alpha = pos[..., 3:4]
+    rgb = transmission[..., None] * np.asarray(light_colour, dtype=np.float64) + ambient * alpha
+    return np.concatenate([rgb, alpha], axis=-1)
+
+
+def _frame_bases(section: dict) -> dict[tuple[int, int], np.ndarray]:
+    return {(f["row"], f["col"]): sixway_basis(np.array(f["direction"]), np.array(f["up"]))
+            for f in section["frames"]}
+
+
+def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: dict,
+            light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0), *,
+            view: np.ndarray | None = None, frame: tuple[int, int] | None = None,
+            ambient: float | None = None, cloud: str | None = None) -> np.ndarray:
+    """A frame (`frame` = (row, col)) or a reconstructed view (`view`: unit, cloud → viewer)
+    of a six-way bake under a light travelling along `light_direction`, premultiplied RGBA.
+
+    `ambient` defaults to the bake's own (the manifest's model.ambient). The atlases are the
+    EXR's values (linear, premultiplied); `cloud`: which cloud of a packed manifest.
+    """
+    if (view is None) == (frame is None):
+        raise ValueError("give one of view= or frame=")
+    section = cloud_section(manifest, cloud)
+    if ambient is None:
+        ambient = float(manifest["cloudbake"]["model"]["ambient"])
+    rects, bases = frame_rects(manifest, cloud), _frame_bases(section)
+
+    def one(row_col: tuple[int, int]) -> np.ndarray:
+        rect = rects[row_col]
+        return relight_frame(frame_image(positive_atlas, rect), frame_image(negative_atlas, rect),
+                             bases[row_col], light_direction, light_colour, ambient)
+
+    if frame is not None:
+        return one(tuple(frame))
+    layout = layout_from_manifest(manifest, cloud)
+    nodes, weights = layout.blend_frames(np.asarray(view, dtype=np.float64).reshape(1, 3))
+    image = None
+    for (col, row), weight in zip(nodes[0], weights[0], strict=True):
+        if weight == 0.0:
+            continue
+        term = weight * one((int(row), int(col)))
+        image = term if image is None else image + term
+    return image

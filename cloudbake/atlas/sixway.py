@@ -1,0 +1,103 @@
+"""Six-way lightmap files (`--maps six-way`) and what the manifest says about them.
+
+Two images per cloud, tiled exactly like atlas.png / atlas.exr (so the manifest's frames serve
+all of them): sixway_positive (R, G, B = lit from +x right, +y up, +z back; A = opacity) and
+sixway_negative (R, G, B = from −x left, −y down, −z front; A = the emissive mask, 0), in each
+frame's own basis (Unity's six-way convention: Unity-Technologies/Graphics,
+com.unity.visualeffectgraph/Documentation~/six-way-lighting.md).
+
+EXR: half float, linear, premultiplied by the opacity (the negative map too, by positive's
+alpha). PNG: 16-bit, linear (no transfer curve: import with sRGB off), alpha as --alpha says;
+values above 1 are clipped and counted in the report.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake.atlas.images import _PNG_ATTRIBUTES, _write, dilate, unpremultiply, write_exr
+
+POSITIVE, NEGATIVE = "sixway_positive", "sixway_negative"
+MAPS = (POSITIVE, NEGATIVE)
+#: The fast route's documented tolerance against the exact route (README, "Relightable
+#: frames"): RMS over an atlas of the maps' premultiplied RGBA, and the worst texel.
+FAST_RMS_TOLERANCE = 0.01
+FAST_MAX_TOLERANCE = 0.15
+_CHANNELS = {
+    POSITIVE: {"r": "+x: lit from the right", "g": "+y: lit from the top",
+               "b": "+z: lit from the back (the light behind the cloud, towards the camera)",
+               "a": "opacity"},
+    NEGATIVE: {"r": "-x: lit from the left", "g": "-y: lit from the bottom",
+               "b": "-z: lit from the front (from the camera's side)",
+               "a": "emissive mask (0: clouds do not glow)"},
+}
+BASIS_RULE = ("per frame, from its direction d (cloud → viewer) and up u: x = right = "
+              "normalise(u × d), y = up = d × x, z = back = −d (away from the capture camera)")
+RUNTIME_RULE = ("d = the unit direction towards the light in the frame's basis; w_i = "
+                "positive_i where d_i ≥ 0, else negative_i; T = Σ d_i² w_i; colour = T × light "
+                "colour × value_scale, plus the ambient (model.ambient × opacity)")
+UNIT_LIGHT = ("each value is the frame under one grey light of colour 1 (a sun of irradiance π: "
+              "a lit white Lambertian surface would be 1) from that axis alone: same model, "
+              "light pass and eye pass as the colour atlas, no ambient, untinted (multiply by "
+              "the particles' displayColor as the engine's base colour)")
+
+
+def sixway_section(formats: Sequence[str], alpha: str, route: str) -> dict:
+    """The manifest's `maps` entry of a six-way bake."""
+    images = {}
+    for name in MAPS:
+        if "exr" in formats:
+            images[f"{name}.exr"] = {"alpha": "premultiplied", "color_space": "linear",
+                                     "pixel_type": "half"}
+        if "png" in formats:
+            images[f"{name}.png"] = {"alpha": alpha, "color_space": "linear", "bits": 16}
+    return {"six-way": {
+        "images": images, "channels": _CHANNELS, "basis": BASIS_RULE, "runtime": RUNTIME_RULE,
+        "unit_light": UNIT_LIGHT, "unit_irradiance": round(math.pi, 6), "value_scale": 1.0,
+        "method": route,
+        "fast_tolerance": {"rms": FAST_RMS_TOLERANCE, "max": FAST_MAX_TOLERANCE},
+        "premultiplied_by": "sixway_positive's alpha (the negative map's own alpha is 0)",
+    }}
+
+
+def sixway_pixels(maps: dict[str, np.ndarray], alpha: str) -> tuple[dict[str, np.ndarray], int]:
+    """{name: (H, W, 4) uint16} the PNG values (linear, 0..1, alpha straight or premultiplied)
+    and how many colour values were over 1 (clipped).
+
+    Straight: colour divided by positive's alpha and push-pull dilated into empty texels (as
+    atlas.png), so filtering never pulls in black."""
+    positive = np.asarray(maps[POSITIVE], dtype=np.float32)
+    opacity = positive[..., 3:4]
+    out, clipped = {}, 0
+    for name in MAPS:
+        rgba = np.concatenate([np.asarray(maps[name], dtype=np.float32)[..., :3], opacity], -1)
+        if alpha == "straight":
+            straight = unpremultiply(rgba)
+            filled = straight[..., 3] > 0.5 / 255.0
+            rgba = np.concatenate([dilate(straight[..., :3], filled), opacity], -1)
+        if name == NEGATIVE:
+            rgba[..., 3] = 0.0
+        clipped += int(np.count_nonzero(rgba[..., :3] > 1.0))
+        out[name] = np.rint(np.clip(rgba, 0.0, 1.0) * 65535.0).astype(np.uint16)
+    return out, clipped
+
+
+def write_sixway(folder: Path, maps: dict[str, np.ndarray], formats: Sequence[str],
+                 alpha: str) -> dict:
+    """The six-way files of one atlas into `folder`; the report's facts about them."""
+    if "exr" in formats:
+        for name in MAPS:
+            write_exr(folder / f"{name}.exr", maps[name])
+    facts = {}
+    if "png" in formats:
+        pixels_of, clipped = sixway_pixels(maps, alpha)
+        for name, pixels in pixels_of.items():
+            _write(folder / f"{name}.png", pixels, "uint16",
+                   {"oiio:UnassociatedAlpha": 1, "oiio:ColorSpace": "linear",
+                    **_PNG_ATTRIBUTES})
+        facts["sixway_png_clipped_values"] = clipped
+    return facts
