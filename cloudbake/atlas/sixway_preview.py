@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from cloudbake.atlas.images import srgb_encode
@@ -45,8 +47,9 @@ def compose_sixway_preview(positive: np.ndarray, negative: np.ndarray,
     layout = layout_from_manifest(manifest)
     azimuth, elevation = preview_view(manifest)
     view = _direction(azimuth, elevation)
-    if layout.listed is not None:  # a sprite: its one frame, whatever the view
+    if layout.listed is not None:  # explicit frames (a sprite): the first, suns round it
         view = layout.listed.reshape(-1, 3)[0]
+        azimuth = math.degrees(math.atan2(view[2], view[0]))
     panel = 2 * VIEW_SIZE + GAP
     sheet = _contact_sheet(np.asarray(positive, dtype=np.float32), panel)
     width = GAP + 2 * (VIEW_SIZE + GAP) + sheet.shape[1] + GAP

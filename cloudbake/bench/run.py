@@ -6,6 +6,8 @@ import csv
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 
 
@@ -52,9 +54,33 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
     return result
 
 
+def run_sixway(folder: Path | None, *, quick: bool = False,
+               echo: Callable[[str], None] = print) -> dict:
+    """The six-way benchmark (bench/sixway.py): its table to `echo`, sixway.csv in `folder`."""
+    from cloudbake.bench.sixway import (
+        bench_sixway_errors,
+        bench_sixway_time,
+        check_fast_tolerance,
+        format_sixway_table,
+    )
+
+    timing = None if quick else bench_sixway_time()
+    errors = bench_sixway_errors(particles=2000 if quick else 10_000)
+    echo(format_sixway_table(timing, errors))
+    if folder:
+        rows = [{"route": r, "maps_s": errors["seconds"][r], "mean_rms": float(np.mean(v)),
+                 "max_rms": float(np.max(v)), "suns": errors["suns"]}
+                for r, v in errors["errors"].items()]
+        _write_csv(folder / "sixway.csv", rows)
+        if timing:
+            _write_csv(folder / "sixway_time.csv", [timing])
+    check_fast_tolerance(errors)
+    return {"time": timing, "errors": errors}
+
+
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
                    accuracy: bool = False, scale: bool = False, quick: bool = False,
-                   counts: list[int] | None = None,
+                   sixway: bool = False, counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
@@ -62,11 +88,13 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
     cached path-traced references (default: the source checkout's .cache/references).
     """
-    everything = not (light_pass or bake or accuracy or scale)
+    everything = not (light_pass or bake or accuracy or scale or sixway)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
     results: dict = {}
+    if sixway:  # only when asked for: two full-size bakes and two six-way routes
+        results["sixway"] = run_sixway(folder, quick=quick, echo=echo)
     if light_pass or everything:
         from cloudbake.bench.light_pass import bench_light_pass, format_table
 
