@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.atlas.runtime import cloud_section, frame_image, frame_rects, layout_from_manifest
+from cloudbake.atlas.runtime import blend_view, cloud_section, frame_image, frame_rects
 from cloudbake.shading.sixway.axes import sixway_basis, towards_light
 
 
@@ -62,12 +62,4 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
 
     if frame is not None:
         return one(tuple(frame))
-    layout = layout_from_manifest(manifest, cloud)
-    nodes, weights = layout.blend_frames(np.asarray(view, dtype=np.float64).reshape(1, 3))
-    image = None
-    for (col, row), weight in zip(nodes[0], weights[0], strict=True):
-        if weight == 0.0:
-            continue
-        term = weight * one((int(row), int(col)))
-        image = term if image is None else image + term
-    return image
+    return blend_view(manifest, view, one, cloud)

@@ -8,6 +8,8 @@ A packed manifest (`--pack`) holds several clouds: name the one to draw with `cl
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from cloudbake.atlas.manifest import is_packed, packed_cloud
@@ -74,13 +76,23 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     EXR, or decoded PNG values, for physically meaningful blends). `cloud`: which cloud of a
     packed manifest (see cloud_section).
     """
-    layout = layout_from_manifest(manifest, cloud)
     rects = frame_rects(manifest, cloud)
+    atlas = np.asarray(atlas)
+    return blend_view(manifest, direction, lambda rc: frame_image(atlas, rects[rc]),
+                      cloud).astype(np.float32)
+
+
+def blend_view(manifest: dict, direction: np.ndarray,
+               frame_of: Callable[[tuple[int, int]], np.ndarray],
+               cloud: str | None = None) -> np.ndarray:
+    """Σ weight · frame_of((row, col)) over the frames the runtime blends for `direction`
+    (unit, cloud → viewer), in float64: reconstruct's blend of any per-frame image."""
+    layout = layout_from_manifest(manifest, cloud)
     nodes, weights = layout.blend_frames(np.asarray(direction, dtype=np.float64).reshape(1, 3))
     image = None
     for (col, row), weight in zip(nodes[0], weights[0], strict=True):
         if weight == 0.0:
             continue
-        term = weight * frame_image(np.asarray(atlas), rects[(int(row), int(col))])
+        term = weight * frame_of((int(row), int(col)))
         image = term.astype(np.float64) if image is None else image + term
-    return image.astype(np.float32)
+    return image
