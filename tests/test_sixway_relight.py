@@ -88,9 +88,14 @@ def test_fast_maps_are_within_the_documented_tolerance_of_exact(ctx, cloud):
         assert float(np.abs(fast[name] - exact[name]).max()) < FAST_MAX_TOLERANCE
 
 
-def test_opacity_is_the_colour_atlas_opacity_and_the_emissive_mask_is_zero(ctx, cloud):
-    maps = _maps(ctx, cloud, "fast")
-    atlas = _plain(ctx, cloud, Light("l", "", np.array([0.0, -1.0, 0.0]), np.ones(3)))
+@pytest.mark.parametrize("supersample", [1, 2])
+def test_opacity_is_the_colour_atlas_opacity_and_the_emissive_mask_is_zero(ctx, cloud,
+                                                                          supersample):
+    maps = render_sixway(ctx, cloud, PARAMS, LAYOUT, ATLAS, route="exact",
+                         supersample=supersample)
+    light = Light("l", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
+    atlas = render_atlas(ctx, cloud, [light], shade(ctx, cloud, [light], PARAMS).lit, PARAMS,
+                         LAYOUT, ATLAS, supersample)
     assert np.abs(maps[POSITIVE][..., 3] - atlas[..., 3]).max() < TOL.eye_pass_atol
     assert atlas[..., 3].max() > 0.5  # the cloud is there
     assert not maps[NEGATIVE][..., 3].any()

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import _PNG_ATTRIBUTES, _write, dilate, unpremultiply, write_exr
+from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write, dilate, write_exr
 
 POSITIVE, NEGATIVE = "sixway_positive", "sixway_negative"
 MAPS = (POSITIVE, NEGATIVE)
@@ -69,21 +69,30 @@ def sixway_pixels(maps: dict[str, np.ndarray], alpha: str) -> tuple[dict[str, np
     and how many colour values were over 1 (clipped).
 
     Straight: colour divided by positive's alpha and push-pull dilated into empty texels (as
-    atlas.png), so filtering never pulls in black."""
+    atlas.png), both maps' six channels at once: they share the opacity and so the holes."""
     positive = np.asarray(maps[POSITIVE], dtype=np.float32)
-    opacity = positive[..., 3:4]
-    out, clipped = {}, 0
-    for name in MAPS:
-        rgba = np.concatenate([np.asarray(maps[name], dtype=np.float32)[..., :3], opacity], -1)
-        if alpha == "straight":
-            straight = unpremultiply(rgba)
-            filled = straight[..., 3] > 0.5 / 255.0
-            rgba = np.concatenate([dilate(straight[..., :3], filled), opacity], -1)
-        if name == NEGATIVE:
-            rgba[..., 3] = 0.0
-        clipped += int(np.count_nonzero(rgba[..., :3] > 1.0))
-        out[name] = np.rint(np.clip(rgba, 0.0, 1.0) * 65535.0).astype(np.uint16)
+    negative = np.asarray(maps[NEGATIVE], dtype=np.float32)
+    opacity = positive[..., 3]
+    colour = np.concatenate([positive[..., :3], negative[..., :3]], axis=-1)
+    if alpha == "straight":
+        filled = opacity > _EMPTY_ALPHA
+        inverse = np.where(filled, 1.0 / np.where(filled, opacity, 1.0), 0.0).astype(np.float32)
+        colour *= inverse[..., None]
+        colour = dilate(colour, filled)
+    clipped = int(np.count_nonzero(colour > 1.0))
+    codes = _to_uint16(colour)
+    alpha_codes = _to_uint16(opacity)
+    out = {}
+    for name, channels, a in ((POSITIVE, slice(0, 3), alpha_codes),
+                              (NEGATIVE, slice(3, 6), np.zeros_like(alpha_codes))):
+        out[name] = np.concatenate([codes[..., channels], a[..., None]], axis=-1)
     return out, clipped
+
+
+def _to_uint16(values: np.ndarray) -> np.ndarray:
+    scaled = np.clip(values, 0.0, 1.0)
+    scaled *= 65535.0
+    return np.rint(scaled, out=scaled).astype(np.uint16)
 
 
 def write_sixway(folder: Path, maps: dict[str, np.ndarray], formats: Sequence[str],

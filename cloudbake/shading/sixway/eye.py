@@ -25,60 +25,50 @@ def unit_scatter(cloud: Cloud, params: ModelParams) -> np.ndarray:
 
 
 class SixWayEyePass:
-    """Draws frames of one cloud's six-way maps; its transmittance rows are set by a route."""
+    """Draws frames of one cloud's six-way maps from each frame's I_k of its six lights."""
 
-    def __init__(self, ctx: moderngl.Context, cloud: Cloud, params: ModelParams, rows: int):
+    def __init__(self, ctx: moderngl.Context, cloud: Cloud, params: ModelParams):
         self.ctx = ctx
         self.n = len(cloud)
         self.centre, self.radius = cloud.bounding_sphere()
         self._relative = cloud.positions - self.centre
         self.program = ctx.program(vertex_shader=load_shader(__file__, "sixway.vert.glsl"),
                                    fragment_shader=load_shader(__file__, "sixway.frag.glsl"))
+        self.opacity = display_opacity(cloud, params)
+        #: L_k·a / I_k: what a particle's premultiplied colour is per unit of transmittance
+        self.scatter = unit_scatter(cloud, params) * self.opacity
         packed = np.concatenate([self._relative, cloud.radii[:, None]], axis=1).astype("f4")
-        opacity = display_opacity(cloud, params)
-        scatter = np.zeros((self.n, 4))
-        scatter[:, 0] = unit_scatter(cloud, params) * opacity
-        scatter[:, 1] = opacity
-        size = max(4 * self.n, 4)
-        self._buffers = [ctx.buffer(packed.tobytes() or bytes(4)),
-                         ctx.buffer(scatter.astype("f4").tobytes() or bytes(16)),
-                         ctx.buffer(reserve=size * max(rows, 1)), ctx.buffer(reserve=size)]
-        self.rows = rows
+        self._lit = np.zeros((self.n, 2, 4), dtype="f4")
+        self._lit[:, :, 3] = self.opacity[:, None]
+        self._buffers = [ctx.buffer(packed.tobytes() or bytes(16)),
+                         ctx.buffer(reserve=max(32 * self.n, 32)),
+                         ctx.buffer(reserve=max(4 * self.n, 4))]
         quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
         self._indices = ctx.buffer(quads.tobytes() or bytes(4))
         self.vao = ctx.vertex_array(self.program, [], index_buffer=self._indices,
                                     index_element_size=4)
-        self._set("n_particles", self.n)
 
     def _set(self, name: str, value) -> None:
-        if name not in self.program:
-            return  # optimised away
-        if isinstance(value, bytes):
+        if name in self.program:  # else optimised away
             self.program[name].write(value)
-        else:
-            self.program[name].value = value
-
-    def set_transmittance(self, values: np.ndarray) -> None:
-        """(rows, n) I_k of each precomputed light direction (row-major upload)."""
-        values = np.asarray(values, dtype="f4").reshape(self.rows, self.n)
-        if self.n:
-            self._buffers[2].write(values.tobytes())
 
     def draw(self, camera: Camera, targets: Sequence[tuple[moderngl.Framebuffer, Viewport]],
-             rows: np.ndarray, weights: np.ndarray, phases: np.ndarray) -> None:
+             transmittance: np.ndarray, phases: np.ndarray) -> None:
         """One frame through `camera` into each (two-attachment framebuffer, viewport).
 
-        rows, weights: (6, 3) the transmittance rows of each light (AXES order) and their
-        weights; phases: (6,) p(θ) of each light for this camera.
+        transmittance: (6, n) I_k of each light (AXES order); phases: (6,) p(θ) of each light
+        for this camera (orthographic: one value per frame).
         """
-        self._buffers[3].write(back_to_front(camera.sort_depth(self._relative))
-                               .astype("u4").tobytes() or bytes(4))
+        lit = (np.asarray(transmittance, dtype=np.float64) * self.scatter
+               * np.asarray(phases, dtype=np.float64)[:, None])  # (6, n), premultiplied
+        self._lit[:, :, :3] = lit.T.reshape(self.n, 2, 3)
+        if self.n:
+            self._buffers[1].write(self._lit.tobytes())
+            self._buffers[2].write(back_to_front(camera.sort_depth(self._relative))
+                                   .astype("u4").tobytes())
         self._set("view_projection", camera.view_projection.T.astype("f4").tobytes())
-        self._set("right", tuple(float(v) for v in camera.right))
-        self._set("up", tuple(float(v) for v in camera.up))
-        self._set("rows", np.asarray(rows, dtype="i4").reshape(6, 3).tobytes())
-        self._set("weights", np.asarray(weights, dtype="f4").reshape(6, 3).tobytes())
-        self._set("phases", np.asarray(phases, dtype="f4").reshape(6).tobytes())
+        self._set("right", camera.right.astype("f4").tobytes())
+        self._set("up", camera.up.astype("f4").tobytes())
         for fbo, viewport in targets:
             self._draw_into(fbo, viewport)
 

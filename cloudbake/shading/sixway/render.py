@@ -41,19 +41,17 @@ def render_sixway(ctx, cloud: Cloud, params: ModelParams, layout: Layout, atlas:
     lights = make_route(route, ctx, cloud, params, method)
     targets = [FloatTarget(ctx, scaled.width, scaled.height) for _ in MAPS]
     both = ctx.framebuffer(color_attachments=[t.texture for t in targets])
-    eye = SixWayEyePass(ctx, cloud, params, lights.rows)
+    eye = SixWayEyePass(ctx, cloud, params)
     try:
         for target in targets:
             target.clear()
-        lights.prepare(eye)
         directions = layout.frame_directions()
         ups = frame_ups(layout)
         for row, col in scaled.cells():
             camera = Camera.fitted(directions[row, col], ups[row, col], np.zeros(3), eye.radius)
             travel = axis_light_directions(sixway_basis(directions[row, col], ups[row, col]))
-            rows, weights = lights.frame(eye, travel)
-            phases = phase(travel @ camera.back, params)
-            eye.draw(camera, [(both, scaled.gl_viewport(row, col))], rows, weights, phases)
+            eye.draw(camera, [(both, scaled.gl_viewport(row, col))], lights.frame(travel),
+                     phase(travel @ camera.back, params))
             progress(1)
         images = [t.read() for t in targets]
         check_error(ctx, f"rendering the six-way maps of {cloud.path}")

@@ -5,7 +5,7 @@
   once per cloud; each axis light takes I_k per particle from the three grid directions around
   it, with the impostor runtime's own triangle weights (views/layouts.py, blend_frames). Its
   error against the exact route is measured in `cloudbake bench --sixway` and bounded in
-  tests/test_sixway_routes.py (README, "Relightable frames").
+  tests/test_sixway_relight.py (README, "Relightable frames").
 """
 
 from __future__ import annotations
@@ -21,9 +21,6 @@ from cloudbake.views.layouts import make_layout
 ROUTES = ("fast", "exact")
 #: The fast route's grid: FAST_GRID × FAST_GRID light directions over the whole sphere.
 FAST_GRID = 9
-#: The exact route's rows and weights: light i reads row i alone.
-_OWN_ROWS = np.repeat(np.arange(6)[:, None], 3, axis=1)
-_OWN_WEIGHTS = np.tile([1.0, 0.0, 0.0], (6, 1))
 
 
 def unit_light(direction: np.ndarray) -> Light:
@@ -34,27 +31,24 @@ def unit_light(direction: np.ndarray) -> Light:
 
 def transmittances(ctx, cloud: Cloud, directions: np.ndarray, params: ModelParams,
                    method: str) -> np.ndarray:
-    """(m, n) I_k under a light travelling along each of `directions` (the bake's light pass)."""
-    return np.stack([light_pass(ctx, cloud, unit_light(d), params, method).transmittance
-                     for d in np.asarray(directions).reshape(-1, 3)])
+    """(m, n) float32 I_k under a light travelling along each of `directions` (the bake's light
+    pass): the fast route keeps FAST_GRID² × 4 bytes per particle."""
+    directions = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    out = np.empty((len(directions), len(cloud)), dtype=np.float32)
+    for row, d in enumerate(directions):
+        out[row] = light_pass(ctx, cloud, unit_light(d), params, method).transmittance
+    return out
 
 
 class ExactRoute:
     """Six light passes per frame: I_k along the frame's own axes."""
 
-    rows = 6
-
     def __init__(self, ctx, cloud: Cloud, params: ModelParams, method: str):
         self.ctx, self.cloud, self.params, self.method = ctx, cloud, params, method
 
-    def prepare(self, eye) -> None:
-        """Nothing is shared between frames."""
-
-    def frame(self, eye, lights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Upload the I_k of the six `lights` (travel directions); their rows and weights."""
-        eye.set_transmittance(transmittances(self.ctx, self.cloud, lights, self.params,
-                                             self.method))
-        return _OWN_ROWS, _OWN_WEIGHTS
+    def frame(self, lights: np.ndarray) -> np.ndarray:
+        """(6, n) I_k of the six `lights` (the directions they travel)."""
+        return transmittances(self.ctx, self.cloud, lights, self.params, self.method)
 
 
 class FastRoute:
@@ -63,16 +57,14 @@ class FastRoute:
     def __init__(self, ctx, cloud: Cloud, params: ModelParams, method: str,
                  grid: int = FAST_GRID):
         self.grid = make_layout("octahedral", grid)
-        self.rows = grid * grid
         self.values = transmittances(ctx, cloud, self.grid.frame_directions().reshape(-1, 3),
                                      params, method)
 
-    def prepare(self, eye) -> None:
-        eye.set_transmittance(self.values)
-
-    def frame(self, eye, lights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def frame(self, lights: np.ndarray) -> np.ndarray:
+        """(6, n) I_k of the six `lights`, each from the three grid directions around it."""
         nodes, weights = self.grid.blend_frames(lights)
-        return nodes[..., 1] * self.grid.cols + nodes[..., 0], weights
+        rows = nodes[..., 1] * self.grid.cols + nodes[..., 0]  # (6, 3)
+        return np.einsum("lj,ljn->ln", weights.astype(np.float32), self.values[rows])
 
 
 def make_route(name: str, ctx, cloud: Cloud, params: ModelParams, method: str):
