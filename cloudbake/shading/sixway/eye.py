@@ -12,9 +12,13 @@ import numpy as np
 from cloudbake.gl.shaders import load_shader
 from cloudbake.scene import Cloud, default_sun
 from cloudbake.shading.colors import display_opacity, lit_colors
-from cloudbake.shading.eye_pass import _QUAD_INDICES, Viewport, back_to_front
+from cloudbake.shading.eye_pass import back_to_front
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import Camera
+
+Viewport = tuple[int, int, int, int]
+#: Two triangles per particle over its 4 vertices, as the colour eye pass draws its quads.
+_QUAD_INDICES = np.array([0, 1, 2, 2, 1, 3], dtype="u4")
 
 
 def unit_scatter(cloud: Cloud, params: ModelParams) -> np.ndarray:
