@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake import __version__
-from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
+from cloudbake.atlas.images import downsample, write_exr, write_png
 from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
-from cloudbake.atlas.preview import compose_preview
+from cloudbake.atlas.preview import write_preview
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.export.gltf import write_glb
@@ -39,6 +39,7 @@ from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
 from cloudbake.views.camera import frame_up
 from cloudbake.views.layouts import Layout
+from cloudbake.write_queue import WriteQueue
 
 log = logging.getLogger("cloudbake")
 
@@ -123,18 +124,21 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     lit, colours, opacities = {}, {}, {}
     bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
-        with staged_directory(out, overwrite=overwrite) as staging:
+        with staged_directory(out, overwrite=overwrite) as staging, WriteQueue() as writes:
             packed = None if packing is None else _PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
                 entry, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
-                                            timings, packed)
+                                            timings, writes, packed)
                 clouds_report.append(entry)
                 lit[cloud.path] = shaded.lit
                 colours[cloud.path], opacities[cloud.path] = _particle_colours(
                     cloud, shaded, options)
             if packed is not None:
-                packed.write(staging, options)
+                packed.write(staging, options, writes)
             write_shade_layer(staging / "particles.usda", scene, lit, colours, opacities)
+            waited = time.perf_counter()
+            writes.wait()
+            timings["waiting_for_writes"] = time.perf_counter() - waited
             timings["total"] = time.perf_counter() - started
             report = _bake_report(input_path, scene, options, clouds_report, ctx)
             if packed is not None:
@@ -171,11 +175,11 @@ class _PackedAtlas:
         self.regions.append((x, y, w, h))
         return {"x": x, "y": y, "w": w, "h": h}
 
-    def write(self, staging: Path, options: BakeOptions) -> None:
+    def write(self, staging: Path, options: BakeOptions, writes: WriteQueue) -> None:
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        _write_atlas(staging, self.image, manifest, options)
+        _write_atlas(staging, self.image, manifest, options, writes)
 
     def report_entry(self, options: BakeOptions) -> dict:
         return {"manifest": "atlas.json",
@@ -184,18 +188,19 @@ class _PackedAtlas:
                 "clouds": len(self.manifests), "method": PACKING_METHOD}
 
 
-def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions) -> None:
-    """atlas.json and the atlas images of one manifest into `folder`."""
+def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions,
+                 writes: WriteQueue) -> None:
+    """atlas.json and the atlas images of one manifest into `folder` (the images as jobs)."""
     write_manifest(folder / "atlas.json", manifest)
-    if "exr" in options.format:
-        write_exr(folder / "atlas.exr", image)
     if "png" in options.format:
-        write_png(folder / "atlas.png", image, alpha=options.alpha)
+        writes.submit(write_png, folder / "atlas.png", image, alpha=options.alpha)
+    if "exr" in options.format:
+        writes.submit(write_exr, folder / "atlas.exr", image)
 
 
 def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeOptions,
-                staging: Path, progress, timings: dict, packed: _PackedAtlas | None = None
-                ) -> tuple[dict, ShadeResult]:
+                staging: Path, progress, timings: dict, writes: WriteQueue,
+                packed: _PackedAtlas | None = None) -> tuple[dict, ShadeResult]:
     t0 = time.perf_counter()
     shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
     t1 = time.perf_counter()
@@ -212,15 +217,16 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
         source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
     )
     region = None
+    writes.wait()  # the last cloud's images, encoded while this one rendered, are written
     if packed is None:
-        _write_atlas(folder, image, manifest, options)
+        _write_atlas(folder, image, manifest, options, writes)
     else:
         region = packed.add(cloud, image, manifest)
     colour, opacity = _particle_colours(cloud, shaded, options)
     clipped = write_glb(folder / "particles.glb", cloud.positions,
                         np.concatenate([colour, opacity[:, None]], axis=1), cloud.radii,
                         name=cloud.name)
-    write_rgba8(folder / "preview.png", compose_preview(image, manifest))
+    writes.submit(write_preview, folder / "preview.png", image, manifest)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = t2 - t1
     timings[f"{cloud.name}.files"] = time.perf_counter() - t2
