@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import pytest
 
@@ -43,4 +44,19 @@ def test_bake_benchmark_row(ctx):
     assert (row["particles"], row["frames"], row["atlas"]) == (300, "4x4", "128x128")
     assert row["bake_s"] > 0 and row["bare_s"] > 0
     assert math.isclose(row["ratio"], row["bake_s"] / row["bare_s"])
-    assert "best of 1" in format_bake_table(row)
+    # the whole process does everything the in-process bake does, and more (start-up, files)
+    assert row["whole_s"] > row["bake_s"]
+    assert math.isclose(row["whole_ratio"], row["whole_s"] / row["bare_s"])
+    table = format_bake_table([row, bench_bake(particles=200, frames=2, cell=32, repeats=1,
+                                               whole=False)])
+    assert "best of 1" in table
+    assert table.splitlines()[-2].split()[7:9] == ["-", "-"]  # no whole process timed
+
+
+def test_whole_bake_failure_is_a_clear_error(ctx, monkeypatch):
+    import cloudbake.bench.bake as bench
+
+    monkeypatch.setattr(bench, "_cloudbake_command", lambda: [sys.executable, "-c",
+                                                              "import sys; sys.exit(1)"])
+    with pytest.raises(CloudbakeError, match="the timed bake failed"):
+        bench_bake(particles=100, frames=2, cell=32, repeats=1)

@@ -5,19 +5,28 @@ timed whole, as `cloudbake bake` runs it on the device: the light pass, the uplo
 and the read-back of the float atlas to host memory. The bare draw is the fill-rate floor of
 the GL implementation: the frames only, constant colour, no sort, no kernel, one instanced quad
 per particle, nothing read back. (Encoding the PNG and EXR files is CPU work after the device is
-done; `bake --timings` reports it as `files`.) Repeats alternate bake and bare so that load from
-other processes falls on both alike; wall and process CPU seconds (llvmpipe's threads
-included) are both kept.
+done; `bake --timings` reports it as `files`.) Beside them, the whole `cloudbake bake` command
+on the same cloud written as a stage, into the same atlas, timed from outside as a user waits for
+it: process start-up and imports, reading the stage, planning, the bake and every file.
+Repeats alternate bake, bare and whole so that load from other processes falls on all alike;
+wall and process CPU seconds (llvmpipe's threads included) are both kept.
 """
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.gl.context import release_framebuffer, renderer_info, shared_context
 from cloudbake.scene import Cloud, Light
@@ -66,9 +75,30 @@ def _bake(ctx, cloud: Cloud, lights: list[Light], params: ModelParams, atlas: At
     return draw
 
 
+def _cloudbake_command() -> list[str]:
+    """The installed `cloudbake` script beside this Python, else the CLI module run by it."""
+    script = Path(sys.executable).with_name("cloudbake")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "cli.main"]
+
+
+def _whole_bake(stage: Path, out: Path, frames: int, cell: int) -> tuple[float, dict]:
+    """Wall seconds of one `cloudbake bake STAGE -o OUT` process, and its report. The frames
+    and tile are given explicitly (for the generator's 10k and 100k cumulus they are what the
+    defaults choose anyway), so small test runs time the same atlas as the bare draw."""
+    command = [*_cloudbake_command(), "bake", str(stage), "-o", str(out), "--overwrite", "-q",
+               "--frames", str(frames), "--tile", str(cell)]
+    started = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    seconds = time.perf_counter() - started
+    if done.returncode != 0:
+        raise CloudbakeError(f"the timed bake failed: {done.stderr.strip()}", file=str(stage))
+    return seconds, json.loads((out / "report.json").read_text(encoding="utf-8"))
+
+
 def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutter: int = 8,
-               seed: int = 0, repeats: int = 3) -> dict:
-    """Seconds of a bake's GL work and of the bare floor; the best of `repeats` each."""
+               seed: int = 0, repeats: int = 3, whole: bool = True) -> dict:
+    """Seconds of a bake's GL work, of the bare floor and (with `whole`) of the whole
+    `cloudbake bake` process; the best of `repeats` each."""
     ctx = shared_context()
     clouds, lights = generate("cumulus", seed, particles)
     cloud: Cloud = clouds[0]
@@ -79,32 +109,63 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bake = _bake(ctx, cloud, lights, params, atlas, directions)
     bare = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
     shade(ctx, cloud, lights, params)  # compile the light pass outside the timing
-    bake_runs, bare_runs = [], []
+    folder = Path(tempfile.mkdtemp(prefix="cloudbake-bench-"))
+    bake_runs, bare_runs, whole_runs = [], [], []
     try:
+        if whole:
+            from cloudbake.bake import generate_stage
+
+            generate_stage("cumulus", str(folder / "cumulus.usda"), seed=seed,
+                           particles=particles)
         for _ in range(repeats):
             bake_runs.append(_draw_frames(ctx, atlas, directions, bake, read_all=True))
             bare_runs.append(_draw_frames(
                 ctx, atlas, directions,
                 lambda fbo: _every_frame(bare, fbo, atlas, directions), read_all=False))
+            if whole:
+                seconds, report = _whole_bake(folder / "cumulus.usda", folder / "bake",
+                                              frames, cell)
+                _check_same_atlas(report, layout, atlas)
+                whole_runs.append(seconds)
     finally:
         bare.release()
+        shutil.rmtree(folder, ignore_errors=True)
     bake_s, bake_cpu = (min(run[i] for run in bake_runs) for i in (0, 1))
     bare_s, bare_cpu = (min(run[i] for run in bare_runs) for i in (0, 1))
+    whole_s = min(whole_runs) if whole_runs else None
     return {"particles": len(cloud), "frames": f"{layout.cols}x{layout.rows}", "tile": cell,
             "atlas": f"{atlas.width}x{atlas.height}", "bake_s": bake_s, "bare_s": bare_s,
-            "ratio": bake_s / bare_s, "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
+            "ratio": bake_s / bare_s, "whole_s": whole_s,
+            "whole_ratio": None if whole_s is None else whole_s / bare_s,
+            "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
             "cpu_ratio": bake_cpu / bare_cpu, "repeats": repeats,
             "renderer": renderer_info(ctx)["renderer"]}
 
 
-def format_bake_table(row: dict) -> str:
-    return "\n".join([
-        f"bake benchmark on {row['renderer']}",
-        "particles  frames  tile  atlas       bake s   bare s   bake/bare   cpu: bake s   bare s"
-        "   bake/bare",
-        f"{row['particles']:>9}  {row['frames']:>6}  {row['tile']:>4}  {row['atlas']:<10}"
-        f"  {row['bake_s']:7.3f}  {row['bare_s']:7.3f}  {row['ratio']:9.2f}"
-        f"  {row['bake_cpu_s']:12.3f}  {row['bare_cpu_s']:7.3f}  {row['cpu_ratio']:10.2f}",
-        f"(best of {row['repeats']}, bake and bare alternating; bake: light pass, upload, frames, "
-        "read-back; bare: frames)",
-    ])
+def _check_same_atlas(report: dict, layout, atlas: AtlasLayout) -> None:
+    """The timed command must bake the atlas the bare draw fills, or the ratio lies."""
+    baked = report["clouds"][0]
+    chosen = (baked["cols"], baked["rows"], baked["tile"], baked["atlas"]["w"])
+    if chosen != (layout.cols, layout.rows, atlas.cell, atlas.width):
+        raise CloudbakeError(f"the timed bake made {chosen[0]}x{chosen[1]} frames of "
+                             f"{chosen[2]} px, not those of the bare draw")
+
+
+def _seconds(value: float | None, width: int, digits: int = 3) -> str:
+    return f"{'-':>{width}}" if value is None else f"{value:{width}.{digits}f}"
+
+
+def format_bake_table(rows: list[dict]) -> str:
+    lines = [f"bake benchmark on {rows[0]['renderer']}",
+             "particles  frames  tile  atlas       bake s   bare s   bake/bare   whole s"
+             "  whole/bare   cpu: bake s   bare s   bake/bare"]
+    for row in rows:
+        lines.append(
+            f"{row['particles']:>9}  {row['frames']:>6}  {row['tile']:>4}  {row['atlas']:<10}"
+            f"  {row['bake_s']:7.3f}  {row['bare_s']:7.3f}  {row['ratio']:9.2f}"
+            f"  {_seconds(row['whole_s'], 8)}  {_seconds(row['whole_ratio'], 10, 2)}"
+            f"  {row['bake_cpu_s']:12.3f}  {row['bare_cpu_s']:7.3f}  {row['cpu_ratio']:10.2f}")
+    lines.append(f"(best of {rows[0]['repeats']}, bake, bare and whole alternating; bake: light "
+                 "pass, upload, frames, read-back; bare: frames; whole: the `cloudbake bake` "
+                 "process, timed from outside)")
+    return "\n".join(lines)

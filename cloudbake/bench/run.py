@@ -79,11 +79,11 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     if bake or everything:
         from cloudbake.bench.bake import bench_bake, format_bake_table
 
-        row = bench_bake(particles=2000 if quick else 10_000)
-        echo(format_bake_table(row))
-        results["bake"] = row
+        bake_rows = [bench_bake(particles=n) for n in ((2000,) if quick else (10_000, 100_000))]
+        echo(format_bake_table(bake_rows))
+        results["bake"] = bake_rows
         if folder:
-            _write_csv(folder / "bake.csv", [row])
+            _write_csv(folder / "bake.csv", bake_rows)
     if scale or everything:
         from cloudbake.bench.scale import bench_scale, format_scale_table
 
