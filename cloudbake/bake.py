@@ -52,7 +52,11 @@ def frame_ups(layout: Layout) -> np.ndarray:
 
 def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: CloudPlan,
                  options: BakeOptions, progress=no_progress) -> np.ndarray:
-    """Every frame straight into its tile of one float framebuffer; (H, W, 4), row 0 on top."""
+    """Every frame straight into its tile of one float framebuffer; (H, W, 4), row 0 on top.
+
+    At k = 1 the array is the read-back buffer seen upside down (a view with a negative row
+    stride, not a copy): the image writers read it as it is.
+    """
     k = options.supersample
     atlas = plan.atlas.scaled(k)
     limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
@@ -70,13 +74,14 @@ def render_atlas(ctx, cloud: Cloud, scene: Scene, shaded: ShadeResult, plan: Clo
         for row, col in atlas.cells():
             eye.render(fbo, atlas.gl_viewport(row, col), directions[row, col], ups[row, col])
             progress(1)
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
+        pixels = np.empty((atlas.height, atlas.width, 4), dtype=np.float32)
+        fbo.read_into(pixels, components=4, dtype="f4")
         check_error(ctx, f"rendering the frames of {cloud.path}")
     finally:
         eye.release()
         release_framebuffer(ctx, fbo, colour)
-    image = np.flipud(pixels.reshape(atlas.height, atlas.width, 4))
-    return downsample(image, k) if k > 1 else np.ascontiguousarray(image)
+    image = np.flipud(pixels)
+    return downsample(image, k) if k > 1 else image
 
 
 def input_digest(path: str) -> str:

@@ -120,14 +120,16 @@ def _straight_srgb8(rgba: np.ndarray, filled: np.ndarray, pixels: np.ndarray) ->
         pixels[..., :3] = _push_pull(straight, filled, srgb8)
         return
     ch, cw = h // 2, w // 2
-    texel_rows = rgba.reshape(-1, 4)
+    upside_down = rgba.strides[0] < 0  # a GL read-back seen flipped: gather from its rows
+    texel_rows = (rgba[::-1] if upside_down else rgba).reshape(-1, 4)
     sums = np.zeros((3, ch * cw), dtype=np.float32)  # planar: 1-D scatters are the fast ones
     counts = np.zeros(ch * cw, dtype=np.float32)
     codes = []
     for dy, dx in ((0, 0), (0, 1), (1, 0), (1, 1)):  # the order of _push's sums
         blocks = np.flatnonzero(filled[dy::2, dx::2])
-        texels = (blocks // cw * 2 + dy) * w + blocks % cw * 2 + dx
-        picked = texel_rows.take(texels, axis=0)
+        rows, cols = blocks // cw * 2 + dy, blocks % cw * 2 + dx
+        texels = rows * w + cols
+        picked = texel_rows.take((h - 1 - rows) * w + cols if upside_down else texels, axis=0)
         straight = picked[:, :3] / picked[:, 3:4]
         for channel in range(3):  # at most one texel per block here: a plain add
             sums[channel, blocks] += straight[:, channel]
@@ -230,10 +232,17 @@ def png_pixels(rgba_premultiplied: np.ndarray, alpha: str = "straight") -> np.nd
     if alpha == "premultiplied":
         pixels[..., :3] = srgb8(rgba[..., :3])
     else:
-        rgba = np.ascontiguousarray(rgba)
+        if not _contiguous_either_way(rgba):
+            rgba = np.ascontiguousarray(rgba)
         _straight_srgb8(rgba, rgba[..., 3] > _EMPTY_ALPHA, pixels)
     pixels[..., 3] = _to_uint8(rgba[..., 3])
     return pixels
+
+
+def _contiguous_either_way(pixels: np.ndarray) -> bool:
+    """Whether `pixels` is a contiguous image, or one seen upside down (a GL read-back)."""
+    return pixels.flags.c_contiguous or (pixels.strides[0] < 0
+                                         and pixels[::-1].flags.c_contiguous)
 
 
 def _write(path: Path, pixels: np.ndarray, fmt: str, attributes: dict) -> None:
@@ -246,7 +255,10 @@ def _write(path: Path, pixels: np.ndarray, fmt: str, attributes: dict) -> None:
     out = oiio.ImageOutput.create(str(path))
     if out is None or not out.open(str(path), spec):
         raise CloudbakeError(f"cannot write image: {oiio.geterror()}", file=str(path))
-    ok = out.write_image(np.ascontiguousarray(pixels))
+    # OIIO reads strided memory itself (same bytes), so a flipped read-back is not copied.
+    if not _contiguous_either_way(pixels):
+        pixels = np.ascontiguousarray(pixels)
+    ok = out.write_image(pixels)
     out.close()
     if not ok:
         raise CloudbakeError(f"cannot write image: {out.geterror()}", file=str(path))
