@@ -4,7 +4,9 @@
 
 from __future__ import annotations
 
+import functools
 import math
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -24,6 +26,11 @@ MAX_GRID_FRAMES = 64
 COVERAGE_SAMPLES = 20000
 #: Worst samples whose Voronoi vertices are solved for exactly.
 COVERAGE_REFINED = 256
+#: `--frames auto` first measures every this-many-th sample only: their largest angle is a
+#: lower bound of the coverage, so a grid it puts over the tolerance (by more than the margin,
+#: for float rounding) is passed over without the full measurement. The choice is unchanged.
+BOUND_STRIDE = 8
+BOUND_MARGIN_DEG = 1e-6
 #: Harris's zoom rule inputs (spec/impostors.md): a 1080-line screen, 60° vertical field of
 #: view, the nearest view 8 radii away, atlases at most 8192 texels on a side.
 DEFAULT_SCREEN_HEIGHT = 1080
@@ -93,8 +100,26 @@ def _voronoi_candidates(layout: Layout, samples: np.ndarray, frames: np.ndarray)
     return np.concatenate(points)
 
 
+#: Measured coverages of live layouts (frozen, so a layout's coverage never changes): the
+#: grid `--frames auto` chose is measured once, not again for its manifest.
+_MEASURED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def angular_coverage(layout: Layout, samples: int = COVERAGE_SAMPLES) -> float:
     """Degrees: the largest angle between a covered view direction and its nearest frame."""
+    known = _MEASURED.setdefault(layout, {})
+    if samples not in known:
+        known[samples] = _angular_coverage(layout, samples)
+    return known[samples]
+
+
+def _coverage_lower_bound(layout: Layout, samples: int) -> float:
+    """Degrees, at most angular_coverage(layout, samples): the worst of a subset of its samples."""
+    angles, _ = _nearest(layout.domain_samples(samples)[::BOUND_STRIDE], _unique_frames(layout))
+    return math.degrees(float(angles.max()))
+
+
+def _angular_coverage(layout: Layout, samples: int) -> float:
     frames = _unique_frames(layout)
     directions = layout.domain_samples(samples)
     angles, _ = _nearest(directions, frames)
@@ -144,14 +169,27 @@ def choose_frames(
         raise CloudbakeError("--frames auto needs a grid layout; explicit lists its own frames")
     if not tolerance_deg > 0:
         raise CloudbakeError(f"--angle-tolerance must be positive, not {tolerance_deg}")
-    achieved = math.inf
+    return _smallest_grid(layout_name, tolerance_deg, max_frames, convention, samples)
+
+
+@functools.lru_cache(maxsize=16)
+def _smallest_grid(layout_name: str, tolerance_deg: float, max_frames: int, convention: str,
+                   samples: int) -> tuple[Layout, float]:
+    """choose_frames, once per process for each set of arguments (the clouds of a bake share
+    the answer: it depends on nothing else)."""
+    achieved, largest = math.inf, None
     for n in range(2, max_frames + 1):
         layout = make_layout(layout_name, n, convention)
         if max(layout.cols, layout.rows) > max_frames:
             break
+        largest = layout
+        if _coverage_lower_bound(layout, samples) > tolerance_deg + BOUND_MARGIN_DEG:
+            continue
         achieved = angular_coverage(layout, samples)
         if achieved <= tolerance_deg:
             return layout, achieved
+    if largest is not None:
+        achieved = angular_coverage(largest, samples)
     raise CloudbakeError(
         f"--angle-tolerance {tolerance_deg}° needs more than {max_frames} frames along an axis "
         f"of the {layout_name} layout (the largest grid reaches {achieved:.3f}°); "
