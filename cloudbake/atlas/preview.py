@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import downsample, srgb_encode, write_rgba8
+from cloudbake.atlas.images import srgb_encode, write_rgba8
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
 
 VIEW_SIZE = 192  #: texels per reconstructed view
@@ -58,12 +58,28 @@ def _over(rgba: np.ndarray, background: np.ndarray) -> np.ndarray:
 
 def _contact_sheet(atlas: np.ndarray, height: int) -> np.ndarray:
     """The atlas box-filtered down by a whole factor to at most `height` texels, over a checker."""
-    h, w = atlas.shape[:2]
-    k = max(1, math.ceil(h / height))
-    padded = np.zeros((math.ceil(h / k) * k, math.ceil(w / k) * k, 4), dtype=np.float32)
-    padded[:h, :w] = atlas
-    small = downsample(padded, k).astype(np.float64)
-    return _over(small, _checker(*small.shape[:2]))
+    k = max(1, math.ceil(atlas.shape[0] / height))
+    return _over(padded_downsample(atlas, k).astype(np.float64), _checker(*_blocks(atlas, k)))
+
+
+def _blocks(atlas: np.ndarray, k: int) -> tuple[int, int]:
+    return math.ceil(atlas.shape[0] / k), math.ceil(atlas.shape[1] / k)
+
+
+def padded_downsample(atlas: np.ndarray, k: int) -> np.ndarray:
+    """downsample() of the atlas padded with zeros to whole k × k blocks, value for value,
+    without a padded copy of the atlas: the rows are summed first (a partial block of rows
+    padded on its own), then only the k-times-smaller row sums are padded to whole columns."""
+    h, w, c = atlas.shape
+    bh, bw = _blocks(atlas, k)
+    full = h // k * k
+    rows = np.zeros((bh, bw * k, c), dtype=np.float64)
+    rows[: full // k, :w] = atlas[:full].reshape(full // k, k, w, c).sum(axis=1, dtype=np.float64)
+    if full < h:
+        rest = np.zeros((k, w, c), dtype=np.float32)
+        rest[: h - full] = atlas[full:]
+        rows[-1, :w] = rest.sum(axis=0, dtype=np.float64)
+    return (rows.reshape(bh, bw, k, c).sum(axis=2) / (k * k)).astype(np.float32)
 
 
 def view_over_sky(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
