@@ -47,10 +47,13 @@ def test_bake_benchmark_row(ctx):
     # the whole process does everything the in-process bake does, and more (start-up, files)
     assert row["whole_s"] > row["bake_s"]
     assert math.isclose(row["whole_ratio"], row["whole_s"] / row["bare_s"])
+    assert row["whole_cpu_s"] > 0
+    assert math.isclose(row["whole_cpu_ratio"], row["whole_cpu_s"] / row["bare_cpu_s"])
     table = format_bake_table([row, bench_bake(particles=200, frames=2, cell=32, repeats=1,
                                                whole=False)])
     assert "best of 1" in table
     assert table.splitlines()[-2].split()[7:9] == ["-", "-"]  # no whole process timed
+    assert table.splitlines()[-2].split()[-2:] == ["-", "-"]
 
 
 def test_whole_bake_failure_is_a_clear_error(ctx, monkeypatch):

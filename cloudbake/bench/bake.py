@@ -15,6 +15,7 @@ wall and process CPU seconds (llvmpipe's threads included) are both kept.
 from __future__ import annotations
 
 import json
+import resource
 import shutil
 import subprocess
 import sys
@@ -81,18 +82,26 @@ def _cloudbake_command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "cli.main"]
 
 
-def _whole_bake(stage: Path, out: Path, frames: int, cell: int) -> tuple[float, dict]:
-    """Wall seconds of one `cloudbake bake STAGE -o OUT` process, and its report. The frames
+def _whole_bake(stage: Path, out: Path, frames: int, cell: int
+                ) -> tuple[tuple[float, float], dict]:
+    """(wall, CPU) seconds of one `cloudbake bake STAGE -o OUT` process (CPU: all its
+    threads, from the kernel's account of the finished child), and its report. The frames
     and tile are given explicitly (for the generator's 10k and 100k cumulus they are what the
     defaults choose anyway), so small test runs time the same atlas as the bare draw."""
     command = [*_cloudbake_command(), "bake", str(stage), "-o", str(out), "--overwrite", "-q",
                "--frames", str(frames), "--tile", str(cell)]
+    cpu_before = _children_cpu()
     started = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, check=False)
-    seconds = time.perf_counter() - started
+    seconds = time.perf_counter() - started, _children_cpu() - cpu_before
     if done.returncode != 0:
         raise CloudbakeError(f"the timed bake failed: {done.stderr.strip()}", file=str(stage))
     return seconds, json.loads((out / "report.json").read_text(encoding="utf-8"))
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutter: int = 8,
@@ -132,13 +141,16 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
         shutil.rmtree(folder, ignore_errors=True)
     bake_s, bake_cpu = (min(run[i] for run in bake_runs) for i in (0, 1))
     bare_s, bare_cpu = (min(run[i] for run in bare_runs) for i in (0, 1))
-    whole_s = min(whole_runs) if whole_runs else None
+    whole_s, whole_cpu = ((min(run[i] for run in whole_runs) for i in (0, 1)) if whole_runs
+                          else (None, None))
     return {"particles": len(cloud), "frames": f"{layout.cols}x{layout.rows}", "tile": cell,
             "atlas": f"{atlas.width}x{atlas.height}", "bake_s": bake_s, "bare_s": bare_s,
             "ratio": bake_s / bare_s, "whole_s": whole_s,
             "whole_ratio": None if whole_s is None else whole_s / bare_s,
             "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
-            "cpu_ratio": bake_cpu / bare_cpu, "repeats": repeats,
+            "cpu_ratio": bake_cpu / bare_cpu, "whole_cpu_s": whole_cpu,
+            "whole_cpu_ratio": None if whole_cpu is None else whole_cpu / bare_cpu,
+            "repeats": repeats,
             "renderer": renderer_info(ctx)["renderer"]}
 
 
@@ -158,13 +170,14 @@ def _seconds(value: float | None, width: int, digits: int = 3) -> str:
 def format_bake_table(rows: list[dict]) -> str:
     lines = [f"bake benchmark on {rows[0]['renderer']}",
              "particles  frames  tile  atlas       bake s   bare s   bake/bare   whole s"
-             "  whole/bare   cpu: bake s   bare s   bake/bare"]
+             "  whole/bare   cpu: bake s   bare s   bake/bare   whole s  whole/bare"]
     for row in rows:
         lines.append(
             f"{row['particles']:>9}  {row['frames']:>6}  {row['tile']:>4}  {row['atlas']:<10}"
             f"  {row['bake_s']:7.3f}  {row['bare_s']:7.3f}  {row['ratio']:9.2f}"
             f"  {_seconds(row['whole_s'], 8)}  {_seconds(row['whole_ratio'], 10, 2)}"
-            f"  {row['bake_cpu_s']:12.3f}  {row['bare_cpu_s']:7.3f}  {row['cpu_ratio']:10.2f}")
+            f"  {row['bake_cpu_s']:12.3f}  {row['bare_cpu_s']:7.3f}  {row['cpu_ratio']:10.2f}"
+            f"  {_seconds(row['whole_cpu_s'], 8)}  {_seconds(row['whole_cpu_ratio'], 10, 2)}")
     lines.append(f"(best of {rows[0]['repeats']}, bake, bare and whole alternating; bake: light "
                  "pass, upload, frames, read-back; bare: frames; whole: the `cloudbake bake` "
                  "process, timed from outside)")
