@@ -1,10 +1,20 @@
 #version 430
 // s(f) = v0·w·(2f³ − 3f² + 1), f = r/R (spec/shading.md, "The particle model"), premultiplied.
+#ifdef POINTS
+uniform vec2 viewport_origin;   // the frame's viewport corner in the framebuffer (whole pixels)
+flat in vec3 centre_radius_px;
+#else
 noperspective in vec2 corner;
+#endif
 flat in vec4 colour_opacity;
 out vec4 frag;
 
 void main() {
+#ifdef POINTS
+    // From this pixel's centre, not gl_PointCoord: llvmpipe snaps a sprite's square to its
+    // sub-pixel grid, which would move the kernel by up to 1/512 px.
+    vec2 corner = (gl_FragCoord.xy - viewport_origin - centre_radius_px.xy) / centre_radius_px.z;
+#endif
     // min() instead of discard: the kernel is 0 at f = 1, and adding 0 leaves the texel as it was.
     float f = min(length(corner), 1.0);
     frag = colour_opacity * ((2.0 * f - 3.0) * f * f + 1.0);

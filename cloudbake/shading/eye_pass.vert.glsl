@@ -1,7 +1,10 @@
 #version 430
 // Eye pass (spec/shading.md, "Eye pass"): camera-facing billboards, colour with the phase per light.
-// The eye pass draws 4 vertices per particle from an index buffer (llvmpipe shades vertices 8 at a
-// time; an instance of 4 wastes half of them); the bare floor keeps its instanced quad (INSTANCED).
+// POINTS (the eye pass): one point sprite per particle, covering its billboard's square; llvmpipe
+// shades vertices on the calling thread, so one vertex per particle instead of four is most of a
+// large cloud's frame. The fragment works the billboard coordinate out from its own pixel centre.
+// Otherwise 4 vertices per particle from an index buffer (sprites too large for GL's point-size
+// limit), or the bare floor's instanced quad (INSTANCED).
 layout(std430, binding = 0) readonly buffer Particles { vec4 centre_radius[]; };   // xyz: from the centre
 layout(std430, binding = 1) readonly buffer Ambient { vec4 ambient_opacity[]; };  // (ambient·tint·a, a), a = v0·w
 layout(std430, binding = 2) readonly buffer Lit { vec4 lit[]; };                  // [light * n + k]: L_k,l·a
@@ -14,10 +17,20 @@ uniform int n_particles;
 uniform int n_lights;
 uniform float phases[8];        // p(θ_l) this frame: orthographic, so the same for every particle
 
+#ifdef POINTS
+uniform vec2 viewport_size;     // pixels of this frame's viewport
+uniform float pixels_per_unit;  // viewport pixels per world unit (orthographic: constant)
+uniform float point_margin;     // pixels added to the sprite: its edge only ever gets kernel 0
+flat out vec3 centre_radius_px; // the billboard's centre (from the viewport's corner) and radius
+#else
 noperspective out vec2 corner;  // orthographic: w = 1, nothing to correct
+#endif
 flat out vec4 colour_opacity;   // premultiplied: (C_k·a, a)
 
 void main() {
+#ifdef POINTS
+    uint k = order[gl_VertexID];
+#else
     const vec2 corners[4] = vec2[4](vec2(-1, -1), vec2(1, -1), vec2(-1, 1), vec2(1, 1));
 #ifdef INSTANCED
     uint k = order[gl_InstanceID];
@@ -26,12 +39,20 @@ void main() {
     uint k = order[gl_VertexID >> 2];
     corner = corners[gl_VertexID & 3];
 #endif
+#endif
     vec4 cr = centre_radius[k];
     vec4 colour = ambient_opacity[k];
     for (int l = 0; l < n_lights; ++l) {
         colour += lit[l * n_particles + int(k)] * phases[l];
     }
     colour_opacity = colour;
+#ifdef POINTS
+    gl_Position = view_projection * vec4(cr.xyz, 1.0);
+    float radius_px = cr.w * pixels_per_unit;
+    centre_radius_px = vec3((gl_Position.xy * 0.5 + 0.5) * viewport_size, radius_px);
+    gl_PointSize = 2.0 * radius_px + point_margin;
+#else
     vec3 p = cr.xyz + (corner.x * right + corner.y * up) * cr.w;
     gl_Position = view_projection * vec4(p, 1.0);
+#endif
 }
