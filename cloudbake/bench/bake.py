@@ -48,8 +48,9 @@ def _draw_frames(ctx, atlas: AtlasLayout, directions: np.ndarray,
     ctx.finish()
     started, cpu_started = time.perf_counter(), time.process_time()
     eye = draw(fbo)
-    if read_all:
-        fbo.read(components=4, dtype="f4")  # the atlas to host memory, as a bake does
+    if read_all:  # the atlas into host memory, as a bake reads it back
+        fbo.read_into(np.empty((atlas.height, atlas.width, 4), dtype=np.float32), components=4,
+                      dtype="f4")
     else:
         fbo.read(viewport=(0, 0, 1, 1), components=4, dtype="f4")  # waits for the GPU
     seconds, cpu_seconds = time.perf_counter() - started, time.process_time() - cpu_started
