@@ -1,5 +1,5 @@
 """The eye pass's point sprites: every texel inside a disk is drawn, the kernel is the float64
-reference's far from the framebuffer's origin too, and a sprite over GL's point-size limit falls
+oracle's far from the framebuffer's origin too, and a sprite over GL's point-size limit falls
 back to quads with the same image."""
 
 from __future__ import annotations
@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from cloudbake.gl.context import release_framebuffer
+from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.scene import Cloud, default_sun
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.reference import EYE_PASS_ATOL, EYE_PASS_RTOL, render_reference
-from cloudbake.views.camera import frame_up
+from cloudbake.tolerances import TOL
+from cloudbake.views.camera import Camera, frame_up
 
 
 def _frame(ctx, eye: EyePass, size: int, origin: tuple[int, int], direction, up) -> np.ndarray:
@@ -48,11 +49,12 @@ def test_sprites_match_the_reference_anywhere_in_the_atlas(ctx, size, origin):
         eye = EyePass(ctx, cloud, [sun], lit, ModelParams())
         try:
             image = _frame(ctx, eye, size, origin, direction, up)
-            assert eye._frame_draw((*origin, size, size))[0] == "points"
+            camera = Camera.fitted(direction, up, np.zeros(3), eye.radius)
+            assert eye._frame_draw(camera, (*origin, size, size))[0] == "points"
         finally:
             eye.release()
-        reference = render_reference(cloud, lit, ModelParams(), direction, up, size, lights=[sun])
-        np.testing.assert_allclose(image, reference, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+        reference = eye_pass_oracle(cloud, lit, ModelParams(), direction, up, size, lights=[sun])
+        np.testing.assert_allclose(image, reference, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
 
 
 def test_every_texel_inside_a_disk_is_drawn(ctx):
@@ -95,9 +97,11 @@ def test_sprites_over_the_point_size_limit_fall_back_to_quads(ctx):
             eye._max_point_px = limit  # as a GL whose largest point is 1 px would say
         try:
             images[limit] = _frame(ctx, eye, 64, (0, 0), direction, up)
-            kind = eye._frame_draw((0, 0, 64, 64))[0]
+            camera = Camera.fitted(direction, up, np.zeros(3), eye.radius)
+            kind = eye._frame_draw(camera, (0, 0, 64, 64))[0]
         finally:
             eye.release()
         assert kind == ("points" if limit is None else "quads")
-    np.testing.assert_allclose(images[1.0], images[None], rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(images[1.0], images[None], rtol=TOL.eye_pass_rtol,
+                               atol=TOL.eye_pass_atol)
     assert np.any(images[1.0] != 0.0)

@@ -1,4 +1,4 @@
-"""The GL eye pass against the numpy reference (cloudbake/shading/reference.py)."""
+"""The GL eye pass against the numpy reference (cloudbake/reference/eye_pass.py)."""
 
 from __future__ import annotations
 
@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from clouds import cumulus_cloud
 
+from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass, bare_billboards
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.reference import EYE_PASS_ATOL, EYE_PASS_RTOL, render_reference
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 LIGHTS = [default_sun(), Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))]
@@ -18,16 +19,13 @@ DIRECTIONS = [np.array([0.3, 0.2, 0.9]), np.array([0.0, 1.0, 0.0]), np.array([-0
 
 
 @pytest.fixture
-def atlas(ctx):
-    """A 2 × 1 tile RGBA float framebuffer cleared to 0 (kept: moderngl re-binds released ones)."""
-    fbo = ctx.framebuffer(color_attachments=[ctx.texture((192, 96), 4, dtype="f4")])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
-    yield fbo
+def atlas(float_target):
+    """A 2 × 1 tile RGBA float target cleared to 0."""
+    return float_target(192, 96)
 
 
-def read_tiles(fbo) -> tuple[np.ndarray, np.ndarray]:
-    image = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(96, 192, 4)
+def read_tiles(target) -> tuple[np.ndarray, np.ndarray]:
+    image = target.read(bottom_up=True)
     return image[:, :96].astype(np.float64), image[:, 96:].astype(np.float64)
 
 
@@ -43,12 +41,12 @@ def test_eye_pass_matches_the_reference_in_its_viewport_only(ctx, atlas, params,
     eye.render(atlas, (96, 0, 96, 96), d, frame_up(d))
     eye.release()
     untouched, tile = read_tiles(atlas)
-    expected = render_reference(cloud, shaded.lit, params, d, frame_up(d), 96, lights=LIGHTS)
+    expected = eye_pass_oracle(cloud, shaded.lit, params, d, frame_up(d), 96, lights=LIGHTS)
     assert np.all(untouched == 0.0)
     assert np.all(np.isfinite(tile))
     assert np.all((tile[..., 3] >= 0.0) & (tile[..., 3] <= 1.0))
     assert expected[..., 3].max() > 0.9  # the view is actually covered
-    np.testing.assert_allclose(tile, expected, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(tile, expected, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
 
 
 def test_a_cloud_far_from_the_origin_renders_as_at_the_origin(ctx, atlas):
@@ -62,7 +60,7 @@ def test_a_cloud_far_from_the_origin_renders_as_at_the_origin(ctx, atlas):
         eye.render(atlas, (tile, 0, 96, 96), d, frame_up(d))
         eye.release()
     left, right = read_tiles(atlas)
-    np.testing.assert_allclose(right, left, rtol=EYE_PASS_RTOL, atol=EYE_PASS_ATOL)
+    np.testing.assert_allclose(right, left, rtol=TOL.eye_pass_rtol, atol=TOL.eye_pass_atol)
 
 
 def test_a_single_opaque_particle_has_the_splat_profile_in_alpha(ctx, atlas):

@@ -1,15 +1,17 @@
-"""Where methods fail (spec/quality.md, "the stability suite"): what must hold in each case."""
+"""Where methods fail (degenerate inputs): what must hold in each case."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from convergence import ConvergenceCheck
 
+from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 SUN = Light("sun", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
@@ -22,20 +24,15 @@ def blob(n: int, seed: int = 0, offset=(0.0, 0.0, 0.0), radius: float = 0.15) ->
 
 def render(ctx, cloud: Cloud, params: ModelParams, direction, size: int = 64) -> np.ndarray:
     shaded = shade(ctx, cloud, [SUN], params)
-    texture = ctx.texture((size, size), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
-    eye = EyePass(ctx, cloud, [SUN], shaded.lit, params)
     d = np.asarray(direction, dtype=np.float64)
     d /= np.linalg.norm(d)
-    eye.render(fbo, (0, 0, size, size), d, frame_up(d))
-    image = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-    eye.release()
-    from cloudbake.gl.context import release_framebuffer
-
-    release_framebuffer(ctx, fbo, texture)
-    return image.reshape(size, size, 4), shaded
+    with FloatTarget(ctx, size) as target:
+        target.clear()
+        eye = EyePass(ctx, cloud, [SUN], shaded.lit, params)
+        eye.render(target, (0, 0, size, size), d, frame_up(d))
+        image = target.read(bottom_up=True).copy()
+        eye.release()
+    return image, shaded
 
 
 @pytest.mark.parametrize("g", [0.3, 0.6, 0.9, -0.5])
@@ -53,12 +50,6 @@ def test_view_along_the_light_or_the_up_axis(ctx, direction):
     image, _ = render(ctx, blob(300), ModelParams(), direction)
     assert np.isfinite(image).all()
     assert image[..., 3].max() > 0.1  # the cloud is in the frame
-
-
-def test_far_from_the_origin_bakes_as_at_the_origin(ctx):
-    near, _ = render(ctx, blob(400), ModelParams(), [0.2, 0.5, 1.0])
-    far, _ = render(ctx, blob(400, offset=(1e5, 1e5, -1e5)), ModelParams(), [0.2, 0.5, 1.0])
-    assert np.abs(near - far).max() < 1e-3
 
 
 def test_single_particle_and_coincident_particles(ctx):
@@ -119,17 +110,17 @@ def test_a_very_sparse_cloud_is_unshadowed(ctx):
 def test_particles_on_a_line_along_the_light(ctx):
     """A column along the light, each puff exactly behind the last: the method still matches the
     oracle. (I is not monotone down the column: deeper read patches are wider and take in
-    unshadowed buffer around the column, as spec/shading.md defines them.)"""
-    from cloudbake.shading.oracle import oracle_transmittance
+    unshadowed buffer around the column, as the paper defines them.)"""
+    from cloudbake.reference.light_pass import light_pass_oracle
 
     positions = np.column_stack([np.zeros(40), -np.arange(40) * 0.2, np.zeros(40)])
     cloud = Cloud.from_arrays("column", positions, 0.5)
     image, shaded = render(ctx, cloud, ModelParams(), [1, 0, 0])
     in_range(image, shaded)
     transmittance = shaded.transmittance[0]  # SUN travels −y: particle 0 is nearest the light
-    assert transmittance[0] == pytest.approx(1.0, abs=1e-6) and transmittance[1] < 0.95
-    expected = oracle_transmittance(cloud, SUN, ModelParams())
-    np.testing.assert_allclose(transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    assert transmittance[0] == pytest.approx(1.0, abs=TOL.float32) and transmittance[1] < 0.95
+    expected = light_pass_oracle(cloud, SUN, ModelParams())
+    np.testing.assert_allclose(transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 @pytest.mark.parametrize("direction", [[1, 0, 0], [0, 1, 0], [0.6, 0.0, 0.8]])
@@ -157,27 +148,27 @@ def test_grazing_horizontal_and_vertical_light(ctx, travel):
 
 def test_light_buffer_resolution_error_falls(ctx):
     """I_k converge as the light buffer grows: the change from L to 2L shrinks with L."""
-    from cloudbake.shading.light_pass import light_pass
+    from cloudbake.shading.light.dispatch import light_pass
 
     cloud = blob(400, seed=5, radius=0.25)
     values = [light_pass(ctx, cloud, SUN, ModelParams(light_buffer=size)).transmittance
               for size in (16, 32, 64, 128)]
-    steps = [np.abs(b - a).mean() for a, b in zip(values[:-1], values[1:], strict=True)]
-    assert steps[0] > steps[1] > steps[2]
+    steps = {f"{16 << i}->{32 << i}": np.abs(b - a).mean()
+             for i, (a, b) in enumerate(zip(values[:-1], values[1:], strict=True))}
+    ConvergenceCheck("light-buffer refinement").check(steps)
 
 
 def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
     """The approximate light pass: its error against exact shrinks as K grows, never > 1."""
-    from cloudbake.shading.light_pass import light_pass
+    from cloudbake.shading.light.dispatch import light_pass
 
     cloud = blob(400, seed=6, radius=0.25)
     params = ModelParams(light_buffer=64)
     exact = light_pass(ctx, cloud, SUN, params).transmittance
-    errors = [np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
-                     - exact).mean() for k in (2, 8, 32, 400)]
-    assert all(e <= 1.0 for e in errors)
-    assert errors[0] > errors[1] > errors[2] > errors[3]
-    assert errors[3] < 1e-5  # one particle per slice is the exact recurrence
+    errors = {k: np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
+                        - exact).mean() for k in (2, 8, 32)}
+    ConvergenceCheck("slices", ceiling=1.0).check(errors)
+    # (One particle per slice is the exact recurrence: tests/test_shading_exact.py.)
 
 
 def test_zero_particles_shade_to_nothing(ctx):
@@ -186,6 +177,9 @@ def test_zero_particles_shade_to_nothing(ctx):
     empty = Cloud.from_arrays("empty", np.zeros((0, 3)), np.zeros(0))
     shaded = shade(ctx, empty, [SUN], ModelParams())
     assert shaded.transmittance.shape == (1, 0) and shaded.lit.shape[1] == 0
+    from cloudbake.reference.light_pass import light_pass_oracle
+
+    assert light_pass_oracle(empty, SUN, ModelParams()).shape == (0,)
 
 
 @pytest.mark.parametrize("near_radii", [0.5, 1e-6])

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.errors import CloudbakeError
 from cloudbake.write_queue import WriteQueue
 
@@ -91,12 +91,12 @@ def test_leaving_by_an_exception_waits_for_the_running_job():
 
 
 def test_a_failed_image_write_fails_the_bake_and_leaves_nothing(tmp_path, monkeypatch):
-    import cloudbake.bake
+    import cloudbake.writers
 
     def broken_exr(path, image):
         raise CloudbakeError("cannot write image: disk full", file=str(path))
 
-    monkeypatch.setattr(cloudbake.bake, "write_exr", broken_exr)
+    monkeypatch.setattr(cloudbake.writers, "write_exr", broken_exr)
     out = tmp_path / "nested" / "bake"
     result = CliRunner().invoke(cli, ["bake", str(ROOT / "examples" / "two_lights.usda"),
                                       "-o", str(out), "--frames", "3", "--tile", "32", "-q"])

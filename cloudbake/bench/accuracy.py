@@ -1,11 +1,11 @@
-"""The speed–accuracy sweep (spec/quality.md, "The speed–accuracy chart").
+"""The speed–accuracy sweep (README, "Speed and accuracy").
 
 Every setting of a knob that trades speed for accuracy is timed and judged against a reference
 that does not use the method it judges:
 
 - light pass (light-buffer size L; exact, readback, slices with K): I_k against the float64
-  sequential recurrence (shading/oracle.py) at L = plan.oracle_light_buffer; the difference from
-  the recurrence at the setting's own L is recorded too (the method's error alone);
+  sequential recurrence (reference/light_pass.py) at L = plan.oracle_light_buffer; the
+  difference from the recurrence at the setting's own L is recorded too (the method's error alone);
 - bake (frame count N, tile size, supersampling): the impostor atlas/runtime.reconstruct
   rebuilds at seeded random view directions against a direct eye-pass render at that direction,
   both shown at plan.display px, and at seeded frame directions (one frame shown: what tile
@@ -20,7 +20,7 @@ Times vary from run to run; errors do not (seeded directions, deterministic rend
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -28,22 +28,34 @@ import moderngl
 import numpy as np
 
 from cloudbake.atlas.images import downsample
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import render_atlas
 from cloudbake.bench.errors import radiance_errors, relative_rms
+from cloudbake.bench.sweep import (
+    COLUMNS,
+    FULL,
+    RADIANCE_NOTE,
+    LightSetting,
+    SweepPlan,
+    SweepResult,
+    frame_sample,
+    light_base,
+    view_directions,
+)
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
-from cloudbake.gl.context import release_framebuffer, shared_context
+from cloudbake.gl.context import shared_context
+from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
+from cloudbake.records import cloud_manifest
+from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.reference.transmittance import alpha_image
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.eye_pass import EyePass
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.frames import render_atlas
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.oracle import oracle_transmittance
 from cloudbake.shading.shade import shade
 from cloudbake.views.camera import frame_up
 
@@ -54,147 +66,16 @@ FRAME_SAMPLES = 8
 #: The path tracer's film is a box filter over each pixel: the eye pass is box-filtered alike.
 RADIANCE_SUPERSAMPLE = 4
 
-#: CSV columns, in order. Errors are empty where a reference does not apply to a stage.
-COLUMNS = (
-    "stage", "knob", "setting", "method", "light_buffer", "slices", "frames", "tile",
-    "supersample", "timed", "seconds", "time_ratio",
-    "light_rel_rms", "light_max_rel_same_L",
-    "recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs",
-    "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
-    "radiance_rel_rms_view_scaled", "exposure_scale",
-    "pt_alpha_mean_abs", "pt_alpha_max_abs",
-)
-
-
-@dataclass(frozen=True)
-class LightSetting:
-    """One light-pass setting: method, light-buffer size L, and K for `slices`."""
-
-    method: str
-    light_buffer: int
-    slices: int | None = None
-
-    @property
-    def label(self) -> str:
-        k = f" K{self.slices}" if self.method == "slices" else ""
-        return f"{self.method}{k} L{self.light_buffer}"
-
-
-@dataclass(frozen=True)
-class BakeSetting:
-    """One bake setting: an N × N hemi-octahedral grid of `tile` px cells, supersampled k×."""
-
-    frames: int
-    tile: int
-    supersample: int = 1
-
-    @property
-    def label(self) -> str:
-        return f"N{self.frames} t{self.tile}" + (f" ss{self.supersample}"
-                                                  if self.supersample > 1 else "")
-
-
-@dataclass(frozen=True)
-class SweepPlan:
-    """What a sweep measures: settings per knob, cloud, views and reference resolutions."""
-
-    name: str
-    light: tuple[tuple[str, LightSetting], ...]  #: (knob, setting)
-    bake: tuple[tuple[str, BakeSetting], ...]  #: (knob, setting); the first is the base
-    particles: int = 2000
-    seed: int = 0
-    views: int = 24  #: random view directions judging each bake
-    display: int = 256  #: px across an impostor as shown (reconstruction vs direct)
-    oracle_light_buffer: int = 1024
-    repeats: int = 3  #: each time is the best of this many runs
-    radiance: bool = True
-    #: Model options judged by the path tracer too, at light_base(plan).
-    models: tuple[tuple[str, ModelParams], ...] = (
-        ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
-        ("calibrated", ModelParams.named("calibrated")),
-    )
-
-
-def _light_knobs(sizes: Sequence[int], slices: Sequence[int], base: int) -> tuple:
-    rows = [("light buffer", LightSetting("exact", size)) for size in sizes]
-    rows += [("slices K", LightSetting("slices", base, k)) for k in slices]
-    return tuple(rows + [("method", LightSetting("readback", base))])
-
-
-def _bake_knobs(base: BakeSetting, frames: Sequence[int], tiles: Sequence[int],
-                supersample: Sequence[int]) -> tuple:
-    rows = [("frames", BakeSetting(n, base.tile)) for n in frames]
-    rows += [("tile", BakeSetting(base.frames, t)) for t in tiles if t != base.tile]
-    rows += [("supersample", BakeSetting(base.frames, base.tile, k)) for k in supersample
-             if k != 1]
-    ordered = sorted(rows, key=lambda r: r[1] != base)  # the base first, else as listed
-    return tuple(ordered)
-
-
-FULL = SweepPlan(
-    "full",
-    light=_light_knobs((16, 32, 64, 128, 256, 512), (2, 4, 8, 16, 32, 64), 256),
-    bake=_bake_knobs(BakeSetting(8, 128), (4, 6, 8, 12, 16, 24), (32, 64, 128, 256), (1, 2, 4)),
-    models=(
-        ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
-        ("harris, isotropic", ModelParams(phase="isotropic")),
-        ("harris, ambient 0", ModelParams(ambient=0.0)),
-        ("calibrated", ModelParams.named("calibrated")),
-    ),
-    repeats=5,  # best of 5: steadier on a shared machine
-)
-QUICK = SweepPlan(
-    "quick",
-    light=_light_knobs((32, 128, 256), (4, 16), 256),
-    bake=_bake_knobs(BakeSetting(8, 64), (4, 8, 16), (32, 64, 128), (1, 2)),
-    views=8,
-    repeats=2,
-)
-
-
-RADIANCE_NOTE = (
-    "radiance: the eye pass of benchmarks/render_references.py's cloud (4 views, 64 px, ss4) "
-    "vs Mitsuba 3 volpath of its voxelised kernels (HG g = 0.85, albedo 0.9, default sun, no "
-    "sky), relative RMS per view after one least-squares exposure per setting")
-
-
-def light_base(plan: SweepPlan) -> LightSetting:
-    """The setting light-pass times are compared with: exact at the default L (else the first)."""
-    default = LightSetting("exact", ModelParams().light_buffer)
-    settings = [setting for _, setting in plan.light]
-    return default if default in settings else settings[0]
-
-
-@dataclass
-class SweepResult:
-    rows: list[dict]  #: one per setting, keys COLUMNS (None where not applicable)
-    notes: list[str] = field(default_factory=list)  #: what each error is against; what's missing
-    plan: SweepPlan | None = None
-
-
-def view_directions(count: int, seed: int) -> np.ndarray:
-    """(count, 3) seeded random unit directions over the upper hemisphere (the baked domain)."""
-    d = np.random.default_rng(seed).normal(size=(count, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    d[:, 1] = np.abs(d[:, 1])
-    return d
-
 
 def direct_frame(ctx: moderngl.Context, eye: EyePass, direction: np.ndarray, size: int,
                  supersample: int = 1) -> np.ndarray:
     """(size, size, 4) float32 premultiplied RGBA of one eye-pass frame, row 0 at the top."""
     side = size * supersample
-    texture = ctx.texture((side, side), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[texture])
-    try:
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
-        eye.render(fbo, (0, 0, side, side), direction, frame_up(direction))
-        pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-    finally:
-        release_framebuffer(ctx, fbo, texture)
-    image = np.flipud(pixels.reshape(side, side, 4))  # GL rows run bottom-up
-    return downsample(image, supersample) if supersample > 1 else np.ascontiguousarray(image)
+    with FloatTarget(ctx, side) as target:
+        target.clear()
+        eye.render(target, (0, 0, side, side), direction, frame_up(direction))
+        image = target.read()
+    return downsample(image, supersample) if supersample > 1 else image
 
 
 def alpha_oracle(cloud: Cloud, params: ModelParams, direction: np.ndarray, size: int,
@@ -235,7 +116,7 @@ def _light_values(ctx, cloud: Cloud, lights: list[Light], setting: LightSetting,
 
 def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[dict]:
     """One row per light-pass setting: seconds and I_k error against the oracle recurrence."""
-    reference = np.stack([oracle_transmittance(cloud, light,
+    reference = np.stack([light_pass_oracle(cloud, light,
                                                ModelParams(light_buffer=plan.oracle_light_buffer))
                           for light in lights])
     same_l: dict[int, np.ndarray] = {}
@@ -244,7 +125,7 @@ def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[
         values, seconds = _light_values(ctx, cloud, lights, setting, plan.repeats)
         size = setting.light_buffer
         if size not in same_l:
-            same_l[size] = np.stack([oracle_transmittance(cloud, light,
+            same_l[size] = np.stack([light_pass_oracle(cloud, light,
                                                           ModelParams(light_buffer=size))
                                      for light in lights])
         exact = same_l[size]
@@ -287,13 +168,6 @@ def _judge(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, plan: SweepPlan
     return _Judge(ctx, eye, plan.display, directions, alpha)
 
 
-def frame_sample(frames: np.ndarray, count: int, seed: int) -> np.ndarray:
-    """(≤ count, 3) frame directions drawn without replacement (seeded) from (rows, cols, 3)."""
-    flat = frames.reshape(-1, 3)
-    pick = np.random.default_rng(seed).choice(len(flat), min(count, len(flat)), replace=False)
-    return flat[np.sort(pick)]
-
-
 def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge,
              plan: SweepPlan) -> list[dict]:
     """The direct eye pass's alpha against the transmittance oracle, plain and supersampled."""
@@ -321,21 +195,17 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
               judge: _Judge, shaded) -> list[dict]:
     """One row per bake setting: frame-rendering seconds, reconstruction and alpha errors."""
     scene = Scene(source="sweep", clouds=[cloud], lights=lights)
-    centre, radius = cloud.bounding_sphere()
     rows = []
     for index, (knob, setting) in enumerate(plan.bake):
         options = BakeOptions(frames=setting.frames, tile=setting.tile,
                               supersample=setting.supersample)
         cloud_plan = plan_cloud(cloud, options)
         if index == 0:  # untimed: the first bake of a run measured slower than its repeats
-            render_atlas(ctx, cloud, scene, shaded, cloud_plan, options)
+            render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model,
+                         cloud_plan.layout, cloud_plan.atlas, options.supersample)
         atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
-            ctx, cloud, scene, shaded, p, o))
-        manifest = build_manifest(
-            cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
-            layout=cloud_plan.layout, atlas=cloud_plan.atlas, tile=cloud_plan.tile,
-            coverage=cloud_plan.coverage, angle_tolerance_deg=cloud_plan.angle_tolerance_deg,
-            lights=lights, model=options.model, supersample=setting.supersample)
+            ctx, cloud, scene.lights, shaded.lit, o.model, p.layout, p.atlas, o.supersample))
+        manifest = cloud_manifest(cloud, cloud_plan, scene, options)
         shown = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
                  for d in judge.directions]
         alpha = np.stack([np.abs(s[..., 3] - a) for s, a in zip(shown, judge.alpha,
@@ -435,7 +305,7 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
     finally:
         eye.release()
     notes = [
-        f"light: I_k vs the float64 sequential recurrence (shading/oracle.py) at "
+        f"light: I_k vs the float64 sequential recurrence (reference/light_pass.py) at "
         f"L = {plan.oracle_light_buffer}; cumulus seed {plan.seed}, {len(cloud)} particles",
         f"reconstruction: atlas/runtime.reconstruct at {plan.views} seeded random views (and "
         f"at {FRAME_SAMPLES} seeded frame directions) vs a direct eye-pass render "

@@ -1,5 +1,5 @@
 #version 430
-// s(f) = v0·w·(2f³ − 3f² + 1), f = r/R (spec/shading.md, "The particle model"), premultiplied.
+// s(f) = v0·w·(2f³ − 3f² + 1), f = r/R (Harris & Lastra 2001, the particle splat), premultiplied.
 #ifdef POINTS
 uniform vec2 viewport_origin;   // the frame's viewport corner in the framebuffer (whole pixels)
 flat in vec3 centre_radius_px;

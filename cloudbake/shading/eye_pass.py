@@ -1,25 +1,30 @@
-"""The eye pass: one impostor frame of the shaded cloud (spec/shading.md, "Eye pass").
+"""The eye pass: one impostor frame of the shaded cloud (Harris & Lastra 2001, the eye pass).
 
 Particles are uploaded once (positions relative to the bounding-sphere centre, so a cloud far
 from the origin keeps its float32 precision, colours premultiplied by the splat's peak opacity);
 each frame uploads only its back-to-front order and one phase value per light. Each particle is
-one point sprite covering its billboard (a quad where a sprite would pass GL's point-size limit).
+one point sprite covering its billboard, where the camera is orthographic and the sprite within
+GL's point-size limit; indexed quads otherwise.
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import moderngl
 import numpy as np
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.gl.context import load_shader
+from cloudbake.gl.shaders import shader_source
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.phase import phase
-from cloudbake.views.camera import ortho_view_projection, view_basis
+from cloudbake.views.camera import Camera
 
 MAX_LIGHTS = 8
+Viewport = tuple[int, int, int, int]
 #: Two triangles per particle over its 4 vertices (4k … 4k + 3, the corners of a strip).
 _QUAD_INDICES = np.array([0, 1, 2, 2, 1, 3], dtype="u4")
 #: Pixels a sprite is made wider than its billboard: llvmpipe snaps a sprite's edges to its
@@ -27,20 +32,13 @@ _QUAD_INDICES = np.array([0, 1, 2, 2, 1, 3], dtype="u4")
 POINT_MARGIN_PX = 1.0 / 32.0
 
 
-def _define(source: str, name: str) -> str:
-    version, rest = source.split("\n", 1)
-    return f"{version}\n#define {name} 1\n{rest}"
-
-
 def _program(ctx: moderngl.Context, fragment: str, *, instanced: bool = False,
              points: bool = False) -> moderngl.Program:
-    vertex = load_shader(__file__, "eye_pass.vert.glsl")
-    fragment_source = load_shader(__file__, fragment)
-    if instanced:  # the bare floor: one instance of a 4-vertex strip per particle
-        vertex = _define(vertex, "INSTANCED")
-    if points:
-        vertex, fragment_source = _define(vertex, "POINTS"), _define(fragment_source, "POINTS")
-    return ctx.program(vertex_shader=vertex, fragment_shader=fragment_source)
+    # The bare floor: one instance of a 4-vertex strip per particle.
+    defines = {"INSTANCED": 1} if instanced else {"POINTS": 1} if points else {}
+    vertex = shader_source(__file__, "eye_pass.vert.glsl", defines)
+    return ctx.program(vertex_shader=vertex,
+                       fragment_shader=shader_source(__file__, fragment, defines))
 
 
 def back_to_front(depth: np.ndarray) -> np.ndarray:
@@ -66,8 +64,8 @@ class EyePass:
                                  f"{len(lights)}", prim=cloud.path)
         self.ctx = ctx
         self.n = len(cloud)
-        centre, self.radius = cloud.bounding_sphere()
-        relative = cloud.positions - centre  # float64, then float32 for the GPU
+        self.centre, self.radius = cloud.bounding_sphere()
+        relative = cloud.positions - self.centre  # float64, then float32 for the GPU
         self._depth_basis = relative
         self._largest_radius = float(cloud.radii.max(initial=0.0))
         self._max_point_px = float(ctx.info["GL_POINT_SIZE_RANGE"][1])
@@ -91,7 +89,7 @@ class EyePass:
         self.bare = bare
         self._indices = None
         self._draws: dict[str, tuple[moderngl.Program, moderngl.VertexArray]] = {}
-        if bare:  # the bare floor: an instanced quad per particle, as before
+        if bare:  # the bare floor: an instanced quad per particle
             self.program = _program(ctx, "bare.frag.glsl", instanced=True)
             self._add_draw("bare", self.program, ctx.vertex_array(self.program, []))
         else:
@@ -100,7 +98,6 @@ class EyePass:
 
     def _add_draw(self, kind: str, program: moderngl.Program, vao: moderngl.VertexArray) -> None:
         self._draws[kind] = (program, vao)
-        self.vao = vao
         self._set(program, "n_particles", self.n)
         self._set(program, "n_lights", self._n_lights)
 
@@ -115,14 +112,19 @@ class EyePass:
                 program, [], index_buffer=self._indices, index_element_size=4))
         return self._draws["quads"]
 
-    def _frame_draw(self, viewport: tuple[int, int, int, int]) -> tuple[str, float]:
-        """Which draw this viewport takes, and its viewport pixels per world unit."""
-        pixels_per_unit = viewport[2] / (2.0 * self.radius) if self.radius > 0 else 0.0
+    def _frame_draw(self, camera: Camera, viewport: Viewport) -> tuple[str, float]:
+        """Which draw this camera and viewport take, and the viewport's pixels per world unit
+        (for sprites: an orthographic camera with square pixels, every sprite under GL's limit).
+        """
         if self.bare:
-            return "bare", pixels_per_unit
-        sprite = 2.0 * self._largest_radius * pixels_per_unit + POINT_MARGIN_PX
-        square = viewport[2] == viewport[3]
-        return ("points" if square and sprite <= self._max_point_px else "quads"), pixels_per_unit
+            return "bare", 0.0
+        matrix = camera.view_projection
+        per_unit_x = float(np.linalg.norm(matrix[0, :3])) * viewport[2] / 2.0
+        per_unit_y = float(np.linalg.norm(matrix[1, :3])) * viewport[3] / 2.0
+        sprite = 2.0 * self._largest_radius * per_unit_x + POINT_MARGIN_PX
+        sprites = (camera.eye is None and math.isclose(per_unit_x, per_unit_y, rel_tol=1e-9)
+                   and sprite <= self._max_point_px)
+        return ("points" if sprites else "quads"), per_unit_x
 
     @staticmethod
     def _set(program: moderngl.Program, name: str, value) -> None:
@@ -133,27 +135,40 @@ class EyePass:
         else:
             program[name].value = value
 
-    def render(self, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
-               direction: np.ndarray, up: np.ndarray) -> None:
-        """Draw the cloud seen from `direction` (cloud → viewer) into `viewport` of `fbo`."""
-        basis = view_basis(direction, up)
+    def render(self, target, viewport: tuple[int, int, int, int], direction: np.ndarray,
+               up: np.ndarray) -> None:
+        """Draw the cloud seen from `direction` (cloud → viewer) into `viewport` of `target`,
+        through the orthographic camera fitted to its bounding sphere (an impostor frame)."""
+        self.draw(Camera.fitted(direction, up, np.zeros(3), self.radius), [(target, viewport)])
+
+    def draw(self, camera: Camera, targets: Sequence[tuple[object, Viewport]]) -> None:
+        """Draw the cloud through `camera` into each (FloatTarget or framebuffer, viewport).
+
+        The camera is in the cloud's frame: world coordinates minus the bounding-sphere centre
+        (`self.centre`). Particles are sorted once, for every target. The phase of each light
+        is taken at the camera's axis (exact for an orthographic camera).
+        """
         if self.sort:
-            # Back to front: ascending distance along the direction towards the viewer.
-            depth = self._depth_basis @ basis[2]
-            self.order.write(back_to_front(depth).astype("u4").tobytes())
-        kind, pixels_per_unit = self._frame_draw(viewport)
-        program, vao = self._quad_draw() if kind == "quads" else self._draws[kind]
-        matrix = ortho_view_projection(basis[2], basis[1], np.zeros(3), self.radius)
-        self._set(program, "view_projection", matrix.T.astype("f4").tobytes())
-        self._set(program, "right", tuple(float(v) for v in basis[0]))
-        self._set(program, "up", tuple(float(v) for v in basis[1]))
-        if len(self._light_dirs):
-            self._set(program, "phases", self._frame_phases(basis[2]).tobytes())
-        if kind == "points":
-            self._set(program, "viewport_size", (float(viewport[2]), float(viewport[3])))
-            self._set(program, "viewport_origin", (float(viewport[0]), float(viewport[1])))
-            self._set(program, "pixels_per_unit", pixels_per_unit)
-            self._set(program, "point_margin", POINT_MARGIN_PX)
+            self.order.write(back_to_front(camera.sort_depth(self._depth_basis))
+                             .astype("u4").tobytes())
+        phases = self._frame_phases(camera.back).tobytes() if len(self._light_dirs) else None
+        for target, viewport in targets:
+            kind, pixels_per_unit = self._frame_draw(camera, viewport)
+            program, vao = self._quad_draw() if kind == "quads" else self._draws[kind]
+            self._set(program, "view_projection", camera.view_projection.T.astype("f4").tobytes())
+            self._set(program, "right", tuple(float(v) for v in camera.right))
+            self._set(program, "up", tuple(float(v) for v in camera.up))
+            if phases is not None:
+                self._set(program, "phases", phases)
+            if kind == "points":
+                self._set(program, "viewport_size", (float(viewport[2]), float(viewport[3])))
+                self._set(program, "viewport_origin", (float(viewport[0]), float(viewport[1])))
+                self._set(program, "pixels_per_unit", pixels_per_unit)
+                self._set(program, "point_margin", POINT_MARGIN_PX)
+            self._draw_into(getattr(target, "fbo", target), viewport, kind, vao)
+
+    def _draw_into(self, fbo: moderngl.Framebuffer, viewport: Viewport, kind: str,
+                   vao: moderngl.VertexArray) -> None:
         ctx = self.ctx
         fbo.use()
         fbo.viewport = viewport
@@ -174,7 +189,7 @@ class EyePass:
         fbo.scissor = (0, 0, *fbo.size)
 
     def _frame_phases(self, towards_eye: np.ndarray) -> np.ndarray:
-        """p(θ_l), cos θ_l = l_dir · w, per light (spec/shading.md, "Eye pass")."""
+        """p(θ_l), cos θ_l = l_dir · w, per light (Harris & Lastra 2001, the eye pass)."""
         unit = self._light_dirs / np.linalg.norm(self._light_dirs, axis=1, keepdims=True)
         phases = np.zeros(MAX_LIGHTS, dtype="f4")
         phases[: len(unit)] = phase(unit @ towards_eye, self._params)

@@ -1,5 +1,5 @@
 #version 430
-// Eye pass (spec/shading.md, "Eye pass"): camera-facing billboards, colour with the phase per light.
+// Eye pass (Harris & Lastra 2001, the eye pass): camera-facing billboards, colour with the phase per light.
 // POINTS (the eye pass): one point sprite per particle, covering its billboard's square; llvmpipe
 // shades vertices on the calling thread, so one vertex per particle instead of four is most of a
 // large cloud's frame. The fragment works the billboard coordinate out from its own pixel centre.
