@@ -154,3 +154,21 @@ def test_first_run_installs_into_the_venv(tmp_path):
     calls = log.read_text().splitlines()
     assert calls[-1] == "python -m pip install -q --disable-pip-version-check -e .[test,chart]"
     assert not any(c.startswith(("apt-get", "sudo", "npm")) for c in calls)
+
+
+def test_no_venv_and_no_python_311_is_one_clear_line(tmp_path):
+    repo, log, env = _fake_checkout(tmp_path, stamped=False)
+    shutil.rmtree(repo / ".venv")
+    bin_dir = tmp_path / "only-tools"  # a PATH with the shell's tools and no Python
+    bin_dir.mkdir()
+    for tool in ("bash", "dirname", "sha256sum", "cut", "id", "cat", "rm", "touch", "env"):
+        found = shutil.which(tool)
+        if found is None:
+            pytest.skip(f"{tool} not found")
+        (bin_dir / tool).symlink_to(found)
+    done = subprocess.run([str(bin_dir / "bash"), "tools/setup.sh"], cwd=repo,
+                          env={**env, "PATH": str(bin_dir)}, capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 1
+    assert done.stderr == "setup: cloudbake needs Python >= 3.11\n"
+    assert not (repo / ".venv").exists()

@@ -11,16 +11,20 @@ want_tests=0
 
 bash tools/mesa-egl.sh  # installs only what is missing; without root, says what to run
 
-python=""
-for candidate in python3.13 python3.12 python3.11 python3; do
-  if command -v "$candidate" >/dev/null &&
-     "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
-    python=$candidate; break
-  fi
-done
-[ -n "$python" ] || { echo "setup: cloudbake needs Python >= 3.11" >&2; exit 1; }
-
-[ -x .venv/bin/python ] || "$python" -m venv .venv
+find_python() {
+  for candidate in python3.13 python3.12 python3.11 python3; do
+    if command -v "$candidate" >/dev/null &&
+       "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+      echo "$candidate"; return 0
+    fi
+  done
+  echo "setup: cloudbake needs Python >= 3.11" >&2; return 1
+}
+# Only a missing venv needs a Python found (pyenv's shims take a second or more per name).
+if [ ! -x .venv/bin/python ]; then
+  python=$(find_python)
+  "$python" -m venv .venv
+fi
 extras="chart"
 [ "$want_tests" = 1 ] && extras="test,chart"
 stamp=".venv/.cloudbake-$(sha256sum pyproject.toml | cut -c1-16)-$extras"
