@@ -33,10 +33,12 @@ from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import write_shade_layer
+from cloudbake.write_queue import WriteQueue
 from cloudbake.writers import (
     CloudResult,
     PackedAtlas,
-    write_cloud,
+    merged_facts,
+    submit_cloud,
     write_report,
     write_shading,
 )
@@ -80,22 +82,28 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     ctx = shared_context()
     bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
-        with staged_directory(out, overwrite=overwrite) as staging:
-            entries, results = [], []
+        with staged_directory(out, overwrite=overwrite) as staging, WriteQueue() as writes:
+            written, results = [], []
             packed = None if packing is None else PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
                 result, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
                                              timings, packed=packed is not None)
                 t0 = time.perf_counter()
-                facts = write_cloud(result, options)
-                if packed is not None:
-                    facts["region"] = packed.add(result)
+                writes.wait()  # the last cloud's files, written while this one rendered
+                region = {} if packed is None else {"region": packed.add(result)}
+                written.append((cloud, plan, shaded, submit_cloud(result, options, writes),
+                                region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
-                entries.append(cloud_entry(cloud, plan, options, shaded.round_trips, facts))
-                results.append(replace(result, image=None))  # the atlas is written: let it go
+                results.append(replace(result, image=None))  # its writers hold the atlas
             if packed is not None:
-                packed.write(staging, options)
+                packed.write(staging, options, writes)
             write_shading(staging, scene, results)
+            t0 = time.perf_counter()
+            writes.wait()
+            timings["waiting_for_writes"] = time.perf_counter() - t0
+            entries = [cloud_entry(cloud, plan, options, shaded.round_trips,
+                                   {**merged_facts(jobs), **region})
+                       for cloud, plan, shaded, jobs, region in written]
             timings["total"] = time.perf_counter() - started
             report = bake_report(input_path, input_digest(input_path), scene, options,
                                  entries, ctx)

@@ -45,7 +45,7 @@ def render_atlas(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
         for row, col in scaled.cells():
             eye.render(target, scaled.gl_viewport(row, col), directions[row, col], ups[row, col])
             progress(1)
-        image = target.read()
+        image = target.read_view()  # no flipped copy: the writers take the view as it is
         check_error(ctx, f"rendering the frames of {cloud.path}")
     finally:
         eye.release()
