@@ -14,7 +14,8 @@ values above 1 are clipped and counted in the report.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -95,18 +96,27 @@ def _to_uint16(values: np.ndarray) -> np.ndarray:
     return np.rint(scaled, out=scaled).astype(np.uint16)
 
 
-def write_sixway(folder: Path, maps: dict[str, np.ndarray], formats: Sequence[str],
-                 alpha: str) -> dict:
-    """The six-way files of one atlas into `folder`; the report's facts about them."""
-    if "exr" in formats:
-        for name in MAPS:
-            write_exr(folder / f"{name}.exr", maps[name])
-    facts = {}
+def write_sixway_exr(folder: Path, maps: dict[str, np.ndarray]) -> None:
+    """sixway_positive.exr and sixway_negative.exr into `folder`."""
+    for name in MAPS:
+        write_exr(folder / f"{name}.exr", maps[name])
+
+
+def write_sixway_png(folder: Path, maps: dict[str, np.ndarray], alpha: str) -> dict:
+    """sixway_positive.png and sixway_negative.png into `folder`; the report's facts."""
+    pixels_of, clipped = sixway_pixels(maps, alpha)
+    for name, pixels in pixels_of.items():
+        _write(folder / f"{name}.png", pixels, "uint16",
+               {"oiio:UnassociatedAlpha": 1, "oiio:ColorSpace": "linear", **_PNG_ATTRIBUTES})
+    return {"sixway_png_clipped_values": clipped}
+
+
+def sixway_jobs(folder: Path, maps: dict[str, np.ndarray], formats: Sequence[str],
+                alpha: str) -> list[Callable[[], object]]:
+    """The six-way files of one atlas into `folder`, as independent jobs (PNG first)."""
+    jobs: list[Callable[[], object]] = []
     if "png" in formats:
-        pixels_of, clipped = sixway_pixels(maps, alpha)
-        for name, pixels in pixels_of.items():
-            _write(folder / f"{name}.png", pixels, "uint16",
-                   {"oiio:UnassociatedAlpha": 1, "oiio:ColorSpace": "linear",
-                    **_PNG_ATTRIBUTES})
-        facts["sixway_png_clipped_values"] = clipped
-    return facts
+        jobs.append(partial(write_sixway_png, folder, maps, alpha))
+    if "exr" in formats:
+        jobs.append(partial(write_sixway_exr, folder, maps))
+    return jobs

@@ -50,10 +50,10 @@ def render_sixway(ctx, cloud: Cloud, params: ModelParams, layout: Layout, atlas:
         for row, col in scaled.cells():
             camera = Camera.fitted(directions[row, col], ups[row, col], np.zeros(3), eye.radius)
             travel = axis_light_directions(sixway_basis(directions[row, col], ups[row, col]))
-            eye.draw(camera, [(both, scaled.gl_viewport(row, col))], lights.frame(travel),
-                     phase(travel @ camera.back, params))
+            eye.draw_maps(camera, [(both, scaled.gl_viewport(row, col))], lights.frame(travel),
+                          phase(travel @ camera.back, params))
             progress(1)
-        images = [t.read() for t in targets]
+        images = [t.read_view() for t in targets]  # no flipped copies: writers take views
         check_error(ctx, f"rendering the six-way maps of {cloud.path}")
     finally:
         eye.release()
