@@ -76,10 +76,7 @@ def sixway_pixels(maps: dict[str, np.ndarray], alpha: str) -> tuple[dict[str, np
     opacity = positive[..., 3]
     colour = np.concatenate([positive[..., :3], negative[..., :3]], axis=-1)
     if alpha == "straight":
-        filled = opacity > _EMPTY_ALPHA
-        inverse = np.where(filled, 1.0 / np.where(filled, opacity, 1.0), 0.0).astype(np.float32)
-        colour *= inverse[..., None]
-        colour = dilate(colour, filled)
+        colour = _straight_dilated(colour, opacity)
     clipped = int(np.count_nonzero(colour > 1.0))
     codes = _to_uint16(colour)
     alpha_codes = _to_uint16(opacity)
@@ -88,6 +85,31 @@ def sixway_pixels(maps: dict[str, np.ndarray], alpha: str) -> tuple[dict[str, np
                               (NEGATIVE, slice(3, 6), np.zeros_like(alpha_codes))):
         out[name] = np.concatenate([codes[..., channels], a[..., None]], axis=-1)
     return out, clipped
+
+
+def _straight_dilated(colour: np.ndarray, opacity: np.ndarray) -> np.ndarray:
+    """dilate(colour / opacity, filled), value for value, without its full-size temporaries:
+    the first push (2 × 2 block means of the filled texels) and the last pull (each hole takes
+    its block's value) are done here in place, the coarser levels by dilate()."""
+    filled = opacity > _EMPTY_ALPHA
+    inverse = np.where(filled, 1.0 / np.where(filled, opacity, 1.0), 0.0).astype(np.float32)
+    colour *= inverse[..., None]  # straight where filled, 0 in the holes
+    h, w = filled.shape
+    if h % 2 or w % 2 or filled.all() or not filled.any():
+        return dilate(colour, filled)
+    blocks = [(slice(dy, None, 2), slice(dx, None, 2)) for dy in (0, 1) for dx in (0, 1)]
+    sums = colour[blocks[0]] + colour[blocks[1]]  # ((a + b) + c) + d, as images._push sums
+    sums += colour[blocks[2]]
+    sums += colour[blocks[3]]
+    counts = sum((filled[b].astype(np.float32) for b in blocks[1:]),
+                 filled[blocks[0]].astype(np.float32))
+    coarse_filled = counts > 0
+    coarse = np.where(coarse_filled[..., None], sums / np.maximum(counts, 1.0)[..., None], 0.0)
+    coarse = dilate(coarse.astype(np.float32), coarse_filled)
+    for block in blocks:
+        holes = ~filled[block]
+        colour[block][holes] = coarse[holes]
+    return colour
 
 
 def _to_uint16(values: np.ndarray) -> np.ndarray:
