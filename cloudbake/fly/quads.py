@@ -1,0 +1,71 @@
+"""Drawing impostor textures: a quad through the cloud centre facing the capture eye, or the
+whole screen (runtime spec, "Drawing" and "Screen impostor"). Blending is premultiplied
+(ONE, ONE_MINUS_SRC_ALPHA), as SkyWorks's impostor material sets it."""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+import numpy as np
+
+from cloudbake.gl.shaders import load_shader
+from cloudbake.views.camera import view_basis
+
+#: Full-screen quad in clip coordinates (x, y, z) and its texture coordinates.
+SCREEN_CORNERS = np.array([[-1, -1, 0], [1, -1, 0], [-1, 1, 0], [1, 1, 0]], dtype=np.float64)
+UVS = np.array([[0, 0], [1, 0], [0, 1], [1, 1]], dtype=np.float64)
+
+
+def capture_basis(capture_eye: np.ndarray, centre: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Rows right, up, back of the capture camera (it looks from the eye at the centre)."""
+    return view_basis(np.asarray(capture_eye, float) - centre, up)
+
+
+def fitted_fov_deg(distance: float, radius: float) -> float:
+    """Full angle of the cone from the eye tangent to the sphere (frustum fitted tightly)."""
+    return math.degrees(2.0 * math.asin(min(radius / distance, 1.0)))
+
+
+def quad_corners(centre: np.ndarray, basis: np.ndarray, distance: float,
+                 radius: float) -> np.ndarray:
+    """(4, 3) corners of the plane through the centre that the capture frustum covers:
+    half-size d·tan(asin(R/d)) = R·d/√(d² − R²)."""
+    half = radius * distance / math.sqrt(max(distance * distance - radius * radius, 1e-300))
+    right, up = basis[0] * half, basis[1] * half
+    return np.array([centre - right - up, centre + right - up, centre - right + up,
+                     centre + right + up])
+
+
+class QuadDrawer:
+    """One program and one small buffer for every impostor quad of a frame."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.program = ctx.program(vertex_shader=load_shader(__file__, "quad.vert.glsl"),
+                                   fragment_shader=load_shader(__file__, "quad.frag.glsl"))
+        self.buffer = ctx.buffer(reserve=4 * 5 * 4)
+        self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
+
+    def draw(self, fbo: moderngl.Framebuffer, texture: moderngl.Texture, corners: np.ndarray,
+             view_projection: np.ndarray) -> None:
+        """Blend `texture` over `fbo` on the quad `corners` (positions relative to the eye)."""
+        self.buffer.write(np.hstack([corners, UVS]).astype("f4").tobytes())
+        self.program["view_projection"].write(view_projection.T.astype("f4").tobytes())
+        fbo.use()
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        texture.filter = moderngl.LINEAR, moderngl.LINEAR
+        texture.repeat_x = texture.repeat_y = False
+        texture.use(0)
+        self.program["image"].value = 0
+        self.vao.render(moderngl.TRIANGLE_STRIP)
+
+    def draw_screen(self, fbo: moderngl.Framebuffer, texture: moderngl.Texture) -> None:
+        self.draw(fbo, texture, SCREEN_CORNERS, np.eye(4))
+
+    def release(self) -> None:
+        self.vao.release()
+        self.buffer.release()
+        self.program.release()

@@ -1,0 +1,62 @@
+"""The dynamic impostor frame against the direct (every particle) frame, on the GL stack."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cloudbake.fly.render import FlyRenderer
+from cloudbake.generate import sun
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.shade import shade
+from tests.clouds import cumulus_cloud
+from tests.fly_views import view
+
+
+@pytest.fixture
+def renderer(ctx):
+    cloud = cumulus_cloud(300, seed=2, size=100.0)
+    cloud.positions += np.array([0.0, 0.0, -400.0])
+    params = ModelParams()
+    lit = shade(ctx, cloud, [sun()], params).lit
+    made = FlyRenderer(ctx, [cloud], [sun()], [lit], params, 160, 90, 0.125)
+    yield made
+    made.release()
+
+
+def _rms(a, b):
+    return float(np.sqrt(np.mean((a - b) ** 2)))
+
+
+def test_dynamic_matches_direct_and_reuses_its_texture(renderer):
+    v = view((0.0, 0.0, 0.0))
+    renderer.render(v, "direct")
+    direct = renderer.read()
+    assert direct[..., 3].max() > 0.5  # the cloud is in the picture
+    first = renderer.render(v, "dynamic")
+    dynamic = renderer.read()
+    assert first.updates == 1 and first.texels_rendered > 0
+    # The impostor is resampled once: error well under the cloud's own contrast.
+    assert _rms(dynamic, direct) < 0.1 * float(np.sqrt(np.mean(direct ** 2)))
+    again = renderer.render(v, "dynamic")
+    assert again.updates == 0 and again.texels_rendered == 0
+    assert np.array_equal(renderer.read(), dynamic)
+
+
+def test_turning_moves_the_impostor_like_the_cloud(renderer):
+    v = view((0.0, 0.0, 0.0), forward=(0.05, 0.0, -1.0))
+    renderer.render(view((0.0, 0.0, 0.0)), "dynamic")
+    stats = renderer.render(v, "dynamic")
+    assert stats.updates == 0
+    dynamic = renderer.read()
+    renderer.render(v, "direct")
+    direct = renderer.read()
+    assert _rms(dynamic, direct) < 0.1 * float(np.sqrt(np.mean(direct ** 2)))
+
+
+def test_inside_the_cloud_is_a_screen_impostor(renderer):
+    centre = renderer.bounds[0].centre
+    stats = [renderer.render(view(centre + (0.5 * i, 0, 0)), "dynamic") for i in range(3)]
+    assert [s.screen_impostors for s in stats] == [1, 1, 1]
+    assert [s.updates for s in stats] == [1, 1, 1]
+    assert renderer.read()[..., 3].max() > 0.1
