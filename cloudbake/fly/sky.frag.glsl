@@ -1,0 +1,22 @@
+#version 430
+// The six faces in the runtime spec's convention (sky.py FACE_AXES): each face is what a 90°
+// pinhole camera sees along its axis, not mirrored; layer k holds FACES[k], row 0 at the top.
+uniform sampler2DArray faces;
+in vec3 v_ray;
+out vec4 colour;
+
+const vec3 AXES[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0),
+                             vec3(0, 0, 1), vec3(0, 0, -1));
+uniform vec3 RIGHTS[6];
+uniform vec3 UPS[6];
+
+void main() {
+    vec3 d = normalize(v_ray);
+    vec3 a = abs(d);
+    int face = a.x >= a.y && a.x >= a.z ? (d.x > 0.0 ? 0 : 1)
+             : a.y >= a.z ? (d.y > 0.0 ? 2 : 3) : (d.z > 0.0 ? 4 : 5);
+    float along = dot(d, AXES[face]);
+    float x = dot(d, RIGHTS[face]) / along;  // −1 at the left edge, +1 at the right
+    float y = dot(d, UPS[face]) / along;     // +1 at the top
+    colour = vec4(texture(faces, vec3(0.5 * (x + 1.0), 0.5 * (1.0 - y), float(face))).rgb, 1.0);
+}
