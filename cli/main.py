@@ -281,5 +281,9 @@ def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, reference
               quick=quick, counts=parsed, references=references, echo=click.echo)
 
 
+from cloudbake.cli.fly import fly  # noqa: E402 - registers `fly` (its module needs the above)
+
+cli.add_command(fly)
+
 if __name__ == "__main__":
     cli()

@@ -1,0 +1,61 @@
+"""`cloudbake fly`: the runtime's command (registered by cli/main.py)."""
+
+from __future__ import annotations
+
+import click
+from cloudbake.cli.main import _emit, _fail_cleanly, _logging
+
+from cloudbake.fly.flight import FlyOptions, fly_stage
+from cloudbake.fly.path import PATHS
+from cloudbake.fly.render import MODES
+
+
+def _size(_ctx, _param, value: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in value.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"{value!r} is not WxH, e.g. 1280x720") from None
+    return width, height
+
+
+def _summary(report: dict) -> str:
+    means = report["means"]
+    line = (f"flew {report['frames']} frames ({report['mode']}, {report['camera']}) into "
+            f"{report['output']}: {means['seconds']:.4f} s/frame, "
+            f"{report['totals']['updates']} impostor updates")
+    if "rms_vs_direct" in report:
+        line += f", rms vs direct mean {report['rms_vs_direct']['mean']:.5f}"
+    return line
+
+
+@click.command()
+@click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out", required=True, type=click.Path(file_okay=False),
+              help="Output folder (appears whole or not at all).")
+@click.option("--camera", metavar="PRIM", help="UsdGeom.Camera to fly (default: the first).")
+@click.option("--path", "path_kind", type=click.Choice(PATHS), default="through",
+              show_default=True, help="Generated path when the stage has no camera.")
+@click.option("--frames", type=int, help="Frames (default: one per time code, or 120).")
+@click.option("--size", callback=_size, default="1280x720", show_default=True, metavar="WxH")
+@click.option("--fov", type=float, default=60.0, show_default=True, metavar="DEG",
+              help="Vertical field of view of a generated path.")
+@click.option("--tolerance", type=float, default=0.125, show_default=True, metavar="DEG",
+              help="Translation error (parallax angle) that re-renders an impostor.")
+@click.option("--mode", type=click.Choice(MODES), default="dynamic", show_default=True)
+@click.option("--skybox", type=click.Path(file_okay=False), metavar="DIR",
+              help="Six faces px nx py ny pz nz (default: the procedural sky).")
+@click.option("--video/--no-video", default=True, show_default=True, help="Write flight.mp4.")
+@click.option("--check", is_flag=True, help="Also render direct; rms_vs_direct per frame.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing output.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON on stdout.")
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@_fail_cleanly
+def fly(input_path, out, camera, path_kind, frames, size, fov, tolerance, mode, skybox, video,
+        check, overwrite, as_json, quiet):
+    """Fly a camera through INPUT's clouds; frames, flight.mp4, flight.csv, report.json in OUT."""
+    _logging(0, quiet or as_json)
+    options = FlyOptions(mode=mode, frames=frames, size=size, fov=fov, tolerance=tolerance,
+                         camera=camera, path=path_kind, skybox=skybox, video=video, check=check)
+    report = fly_stage(input_path, out, options, overwrite=overwrite,
+                       show_progress=not (quiet or as_json))
+    _emit(report, as_json, quiet, _summary)

@@ -1,0 +1,159 @@
+"""`cloudbake fly`: read the stage, shade every cloud once, fly the camera, write the frames,
+the video, flight.csv and report.json (runtime spec; README, "Flying through the clouds")."""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake.atlas.images import srgb8, write_png
+from cloudbake.errors import CloudbakeError
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
+from cloudbake.fly.path import PATHS, generated_views
+from cloudbake.fly.quads import QuadDrawer
+from cloudbake.fly.render import MODES, FlyRenderer, FrameStats
+from cloudbake.fly.skybox import SkyboxDrawer
+from cloudbake.fly.video import VideoWriter
+from cloudbake.fly.view import FlyView
+from cloudbake.gl.context import renderer_info, shared_context
+from cloudbake.gl.target import FloatTarget
+from cloudbake.output import staged_directory, write_json
+from cloudbake.progress import ProgressBar
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.shade import shade
+from cloudbake.sky import procedural_faces, read_faces
+from cloudbake.usd.camera import camera_views
+from cloudbake.usd.read import read_stage
+
+DEFAULT_FRAMES = 120
+COLUMNS = ("frame", "time_code", "seconds", "updates", "screen_impostors", "split_impostors",
+           "culled", "texels_rendered")
+
+
+@dataclass(frozen=True)
+class FlyOptions:
+    """Everything `cloudbake fly` takes besides INPUT and OUT."""
+
+    mode: str = "dynamic"
+    frames: int | None = None  #: None: one per time code of the camera, else DEFAULT_FRAMES
+    size: tuple[int, int] = (1280, 720)
+    fov: float = 60.0  #: vertical, degrees, for a generated path
+    tolerance: float = DEFAULT_TOLERANCE_DEG
+    camera: str | None = None
+    path: str = "through"
+    skybox: str | None = None
+    video: bool = True
+    check: bool = False
+    model: ModelParams = field(default_factory=ModelParams)
+
+    def validate(self) -> None:
+        if self.mode not in MODES:
+            raise CloudbakeError(f"unknown mode {self.mode!r} (one of {', '.join(MODES)})")
+        if self.path not in PATHS:
+            raise CloudbakeError(f"unknown path {self.path!r} (one of {', '.join(PATHS)})")
+        if self.frames is not None and self.frames < 1:
+            raise CloudbakeError(f"--frames must be at least 1 (got {self.frames})")
+        if min(self.size) < 2 or not (0.0 < self.fov < 180.0) or not self.tolerance > 0.0:
+            raise CloudbakeError("--size needs both sides ≥ 2, --fov in (0, 180), "
+                                 "--tolerance > 0")
+
+
+def flight_views(input_path: str, bounds, options: FlyOptions) -> tuple[str, list, list[FlyView]]:
+    """(camera name, time codes, views): the stage's camera, else the generated path."""
+    width, height = options.size
+    found = camera_views(input_path, options.camera, options.frames, width, height)
+    if found is not None:
+        return found
+    frames = options.frames or DEFAULT_FRAMES
+    views = generated_views(options.path, bounds, frames, width, height, options.fov)
+    return f"path:{options.path}", [float(i) for i in range(frames)], views
+
+
+def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool = False,
+              show_progress: bool = False) -> dict:
+    """Fly through the stage's clouds; write OUT/frames, flight.mp4, flight.csv, report.json."""
+    options.validate()
+    scene = read_stage(input_path)
+    ctx = shared_context()
+    faces = read_faces(options.skybox) if options.skybox else procedural_faces()
+    lits = [shade(ctx, cloud, scene.lights, options.model).lit for cloud in scene.clouds]
+    width, height = options.size
+    renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model, width, height,
+                           options.tolerance)
+    camera, times, views = flight_views(input_path, renderer.bounds, options)
+    sky, final, quads = SkyboxDrawer(ctx, faces), FloatTarget(ctx, width, height), QuadDrawer(ctx)
+    bar = ProgressBar(len(views), "flying", show_progress)
+    try:
+        with staged_directory(out, overwrite=overwrite) as staging:
+            (staging / "frames").mkdir()
+            video = VideoWriter(staging / "flight.mp4", width, height) if options.video else None
+            rows = []
+            for index, (code, view) in enumerate(zip(times, views, strict=True)):
+                rows.append(_frame(renderer, view, options, index, code))
+                sky.draw(final.fbo, view)
+                quads.draw_screen(final.fbo, renderer.target.texture)
+                picture = final.read()
+                write_png(staging / "frames" / f"frame_{index:04d}.png", picture)
+                if video is not None:
+                    video.add(srgb8(picture[..., :3]))
+                bar(1)
+            if video is not None:
+                video.close()
+            _write_csv(staging / "flight.csv", rows, options.check)
+            report = _report(input_path, options, camera, rows, renderer, ctx)
+            write_json(staging / "report.json", report)
+    finally:
+        bar.close()
+        for thing in (sky, final, quads, renderer):
+            thing.release()
+    return dict(report, output=str(out))
+
+
+def _frame(renderer: FlyRenderer, view: FlyView, options: FlyOptions, index: int,
+           code: float) -> dict:
+    reference = None
+    if options.check:
+        renderer.render(view, "direct")
+        reference = renderer.read()
+    started = time.perf_counter()
+    stats: FrameStats = renderer.render(view, options.mode)
+    renderer.target.finish()
+    seconds = time.perf_counter() - started
+    row = {"frame": index, "time_code": code, "seconds": seconds, **stats.__dict__}
+    if reference is not None:
+        row["rms_vs_direct"] = float(np.sqrt(np.mean((renderer.read() - reference) ** 2)))
+    return row
+
+
+def _write_csv(path: Path, rows: list[dict], check: bool) -> None:
+    columns = COLUMNS + (("rms_vs_direct",) if check else ())
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(columns)
+        for row in rows:
+            writer.writerow([_cell(row[c]) for c in columns])
+
+
+def _cell(value) -> str:
+    return repr(value) if isinstance(value, float) else str(value)  # repr round-trips
+
+
+def _report(input_path: str, options: FlyOptions, camera: str, rows: list[dict],
+            renderer: FlyRenderer, ctx) -> dict:
+    totals = {k: int(sum(r[k] for r in rows)) for k in COLUMNS[3:]}
+    means = {k: float(np.mean([r[k] for r in rows])) for k in COLUMNS[2:]}
+    report = {
+        "input": str(input_path), "mode": options.mode, "camera": camera,
+        "tolerance_deg": options.tolerance, "frames": len(rows),
+        "size": list(options.size), "totals": totals, "means": means,
+        "texture_pool": {"made": renderer.pool.made, "peak_texels": renderer.pool.peak_texels},
+        "renderer": renderer_info(ctx),
+    }
+    if options.check:
+        errors = [r["rms_vs_direct"] for r in rows]
+        report["rms_vs_direct"] = {"mean": float(np.mean(errors)), "max": float(np.max(errors))}
+    return report
