@@ -27,6 +27,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.sky import procedural_faces, read_faces
 from cloudbake.usd.camera import camera_views
+from cloudbake.usd.objects import read_objects
 from cloudbake.usd.read import read_stage
 
 DEFAULT_FRAMES = 120
@@ -83,7 +84,7 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
     lits = [shade(ctx, cloud, scene.lights, options.model).lit for cloud in scene.clouds]
     width, height = options.size
     renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model, width, height,
-                           options.tolerance)
+                           options.tolerance, read_objects(input_path))
     camera, times, views = flight_views(input_path, renderer.bounds, options)
     sky, final, quads = SkyboxDrawer(ctx, faces), FloatTarget(ctx, width, height), QuadDrawer(ctx)
     bar = ProgressBar(len(views), "flying", show_progress)

@@ -1,10 +1,13 @@
 """The runtime's frame: every cloud drawn direct (the reference) or through its dynamic
-impostor, back to front, into one float RGBA target (runtime spec, "Drawing").
+impostor, back to front among the opaque objects, into one float RGBA target (runtime spec,
+"Drawing", "Screen impostor", "Split impostors").
 
 Each cloud is drawn by the bake's eye pass. So that the only difference between the two
 modes is the impostor, a cloud's particles face the eye → centre axis in both (the capture
 camera's image plane) and take the phase there; a screen impostor and the direct drawing of
-the cloud around the eye face the view's image plane.
+the cloud around the eye face the view's image plane. Clouds and the objects outside them are
+drawn in one back-to-front order (the eye pass blends without a depth test); a split cloud
+draws its back half, the objects it contains, then its front half.
 """
 
 from __future__ import annotations
@@ -14,18 +17,22 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from cloudbake.fly.impostor import Capture, is_screen_impostor
+from cloudbake.fly.impostor import is_screen_impostor
+from cloudbake.fly.objects import ObjectDrawer, split_passes
 from cloudbake.fly.pool import TexturePool
 from cloudbake.fly.quads import QuadDrawer, capture_basis, fitted_fov_deg, quad_corners
 from cloudbake.fly.schedule import CloudBounds, CloudStep, Schedule
 from cloudbake.fly.view import FlyView, sphere_visible
+from cloudbake.gl.context import release_framebuffer
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
+from cloudbake.usd.objects import SceneObject
 from cloudbake.views.camera import Camera
 
 MODES = ("dynamic", "direct")
+HALVES = ("back", "front")
 
 
 @dataclass(frozen=True)
@@ -46,55 +53,97 @@ def cloud_bounds(cloud: Cloud) -> CloudBounds:
     return CloudBounds(centre, radius, lo, hi)
 
 
-def facing_camera(view: FlyView, centre: np.ndarray, radius: float) -> Camera:
-    """The current camera in the cloud's frame, its billboards facing the eye → centre axis
-    (the view's image plane when the cloud is a screen impostor)."""
-    camera = view.camera(origin=centre)
-    distance = float(np.linalg.norm(centre - view.eye))
-    if is_screen_impostor(view, distance, radius) if distance > 0 else True:
+def facing_camera(view: FlyView, bounds: CloudBounds, origin: np.ndarray) -> Camera:
+    """The current camera in the frame at `origin`, its billboards facing the eye → centre
+    axis (the view's image plane when the cloud is a screen impostor)."""
+    camera = view.camera(origin=origin)
+    distance = float(np.linalg.norm(bounds.centre - view.eye))
+    if distance == 0.0 or is_screen_impostor(view, distance, bounds.radius):
         return camera
-    basis = capture_basis(view.eye, centre, view.basis()[1])
-    return Camera(camera.view_projection, basis, view.eye - centre)
+    basis = capture_basis(view.eye, bounds.centre, view.basis()[1])
+    return Camera(camera.view_projection, basis, view.eye - origin)
 
 
 class FlyRenderer:
-    """Eye passes, impostor textures and the frame target of one flight."""
+    """Eye passes, impostor textures, objects and the frame target of one flight."""
 
     def __init__(self, ctx: moderngl.Context, clouds: list[Cloud], lights: list[Light],
                  lits: list[np.ndarray], params: ModelParams, width: int, height: int,
-                 tolerance_deg: float):
+                 tolerance_deg: float, objects: list[SceneObject] | None = None):
         self.ctx = ctx
+        self.clouds, self.lits, self.lights, self.params = clouds, lits, lights, params
         self.passes = [EyePass(ctx, c, lights, lit, params)
                        for c, lit in zip(clouds, lits, strict=True)]
         self.bounds = [cloud_bounds(c) for c in clouds]
         self.schedule = Schedule(self.bounds, tolerance_deg)
         self.pool: TexturePool[FloatTarget] = TexturePool(lambda s: FloatTarget(ctx, s),
                                                           FloatTarget.release)
-        self.textures: list[FloatTarget | None] = [None] * len(clouds)
+        self.textures: list[dict[str, FloatTarget]] = [{} for _ in clouds]
         self.capture_up: dict[int, np.ndarray] = {}  #: the capture camera's up, per cloud
         self.target = FloatTarget(ctx, width, height)
+        self._depth = ctx.depth_renderbuffer((width, height))
+        self.fbo = ctx.framebuffer([self.target.texture], self._depth)
         self.quads = QuadDrawer(ctx)
+        self.objects = list(objects or [])
+        self._positions = np.array([o.position for o in self.objects]).reshape(-1, 3)
+        self.object_drawer = ObjectDrawer(ctx, self.objects, lights[0])
 
     def render(self, view: FlyView, mode: str) -> FrameStats:
-        self.target.clear()
+        self.fbo.use()
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         return self._direct(view) if mode == "direct" else self._dynamic(view)
 
     def read(self) -> np.ndarray:
         """The frame, premultiplied RGBA, (height, width, 4) float32, top row first."""
         return self.target.read()
 
+    def _contained(self, index: int) -> list[int]:
+        b = self.bounds[index]
+        inside = np.all((self._positions >= b.box_lo) & (self._positions <= b.box_hi), axis=1)
+        return [int(k) for k in np.flatnonzero(inside)]
+
+    def _painter_order(self, view: FlyView, clouds: list[int]) -> list[tuple[str, int]]:
+        """Clouds and the objects in none of them, farthest first."""
+        held = {k for i in clouds for k in self._contained(i)}
+        items = [("cloud", i, self.bounds[i].centre) for i in clouds]
+        items += [("object", k, self._positions[k]) for k in range(len(self.objects))
+                  if k not in held]
+        items.sort(key=lambda t: (-float(np.linalg.norm(t[2] - view.eye)), t[0], t[1]))
+        return [(kind, index) for kind, index, _ in items]
+
+    def _draw_objects(self, view: FlyView, indices: list[int]) -> None:
+        self.object_drawer.draw(self.fbo, indices, view.eye,
+                                view.camera(origin=view.eye).view_projection)
+
     def _direct(self, view: FlyView) -> FrameStats:
         seen = [i for i, b in enumerate(self.bounds) if sphere_visible(view, b.centre, b.radius)]
-        seen.sort(key=lambda i: (-float(np.linalg.norm(self.bounds[i].centre - view.eye)), i))
         viewport = (0, 0, *self.target.size)
-        for i in seen:
-            b = self.bounds[i]
-            self.passes[i].draw(facing_camera(view, b.centre, b.radius),
-                                [(self.target, viewport)])
-        return FrameStats(len(seen), 0, 0, len(self.bounds) - len(seen), 0)
+        splits = 0
+        for kind, i in self._painter_order(view, seen):
+            if kind == "object":
+                self._draw_objects(view, [i])
+                continue
+            b, held = self.bounds[i], self._contained(i)
+            if not held:
+                self.passes[i].draw(facing_camera(view, b, b.centre), [(self.fbo, viewport)])
+                continue
+            splits += 1
+            halves = self._split(i, view, held)
+            for half, objects in zip(halves, (held, []), strict=True):
+                if half is not None:
+                    half.draw(facing_camera(view, b, half.centre), [(self.fbo, viewport)])
+                    half.release()
+                self._draw_objects(view, objects)
+        return FrameStats(len(seen), 0, splits, len(self.bounds) - len(seen), 0)
+
+    def _split(self, index: int, view: FlyView, held: list[int]):
+        distances = np.linalg.norm(self._positions[held] - view.eye, axis=1)
+        point = self._positions[held[int(np.argmin(distances))]]
+        return split_passes(self.ctx, self.clouds[index], self.lits[index], self.lights,
+                            self.params, point, np.asarray(view.forward, dtype=float))
 
     def _dynamic(self, view: FlyView) -> FrameStats:
-        steps = self.schedule.step(view)
+        steps = self.schedule.step(view, self._positions)
         texels = 0
         for step in steps:
             if step.released:
@@ -102,56 +151,79 @@ class FlyRenderer:
             if step.visible and step.reason is not None:
                 texels += self._capture(view, step)
         to_eye = view.camera(origin=view.eye).view_projection
-        for step in (s for s in steps if s.visible):
-            self._composite(view, step, to_eye)
-        visible = [s for s in steps if s.visible]
+        by_index = {s.index: s for s in steps if s.visible}
+        for kind, i in self._painter_order(view, list(by_index)):
+            if kind == "object":
+                self._draw_objects(view, [i])
+            else:
+                self._composite(view, by_index[i], to_eye)
+        visible = list(by_index.values())
         return FrameStats(sum(s.reason is not None for s in visible),
                           sum(s.capture.screen for s in visible),
                           sum(s.split_point is not None for s in visible),
                           len(steps) - len(visible), texels)
 
-    def _texture(self, index: int, size: int) -> FloatTarget:
-        held = self.textures[index]
+    def _texture(self, index: int, half: str, size: int) -> FloatTarget:
+        held = self.textures[index].get(half)
         if held is not None and held.width != size:
-            self.pool.check_in(held)
+            self.pool.check_in(self.textures[index].pop(half))
             held = None
         if held is None:
-            held = self.textures[index] = self.pool.check_out(size)
+            held = self.textures[index][half] = self.pool.check_out(size)
         return held
 
-    def _give_back(self, index: int) -> None:
-        if self.textures[index] is not None:
-            self.pool.check_in(self.textures[index])
-            self.textures[index] = None
+    def _give_back(self, index: int, halves=HALVES) -> None:
+        for half in halves:
+            if half in self.textures[index]:
+                self.pool.check_in(self.textures[index].pop(half))
 
     def _capture(self, view: FlyView, step: CloudStep) -> int:
-        """Render the impostor of `step` into its pool texture (SkyWorks Update)."""
-        capture: Capture = step.capture
-        b = self.bounds[step.index]
-        texture = self._texture(step.index, capture.size)
-        texture.clear()
-        if capture.screen:  # the current camera, far plane near + 3R (runtime spec)
-            camera = view.camera(origin=b.centre, far=view.near + 3.0 * b.radius)
-        else:
-            distance = float(np.linalg.norm(b.centre - capture.eye))
-            camera = Camera.perspective(capture.eye - b.centre, np.zeros(3), view.basis()[1],
-                                        fitted_fov_deg(distance, b.radius), 1.0,
-                                        max(distance - b.radius, 1e-3 * b.radius),
-                                        distance + b.radius)
-        self.passes[step.index].draw(camera, [(texture, (0, 0, capture.size, capture.size))])
+        """Render the impostor of `step` into its pool texture(s) (SkyWorks Update)."""
+        capture, b, size = step.capture, self.bounds[step.index], step.capture.size
         self.capture_up[step.index] = view.basis()[1]
-        return capture.size * capture.size
+        if step.split_point is None:
+            self._give_back(step.index, ("front",))
+            parts = [("back", self.passes[step.index])]
+        else:
+            halves = split_passes(self.ctx, self.clouds[step.index], self.lits[step.index],
+                                  self.lights, self.params, step.split_point,
+                                  np.asarray(view.forward, dtype=float))
+            parts = list(zip(HALVES, halves, strict=True))
+        for half, eye_pass in parts:
+            texture = self._texture(step.index, half, size)
+            texture.clear()
+            if eye_pass is None:
+                continue
+            eye_pass.draw(self._capture_camera(view, capture, b, eye_pass.centre),
+                          [(texture, (0, 0, size, size))])
+            if eye_pass is not self.passes[step.index]:
+                eye_pass.release()
+        return size * size * len(parts)
+
+    def _capture_camera(self, view: FlyView, capture, b: CloudBounds,
+                        origin: np.ndarray) -> Camera:
+        if capture.screen:  # the current camera, far plane near + 3R (runtime spec)
+            return view.camera(origin=origin, far=view.near + 3.0 * b.radius)
+        distance = float(np.linalg.norm(b.centre - capture.eye))
+        return Camera.perspective(capture.eye - origin, b.centre - origin, view.basis()[1],
+                                  fitted_fov_deg(distance, b.radius), 1.0,
+                                  max(distance - b.radius, 1e-3 * b.radius),
+                                  distance + b.radius)
 
     def _composite(self, view: FlyView, step: CloudStep, to_eye: np.ndarray) -> None:
-        texture = self.textures[step.index]
-        if step.capture.screen:
-            self.quads.draw_screen(self.target.fbo, texture.texture)
-            return
-        b = self.bounds[step.index]
-        distance = float(np.linalg.norm(b.centre - step.capture.eye))
-        basis = capture_basis(step.capture.eye, b.centre, self.capture_up[step.index])
-        corners = quad_corners(b.centre - view.eye, basis, distance, b.radius)
-        self.quads.draw(self.target.fbo, texture.texture, corners, to_eye)
+        b, images = self.bounds[step.index], self.textures[step.index]
+        held = self._contained(step.index) if step.split_point is not None else []
+        for half, objects in zip(HALVES, (held, []), strict=True):
+            if half not in images:
+                pass
+            elif step.capture.screen:
+                self.quads.draw_screen(self.fbo, images[half].texture)
+            else:
+                distance = float(np.linalg.norm(b.centre - step.capture.eye))
+                basis = capture_basis(step.capture.eye, b.centre, self.capture_up[step.index])
+                corners = quad_corners(b.centre - view.eye, basis, distance, b.radius)
+                self.quads.draw(self.fbo, images[half].texture, corners, to_eye)
+            self._draw_objects(view, objects)
 
     def release(self) -> None:
         for index in range(len(self.textures)):
@@ -160,4 +232,6 @@ class FlyRenderer:
         for eye_pass in self.passes:
             eye_pass.release()
         self.quads.release()
+        self.object_drawer.release()
+        release_framebuffer(self.ctx, self.fbo, self._depth)
         self.target.release()
