@@ -273,12 +273,13 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @click.option("--counts", help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
 @click.option("--references", type=click.Path(file_okay=False),
               help="Cached path-traced references (default: the checkout's .cache/references).")
+@click.option("--flight", is_flag=True, help="Only the runtime's flight benchmark (cloudbake fly).")
 @_fail_cleanly
-def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references):
+def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references, flight):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     parsed = [int(c) for c in counts.split(",")] if counts else None
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, counts=parsed, references=references, echo=click.echo)
+              quick=quick, counts=parsed, references=references, echo=click.echo, flight=flight)
 
 
 from cloudbake.cli.fly import fly  # noqa: E402 - registers `fly` (its module needs the above)

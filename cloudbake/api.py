@@ -75,7 +75,8 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, quick: bool = False,
           counts: list[int] | None = None,
-          references: str | None = None, echo: Callable[[str], None] = print) -> dict:
+          references: str | None = None, echo: Callable[[str], None] = print,
+          flight: bool = False) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
     `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
@@ -85,7 +86,8 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, quick=quick, counts=counts, references=references, echo=echo)
+                          scale=scale, quick=quick, counts=counts, references=references, echo=echo,
+                          flight=flight)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

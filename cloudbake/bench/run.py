@@ -56,12 +56,14 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
                    accuracy: bool = False, scale: bool = False, quick: bool = False,
                    counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
-                   echo: Callable[[str], None] = print) -> dict:
+                   echo: Callable[[str], None] = print, flight: bool = False) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
 
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
     cached path-traced references (default: the source checkout's .cache/references).
     """
+    if flight:  # only on request: it renders 1280x720 frames for minutes
+        return {"flight": run_flight(folder_for(out), quick=quick, echo=echo)}
     everything = not (light_pass or bake or accuracy or scale)
     folder = Path(out) if out else None
     if folder:
@@ -98,3 +100,27 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
                                            echo=echo)
     return results
+
+
+def folder_for(out: str | None) -> Path | None:
+    folder = Path(out) if out else None
+    if folder:
+        folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def run_flight(folder: Path | None, *, quick: bool = False,
+               echo: Callable[[str], None] = print) -> dict:
+    """bench_flight's table to `echo`; flight.csv, flight_sweep.csv, flight.png in `folder`."""
+    from cloudbake.bench.flight import bench_flight, format_flight_table, write_flight_chart
+
+    result = (bench_flight(clouds=20, particles=300, frames=12, pool_clouds=500) if quick
+              else bench_flight())
+    echo(format_flight_table(result))
+    if folder:
+        _write_csv(folder / "flight.csv", result["modes"])
+        _write_csv(folder / "flight_sweep.csv", result["sweep"])
+        chart = write_flight_chart(result, folder / "flight.png")
+        echo(f"wrote {folder / 'flight.csv'}, {folder / 'flight_sweep.csv'}"
+             + (f", {chart}" if chart else " (no chart: matplotlib missing)"))
+    return result
