@@ -44,18 +44,21 @@ def _summary(report: dict) -> str:
 @click.option("--mode", type=click.Choice(MODES), default="dynamic", show_default=True)
 @click.option("--skybox", type=click.Path(file_okay=False), metavar="DIR",
               help="Six faces px nx py ny pz nz (default: the procedural sky).")
+@click.option("--bake", "bake_dir", type=click.Path(file_okay=False), metavar="DIR",
+              help="Atlas mode: a `cloudbake bake` output (default: bake into OUT/bake).")
 @click.option("--video/--no-video", default=True, show_default=True, help="Write flight.mp4.")
 @click.option("--check", is_flag=True, help="Also render direct; rms_vs_direct per frame.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing output.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON on stdout.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @_fail_cleanly
-def fly(input_path, out, camera, path_kind, frames, size, fov, tolerance, mode, skybox, video,
-        check, overwrite, as_json, quiet):
+def fly(input_path, out, camera, path_kind, frames, size, fov, tolerance, mode, skybox, bake_dir,
+        video, check, overwrite, as_json, quiet):
     """Fly a camera through INPUT's clouds; frames, flight.mp4, flight.csv, report.json in OUT."""
     _logging(0, quiet or as_json)
     options = FlyOptions(mode=mode, frames=frames, size=size, fov=fov, tolerance=tolerance,
-                         camera=camera, path=path_kind, skybox=skybox, video=video, check=check)
+                         camera=camera, path=path_kind, skybox=skybox, bake=bake_dir, video=video,
+                         check=check)
     report = fly_stage(input_path, out, options, overwrite=overwrite,
                        show_progress=not (quiet or as_json))
     _emit(report, as_json, quiet, _summary)

@@ -93,3 +93,15 @@ def test_frames_show_the_sky_behind_the_clouds(field, tmp_path):
     _fly(field, "-o", tmp_path / "s", "--frames", 1, "--size", "64x36", "--no-video")
     pixels = read_image(tmp_path / "s" / "frames" / "frame_0000.png")
     assert np.all(pixels[..., 3] == 1.0) and pixels[..., 2].mean() > 0.3  # opaque, blue-ish
+
+
+def test_atlas_mode_bakes_first_and_stays_near_direct(field, tmp_path):
+    out = tmp_path / "atlas"
+    result = _fly(field, "-o", out, "--frames", 2, "--size", "96x54", "--mode", "atlas",
+                  "--check", "--no-video", "--json")
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert (out / "bake" / "report.json").is_file()  # baked into OUT/bake
+    assert report["totals"]["updates"] == 0  # an atlas never re-renders
+    # Far clouds: the baked orthographic frames blend close to the perspective reference.
+    assert 0.0 < report["rms_vs_direct"]["mean"] < 0.03

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import csv
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from cloudbake.atlas.images import srgb8, write_png
 from cloudbake.errors import CloudbakeError
+from cloudbake.fly.atlas import AtlasDrawer
 from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
 from cloudbake.fly.path import PATHS, generated_views
 from cloudbake.fly.quads import QuadDrawer
@@ -31,6 +32,8 @@ from cloudbake.usd.objects import read_objects
 from cloudbake.usd.read import read_stage
 
 DEFAULT_FRAMES = 120
+#: The atlas size of the bake `--mode atlas` runs itself: bounds the GPU memory of many clouds.
+ATLAS_LIMIT = 2048
 COLUMNS = ("frame", "time_code", "seconds", "updates", "screen_impostors", "split_impostors",
            "culled", "texels_rendered")
 
@@ -47,6 +50,7 @@ class FlyOptions:
     camera: str | None = None
     path: str = "through"
     skybox: str | None = None
+    bake: str | None = None  #: atlas mode: a `cloudbake bake` output; None: bake into OUT/bake
     video: bool = True
     check: bool = False
     model: ModelParams = field(default_factory=ModelParams)
@@ -82,36 +86,62 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
     ctx = shared_context()
     faces = read_faces(options.skybox) if options.skybox else procedural_faces()
     lits = [shade(ctx, cloud, scene.lights, options.model).lit for cloud in scene.clouds]
-    width, height = options.size
-    renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model, width, height,
-                           options.tolerance, read_objects(input_path))
-    camera, times, views = flight_views(input_path, renderer.bounds, options)
-    sky, final, quads = SkyboxDrawer(ctx, faces), FloatTarget(ctx, width, height), QuadDrawer(ctx)
-    bar = ProgressBar(len(views), "flying", show_progress)
-    try:
-        with staged_directory(out, overwrite=overwrite) as staging:
-            (staging / "frames").mkdir()
-            video = VideoWriter(staging / "flight.mp4", width, height) if options.video else None
-            rows = []
-            for index, (code, view) in enumerate(zip(times, views, strict=True)):
-                rows.append(_frame(renderer, view, options, index, code))
-                sky.draw(final.fbo, view)
-                quads.draw_screen(final.fbo, renderer.target.texture)
-                picture = final.read()
-                write_png(staging / "frames" / f"frame_{index:04d}.png", picture)
-                if video is not None:
-                    video.add(srgb8(picture[..., :3]))
-                bar(1)
-            if video is not None:
-                video.close()
+    with staged_directory(out, overwrite=overwrite) as staging:
+        atlas = _atlas(ctx, input_path, scene, options, staging)
+        renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model,
+                               *options.size, options.tolerance, read_objects(input_path), atlas)
+        try:
+            camera, times, views = flight_views(input_path, renderer.bounds, options)
+            rows = _fly(ctx, renderer, faces, times, views, options, staging, show_progress)
             _write_csv(staging / "flight.csv", rows, options.check)
             report = _report(input_path, options, camera, rows, renderer, ctx)
             write_json(staging / "report.json", report)
+        finally:
+            renderer.release()
+    return dict(report, output=str(out))
+
+
+def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
+         staging: Path, show_progress: bool) -> list[dict]:
+    """Render every frame; write its PNG and add it to the video; the CSV rows."""
+    width, height = options.size
+    sky, final, quads = SkyboxDrawer(ctx, faces), FloatTarget(ctx, width, height), QuadDrawer(ctx)
+    bar = ProgressBar(len(views), "flying", show_progress)
+    (staging / "frames").mkdir()
+    video = VideoWriter(staging / "flight.mp4", width, height) if options.video else None
+    rows = []
+    try:
+        for index, (code, view) in enumerate(zip(times, views, strict=True)):
+            rows.append(_frame(renderer, view, options, index, code))
+            sky.draw(final.fbo, view)
+            quads.draw_screen(final.fbo, renderer.target.texture)
+            picture = final.read()
+            write_png(staging / "frames" / f"frame_{index:04d}.png", picture)
+            if video is not None:
+                video.add(srgb8(picture[..., :3]))
+            bar(1)
+        if video is not None:
+            video.close()
     finally:
         bar.close()
-        for thing in (sky, final, quads, renderer):
+        for thing in (sky, final, quads):
             thing.release()
-    return dict(report, output=str(out))
+    return rows
+
+
+def _atlas(ctx, input_path: str, scene, options: FlyOptions, staging: Path):
+    """The atlas drawer of `--mode atlas` (baking into OUT/bake first without --bake)."""
+    if options.mode != "atlas":
+        return None
+    folder = options.bake
+    if folder is None:
+        from cloudbake.bake import bake_stage
+        from cloudbake.config import BakeOptions
+
+        folder = staging / "bake"
+        bake_stage(input_path, str(folder), replace(BakeOptions(), max_atlas=ATLAS_LIMIT,
+                                                    model=options.model))
+    return AtlasDrawer(ctx, folder, scene.clouds)
 
 
 def _frame(renderer: FlyRenderer, view: FlyView, options: FlyOptions, index: int,

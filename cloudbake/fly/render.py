@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from cloudbake.fly.atlas import AtlasDrawer
 from cloudbake.fly.impostor import is_screen_impostor
 from cloudbake.fly.objects import ObjectDrawer, split_passes
 from cloudbake.fly.pool import TexturePool
@@ -31,7 +32,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.usd.objects import SceneObject
 from cloudbake.views.camera import Camera
 
-MODES = ("dynamic", "direct")
+MODES = ("dynamic", "direct", "atlas")
 HALVES = ("back", "front")
 
 
@@ -69,7 +70,8 @@ class FlyRenderer:
 
     def __init__(self, ctx: moderngl.Context, clouds: list[Cloud], lights: list[Light],
                  lits: list[np.ndarray], params: ModelParams, width: int, height: int,
-                 tolerance_deg: float, objects: list[SceneObject] | None = None):
+                 tolerance_deg: float, objects: list[SceneObject] | None = None,
+                 atlas: AtlasDrawer | None = None):
         self.ctx = ctx
         self.clouds, self.lits, self.lights, self.params = clouds, lits, lights, params
         self.passes = [EyePass(ctx, c, lights, lit, params)
@@ -87,10 +89,13 @@ class FlyRenderer:
         self.objects = list(objects or [])
         self._positions = np.array([o.position for o in self.objects]).reshape(-1, 3)
         self.object_drawer = ObjectDrawer(ctx, self.objects, lights[0])
+        self.atlas = atlas
 
     def render(self, view: FlyView, mode: str) -> FrameStats:
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        if mode == "atlas":
+            return self._atlas(view)
         return self._direct(view) if mode == "direct" else self._dynamic(view)
 
     def read(self) -> np.ndarray:
@@ -135,6 +140,18 @@ class FlyRenderer:
                     half.release()
                 self._draw_objects(view, objects)
         return FrameStats(len(seen), 0, splits, len(self.bounds) - len(seen), 0)
+
+    def _atlas(self, view: FlyView) -> FrameStats:
+        """Baked impostors: no update, no screen or split impostor (what an engine does)."""
+        seen = [i for i, b in enumerate(self.bounds) if sphere_visible(view, b.centre, b.radius)]
+        to_eye = view.camera(origin=view.eye).view_projection
+        for kind, i in self._painter_order(view, seen):
+            if kind == "object":
+                self._draw_objects(view, [i])
+            else:
+                self.atlas.draw(self.fbo, i, view.eye, to_eye)
+                self._draw_objects(view, self._contained(i))
+        return FrameStats(0, 0, 0, len(self.bounds) - len(seen), 0)
 
     def _split(self, index: int, view: FlyView, held: list[int]):
         distances = np.linalg.norm(self._positions[held] - view.eye, axis=1)
@@ -233,5 +250,7 @@ class FlyRenderer:
             eye_pass.release()
         self.quads.release()
         self.object_drawer.release()
+        if self.atlas is not None:
+            self.atlas.release()
         release_framebuffer(self.ctx, self.fbo, self._depth)
         self.target.release()

@@ -1,0 +1,86 @@
+"""`--mode atlas`: each cloud drawn from its baked atlas with the runtime's 3-frame blend, as
+a game engine draws it (atlas/runtime.py is the numpy version of the same lookup)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from cloudbake.atlas.images import read_image
+from cloudbake.atlas.runtime import frame_rects, layout_from_manifest
+from cloudbake.errors import CloudbakeError
+from cloudbake.fly.quads import UVS
+from cloudbake.gl.shaders import load_shader
+from cloudbake.scene import Cloud
+from cloudbake.views.camera import frame_up, view_basis
+
+
+class BakedCloud:
+    """One cloud's atlas texture, layout and frame rectangles."""
+
+    def __init__(self, ctx: moderngl.Context, folder: Path):
+        manifest_path = folder / "atlas.json"
+        if not (manifest_path.is_file() and (folder / "atlas.exr").is_file()):
+            raise CloudbakeError("no atlas.json and atlas.exr here (a `cloudbake bake` output "
+                                 "folder holds one per cloud)", file=str(folder))
+        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+        self.layout = layout_from_manifest(manifest)
+        self.rects = frame_rects(manifest)
+        bounds = manifest["cloudbake"]["bounds"]
+        self.centre, self.radius = np.array(bounds["centre"]), float(bounds["radius"])
+        pixels = read_image(folder / "atlas.exr")  # linear, premultiplied
+        self.size = (pixels.shape[1], pixels.shape[0])
+        # Row 0 (the top) first: texture t = 0 is the atlas's top row, as the rects count.
+        self.texture = ctx.texture(self.size, 4, pixels.astype("f2").tobytes(), dtype="f2")
+        self.texture.filter = moderngl.LINEAR, moderngl.LINEAR
+
+    def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(3, 4) rects, (3,) weights and the quad's basis for a viewer at `eye`."""
+        direction = eye - self.centre
+        direction = direction / np.linalg.norm(direction)
+        nodes, weights = self.layout.blend_frames(direction[None])
+        rects = np.array([self.rects[(int(row), int(col))] for col, row in nodes[0]], float)
+        return rects, weights[0], view_basis(direction, frame_up(direction))
+
+
+class AtlasDrawer:
+    """Every cloud's baked atlas, drawn as a camera-facing quad 2R across through its centre."""
+
+    def __init__(self, ctx: moderngl.Context, bake_dir: str | Path, clouds: list[Cloud]):
+        self.ctx = ctx
+        folder = Path(bake_dir)
+        self.baked = [BakedCloud(ctx, folder / cloud.name) for cloud in clouds]
+        self.program = ctx.program(vertex_shader=load_shader(__file__, "quad.vert.glsl"),
+                                   fragment_shader=load_shader(__file__, "atlas.frag.glsl"))
+        self.buffer = ctx.buffer(reserve=4 * 5 * 4)
+        self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
+
+    def draw(self, fbo: moderngl.Framebuffer, index: int, eye: np.ndarray,
+             view_projection: np.ndarray) -> None:
+        baked = self.baked[index]
+        rects, weights, basis = baked.blend(eye)
+        right, up = basis[0] * baked.radius, basis[1] * baked.radius
+        c = baked.centre - eye
+        corners = np.array([c - right - up, c + right - up, c - right + up, c + right + up])
+        self.buffer.write(np.hstack([corners, UVS]).astype("f4").tobytes())
+        self.program["view_projection"].write(view_projection.T.astype("f4").tobytes())
+        self.program["rects"].write(rects.astype("f4").tobytes())
+        self.program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
+        self.program["atlas_size"].value = tuple(float(s) for s in baked.size)
+        fbo.use()
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        baked.texture.use(0)
+        self.program["atlas"].value = 0
+        self.vao.render(moderngl.TRIANGLE_STRIP)
+
+    def release(self) -> None:
+        for baked in self.baked:
+            baked.texture.release()
+        self.vao.release()
+        self.buffer.release()
+        self.program.release()
