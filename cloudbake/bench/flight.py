@@ -4,14 +4,19 @@ texture pool's memory on a large field (runtime spec; README, "Flying through th
 
 from __future__ import annotations
 
+import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from cloudbake.fly.path import generated_views
-from cloudbake.fly.render import MODES, FlyRenderer, FrameStats
+from cloudbake.fly.atlas import AtlasDrawer
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
+from cloudbake.fly.path import NEAR_FRACTION, generated_views
+from cloudbake.fly.render import FlyRenderer, FrameStats
+from cloudbake.fly.view import FlyView
 from cloudbake.generate import cumulus_arrays, sun
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.scene import Cloud
@@ -35,53 +40,102 @@ def flight_field(count: int, particles: int, seed: int = 7) -> list[Cloud]:
     return clouds
 
 
-def _renderers(ctx, clouds, lits, tolerances, size):
-    params = ModelParams()
-    return [FlyRenderer(ctx, clouds, [sun()], lits, params, *size, t) for t in tolerances]
+def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float) -> list[FlyView]:
+    """A level flight at `step_m` metres per frame (8 m: 240 m/s at 30 frames/s) along +x
+    through the largest cloud's centre, reached at the middle frame."""
+    biggest = max(bounds, key=lambda b: b.radius)
+    near = NEAR_FRACTION * min(b.radius for b in bounds)
+    offsets = (np.arange(frames) - (frames - 1) / 2) * step_m
+    return [FlyView(biggest.centre + np.array([x, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
+                    np.array([0.0, 1.0, 0.0]), 60.0, *size, near, 1e5) for x in offsets]
 
 
-def bench_flight(*, clouds: int = 24, particles: int = 800, frames: int = 48,
-                 size: tuple[int, int] = SIZE, sweep=SWEEP_DEG, pool_clouds: int = 500,
-                 echo: Callable[[str], None] = print) -> dict:
-    """Rows per mode and per swept tolerance, and the pool's figures on `pool_clouds`."""
+def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
+    from cloudbake.bake import bake_stage
+    from cloudbake.config import BakeOptions
+    from cloudbake.usd.write import write_points_stage
+
+    write_points_stage(folder / "field.usda", field, [sun()])
+    options = replace(BakeOptions(), frames=12, max_atlas=2048, format=("exr",))
+    bake_stage(str(folder / "field.usda"), str(folder / "bake"), options)
+    return AtlasDrawer(ctx, folder / "bake", field)
+
+
+def bench_flight(*, clouds: int = 24, particles: int = 800, frames: int = 96,
+                 step_m: float = 8.0, size: tuple[int, int] = SIZE, sweep=SWEEP_DEG,
+                 pool_clouds: int = 500, echo: Callable[[str], None] = print) -> dict:
+    """Rows per mode and per swept tolerance, the pop on screen-impostor frames, and the
+    pool's figures on `pool_clouds` clouds."""
     ctx = shared_context()
     field = flight_field(clouds, particles)
-    lits = [shade(ctx, c, [sun()], ModelParams()).lit for c in field]
-    tolerances = sorted(set(sweep) | {0.125})
-    dynamic = _renderers(ctx, field, lits, tolerances, size)
-    views = generated_views("through", dynamic[0].bounds, frames, *size, 60.0)
-    seconds = {"direct": [], **{t: [] for t in tolerances}}
-    errors = {t: [] for t in tolerances}
-    updates = {t: 0 for t in tolerances}
+    params = ModelParams()
+    lits = [shade(ctx, c, [sun()], params).lit for c in field]
+    tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
+    with tempfile.TemporaryDirectory() as tmp:
+        renderers = {t: FlyRenderer(ctx, field, [sun()], lits, params, *size, t)
+                     for t in tolerances}
+        renderers["atlas"] = FlyRenderer(ctx, field, [sun()], lits, params, *size,
+                                         DEFAULT_TOLERANCE_DEG, atlas=_baked(ctx, field, Path(tmp)))
+    reference_renderer = renderers[DEFAULT_TOLERANCE_DEG]
+    views = flight_views(reference_renderer.bounds, frames, size, step_m)
+    runs = {key: _Run() for key in ["direct", *renderers]}
+    previous: dict = {}
     for view in views:
-        reference, spent, _ = _timed(dynamic[0], view, "direct")
-        seconds["direct"].append(spent)
-        for tolerance, renderer in zip(tolerances, dynamic, strict=True):
-            image, spent, stats = _timed(renderer, view, "dynamic")
-            seconds[tolerance].append(spent)
-            errors[tolerance].append(float(np.sqrt(np.mean((image - reference) ** 2))))
-            updates[tolerance] += stats.updates
-    for renderer in dynamic:
+        reference, spent, _ = _timed(reference_renderer, view, "direct")
+        runs["direct"].add(spent, 0.0, None, reference, None, None)
+        for key, renderer in renderers.items():
+            image, spent, stats = _timed(renderer, view, "atlas" if key == "atlas" else "dynamic")
+            runs[key].add(spent, _rms(image, reference), stats, image, previous.get(key),
+                          previous.get("direct"), reference)
+            previous[key] = image
+        previous["direct"] = reference
+    for renderer in renderers.values():
         renderer.release()
-    direct_s = float(np.mean(seconds["direct"]))
-    modes = [{"mode": "direct", "tolerance_deg": "", "seconds_per_frame": direct_s,
-              "speedup_vs_direct": 1.0, "mean_rms_vs_direct": 0.0, "max_rms_vs_direct": 0.0,
-              "updates": ""}]
-    sweep_rows = []
-    for t in tolerances:
-        row = {"mode": "dynamic", "tolerance_deg": t,
-               "seconds_per_frame": float(np.mean(seconds[t])),
-               "speedup_vs_direct": direct_s / float(np.mean(seconds[t])),
-               "mean_rms_vs_direct": float(np.mean(errors[t])),
-               "max_rms_vs_direct": float(np.max(errors[t])), "updates": updates[t]}
-        sweep_rows.append(row)
-        if t == 0.125:
-            modes.append(row)
-    pool = bench_pool(pool_clouds, size)
-    return {"modes": modes, "sweep": sweep_rows, "pool": pool,
+    direct_s = runs["direct"].seconds_per_frame
+    modes = [runs["direct"].row("direct", "", direct_s),
+             runs[DEFAULT_TOLERANCE_DEG].row("dynamic", DEFAULT_TOLERANCE_DEG, direct_s),
+             runs["atlas"].row("atlas", "", direct_s)]
+    sweep_rows = [runs[t].row("dynamic", t, direct_s) for t in tolerances]
+    return {"modes": modes, "sweep": sweep_rows, "pool": bench_pool(pool_clouds, size),
             "renderer": renderer_info(ctx)["renderer"], "frames": frames, "clouds": clouds,
-            "particles_per_cloud": particles, "size": list(size),
-            "not_measured": [m for m in ("atlas",) if m not in MODES]}
+            "particles_per_cloud": particles, "size": list(size), "step_m": step_m}
+
+
+def _rms(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((a - b) ** 2)))
+
+
+class _Run:
+    """One mode's figures over the flight."""
+
+    def __init__(self):
+        self.seconds, self.errors, self.updates, self.screen_frames = [], [], 0, 0
+        self.pop = 0.0  #: max over frames of (its frame-to-frame change − direct's)
+        self.screen_error = 0.0  #: max rms on frames with a screen impostor
+
+    def add(self, seconds, error, stats, image, before, direct_before, direct=None):
+        self.seconds.append(seconds)
+        self.errors.append(error)
+        if stats is not None:
+            self.updates += stats.updates
+            if stats.screen_impostors:
+                self.screen_frames += 1
+                self.screen_error = max(self.screen_error, error)
+        if before is not None and direct_before is not None and direct is not None:
+            self.pop = max(self.pop, _rms(image, before) - _rms(direct, direct_before))
+
+    @property
+    def seconds_per_frame(self) -> float:
+        return float(np.mean(self.seconds))
+
+    def row(self, mode: str, tolerance, direct_s: float) -> dict:
+        return {"mode": mode, "tolerance_deg": tolerance,
+                "seconds_per_frame": self.seconds_per_frame,
+                "speedup_vs_direct": direct_s / self.seconds_per_frame,
+                "mean_rms_vs_direct": float(np.mean(self.errors)),
+                "max_rms_vs_direct": float(np.max(self.errors)), "updates": self.updates,
+                "screen_frames": self.screen_frames, "screen_max_rms": self.screen_error,
+                "pop": self.pop}
 
 
 def _timed(renderer: FlyRenderer, view, mode: str) -> tuple[np.ndarray, float, FrameStats]:
@@ -116,7 +170,7 @@ def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
 def format_flight_table(result: dict) -> str:
     lines = [f"flight: {result['clouds']} clouds × {result['particles_per_cloud']} particles, "
              f"{result['frames']} frames at {result['size'][0]}x{result['size'][1]} on "
-             f"{result['renderer']} (ratios within this run)",
+             f"{result['renderer']}, {result['step_m']:g} m per frame (ratios within this run)",
              f"{'mode':8} {'tol°':>7} {'s/frame':>9} {'speedup':>8} {'mean rms':>9} "
              f"{'max rms':>9} {'updates':>8}"]
     for row in result["modes"] + [dict(r, mode="sweep") for r in result["sweep"]]:
@@ -128,7 +182,10 @@ def format_flight_table(result: dict) -> str:
     lines.append(f"pool on {pool['clouds']} clouds: {pool['textures_made']} textures made, "
                  f"peak {pool['peak_mib']:.1f} MiB (one screen/2 texture each: "
                  f"{pool['unpooled_mib']:.0f} MiB)")
-    lines.append("not measured: " + ", ".join(result["not_measured"]))
+    lines.append(f"pass-through: pop (frame-to-frame change beyond direct's) dynamic "
+                 f"{result['modes'][1]['pop']:.5f}, atlas {result['modes'][2]['pop']:.5f}; "
+                 f"max rms on {result['modes'][1]['screen_frames']} screen-impostor frames "
+                 f"{result['modes'][1]['screen_max_rms']:.5f}")
     return "\n".join(lines)
 
 

@@ -114,7 +114,7 @@ def run_flight(folder: Path | None, *, quick: bool = False,
     """bench_flight's table to `echo`; flight.csv, flight_sweep.csv, flight.png in `folder`."""
     from cloudbake.bench.flight import bench_flight, format_flight_table, write_flight_chart
 
-    result = (bench_flight(clouds=20, particles=300, frames=12, pool_clouds=500) if quick
+    result = (bench_flight(clouds=20, particles=200, frames=40, step_m=16.0) if quick
               else bench_flight())
     echo(format_flight_table(result))
     if folder:

@@ -35,7 +35,10 @@ class BakedCloud:
         self.size = (pixels.shape[1], pixels.shape[0])
         # Row 0 (the top) first: texture t = 0 is the atlas's top row, as the rects count.
         self.texture = ctx.texture(self.size, 4, pixels.astype("f2").tobytes(), dtype="f2")
-        self.texture.filter = moderngl.LINEAR, moderngl.LINEAR
+        # The bake's gutters keep `mip_levels` levels free of neighbours' texels (atlas/layout).
+        levels = int(manifest["cloudbake"]["tile"]["mip_levels"])
+        self.texture.build_mipmaps(0, max(levels - 1, 0))
+        self.texture.filter = moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR
 
     def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(3, 4) rects, (3,) weights and the quad's basis for a viewer at `eye`."""
