@@ -47,14 +47,15 @@ def test_fly_writes_frames_video_csv_and_report(field, tmp_path):
         assert sum(1 for _ in video.decode(stream)) == 6
 
 
-def test_same_input_same_frames(field, tmp_path):
+def test_same_input_same_frames_and_video(field, tmp_path):
     for name in ("a", "b"):
-        assert _fly(field, "-o", tmp_path / name, "--frames", 3, "--size", "64x36",
-                    "--no-video").exit_code == 0
-    for i in range(3):
-        name = f"frames/frame_{i:04d}.png"
+        assert _fly(field, "-o", tmp_path / name, "--frames", 3, "--size", "64x36"
+                    ).exit_code == 0
+    for name in [f"frames/frame_{i:04d}.png" for i in range(3)] + ["flight.mp4"]:
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
-    assert not (tmp_path / "a" / "flight.mp4").exists()
+    assert _fly(field, "-o", tmp_path / "c", "--frames", 1, "--size", "64x36",
+                "--no-video").exit_code == 0
+    assert not (tmp_path / "c" / "flight.mp4").exists()
 
 
 def test_direct_mode_is_its_own_reference(field, tmp_path):

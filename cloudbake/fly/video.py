@@ -35,6 +35,9 @@ class VideoWriter:
 
     def add(self, rgb8: np.ndarray) -> None:
         frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb8), format="rgb24")
+        # A frame that owns its pixels: the encoder's look-ahead holds frames past this call,
+        # and one made from the array alone was seen reading it after it was freed.
+        frame = frame.reformat(format="yuv420p")
         for packet in self._stream.encode(frame):
             self._container.mux(packet)
 
