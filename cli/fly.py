@@ -35,11 +35,14 @@ def _summary(report: dict) -> str:
 @click.option("--camera", metavar="PRIM", help="UsdGeom.Camera to fly (default: the first).")
 @click.option("--path", "path_kind", type=click.Choice(PATHS), default="through",
               show_default=True, help="Generated path when the stage has no camera.")
-@click.option("--frames", type=int, help="Frames (default: one per time code, or 120).")
+@click.option("--frames", type=click.IntRange(min=1),
+              help="Frames (default: one per time code, or 120).")
 @click.option("--size", callback=_size, default="1280x720", show_default=True, metavar="WxH")
-@click.option("--fov", type=float, default=60.0, show_default=True, metavar="DEG",
+@click.option("--fov", type=click.FloatRange(0.0, 180.0, min_open=True, max_open=True),
+              default=60.0, show_default=True, metavar="DEG",
               help="Vertical field of view of a generated path.")
-@click.option("--tolerance", type=float, default=0.125, show_default=True, metavar="DEG",
+@click.option("--tolerance", type=click.FloatRange(0.0, min_open=True), default=0.125,
+              show_default=True, metavar="DEG",
               help="Translation error (parallax angle) that re-renders an impostor.")
 @click.option("--mode", type=click.Choice(MODES), default="dynamic", show_default=True)
 @click.option("--skybox", type=click.Path(file_okay=False), metavar="DIR",

@@ -78,7 +78,8 @@ def test_a_bad_camera_prim_names_it(field, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.parametrize("args", [["--size", "big"], ["--mode", "fast"]])
+@pytest.mark.parametrize("args", [["--size", "big"], ["--mode", "fast"], ["--frames", "0"],
+                                  ["--tolerance", "0"]])
 def test_usage_errors_exit_2(field, tmp_path, args):
     result = CliRunner().invoke(cli, ["fly", str(field), "-o", str(tmp_path / "o"), *args])
     assert result.exit_code == 2
@@ -106,3 +107,25 @@ def test_atlas_mode_bakes_first_and_stays_near_direct(field, tmp_path):
     assert report["totals"]["updates"] == 0  # an atlas never re-renders
     # Far clouds: the baked orthographic frames blend close to the perspective reference.
     assert 0.0 < report["rms_vs_direct"]["mean"] < 0.03
+
+
+def test_a_skybox_missing_a_face_is_a_clear_error(field, tmp_path):
+    from cloudbake.sky import procedural_faces, write_faces
+
+    write_faces(tmp_path / "sky", procedural_faces(8))
+    (tmp_path / "sky" / "py.tga").unlink()
+    result = CliRunner().invoke(cli, ["fly", str(field), "-o", str(tmp_path / "o"),
+                                      "--skybox", str(tmp_path / "sky"), "--frames", "1"])
+    assert result.exit_code == 1 and "'py'" in result.output and "sky" in result.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_given_skybox_is_drawn(field, tmp_path):
+    from cloudbake.sky import FACES, write_faces
+
+    write_faces(tmp_path / "sky", {f: np.full((8, 8, 3), 0.5, np.float32) for f in FACES})
+    _fly(field, "-o", tmp_path / "s", "--frames", 1, "--size", "64x36", "--no-video",
+         "--skybox", tmp_path / "sky")
+    pixels = read_image(tmp_path / "s" / "frames" / "frame_0000.png")
+    grey = np.rint(0.5 * 255) / 255  # the face value, through decode and encode
+    assert np.mean(np.all(np.abs(pixels[..., :3] - grey) < 1.5 / 255, axis=-1)) > 0.5
