@@ -25,15 +25,18 @@ from cloudbake.shading.shade import shade
 
 SWEEP_DEG = (0.03, 0.0625, 0.125, 0.25, 0.5, 1.0, 2.0)
 SIZE = (1280, 720)
+OFF_CENTRE = 0.2
 
 
-def flight_field(count: int, particles: int, seed: int = 7) -> list[Cloud]:
-    """`count` cumulus of `particles` each, 150–400 m across, on a jittered grid 600 m apart."""
+def flight_field(count: int, particles: int, seed: int = 7,
+                 spacing: float = 1000.0) -> list[Cloud]:
+    """`count` cumulus of `particles` each, 150–400 m across, on a jittered grid `spacing` m
+    apart (a flight simulator's sky: clouds a kilometre or so apart)."""
     rng = np.random.default_rng(seed)
     side = int(np.ceil(np.sqrt(count)))
     clouds = []
     for i in range(count):
-        centre = (np.array([i % side, i // side], dtype=float) - (side - 1) / 2) * 600.0
+        centre = (np.array([i % side, i // side], dtype=float) - (side - 1) / 2) * spacing
         centre += rng.uniform(-120.0, 120.0, 2)
         positions, radii = cumulus_arrays(rng, particles, float(rng.uniform(150, 400)), centre)
         clouds.append(Cloud.from_arrays(f"c{i:03d}", positions, radii, path=f"/World/c{i:03d}"))
@@ -42,11 +45,14 @@ def flight_field(count: int, particles: int, seed: int = 7) -> list[Cloud]:
 
 def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float) -> list[FlyView]:
     """A level flight at `step_m` metres per frame (8 m: 240 m/s at 30 frames/s) along +x
-    through the largest cloud's centre, reached at the middle frame."""
+    through the largest cloud, OFF_CENTRE of its radius to the side of its centre (dead on
+    the centre the parallax metric sees no error at all: near and far points stay in line),
+    passing its centre at the middle frame."""
     biggest = max(bounds, key=lambda b: b.radius)
     near = NEAR_FRACTION * min(b.radius for b in bounds)
     offsets = (np.arange(frames) - (frames - 1) / 2) * step_m
-    return [FlyView(biggest.centre + np.array([x, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
+    side = np.array([0.0, 0.0, OFF_CENTRE * biggest.radius])
+    return [FlyView(biggest.centre + side + np.array([x, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
                     np.array([0.0, 1.0, 0.0]), 60.0, *size, near, 1e5) for x in offsets]
 
 
@@ -61,13 +67,14 @@ def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
     return AtlasDrawer(ctx, folder / "bake", field)
 
 
-def bench_flight(*, clouds: int = 24, particles: int = 800, frames: int = 96,
-                 step_m: float = 8.0, size: tuple[int, int] = SIZE, sweep=SWEEP_DEG,
-                 pool_clouds: int = 500, echo: Callable[[str], None] = print) -> dict:
+def bench_flight(*, clouds: int = 24, particles: int = 2000, frames: int = 96,
+                 step_m: float = 8.0, spacing: float = 1000.0, size: tuple[int, int] = SIZE,
+                 sweep=SWEEP_DEG, pool_clouds: int = 500,
+                 echo: Callable[[str], None] = print) -> dict:
     """Rows per mode and per swept tolerance, the pop on screen-impostor frames, and the
     pool's figures on `pool_clouds` clouds."""
     ctx = shared_context()
-    field = flight_field(clouds, particles)
+    field = flight_field(clouds, particles, spacing=spacing)
     params = ModelParams()
     lits = [shade(ctx, c, [sun()], params).lit for c in field]
     tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
@@ -98,7 +105,8 @@ def bench_flight(*, clouds: int = 24, particles: int = 800, frames: int = 96,
     sweep_rows = [runs[t].row("dynamic", t, direct_s) for t in tolerances]
     return {"modes": modes, "sweep": sweep_rows, "pool": bench_pool(pool_clouds, size),
             "renderer": renderer_info(ctx)["renderer"], "frames": frames, "clouds": clouds,
-            "particles_per_cloud": particles, "size": list(size), "step_m": step_m}
+            "particles_per_cloud": particles, "size": list(size), "step_m": step_m,
+            "spacing_m": spacing}
 
 
 def _rms(a: np.ndarray, b: np.ndarray) -> float:
@@ -170,7 +178,8 @@ def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
 def format_flight_table(result: dict) -> str:
     lines = [f"flight: {result['clouds']} clouds × {result['particles_per_cloud']} particles, "
              f"{result['frames']} frames at {result['size'][0]}x{result['size'][1]} on "
-             f"{result['renderer']}, {result['step_m']:g} m per frame (ratios within this run)",
+             f"{result['renderer']}, {result['spacing_m']:g} m apart, {result['step_m']:g} m per "
+             "frame (ratios within this run)",
              f"{'mode':8} {'tol°':>7} {'s/frame':>9} {'speedup':>8} {'mean rms':>9} "
              f"{'max rms':>9} {'updates':>8}"]
     for row in result["modes"] + [dict(r, mode="sweep") for r in result["sweep"]]:

@@ -7,6 +7,7 @@ about the eye through the near plane's corners.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -61,9 +62,13 @@ class FlyView:
         """max(width, height) in pixels: the resolution rule's `screen`."""
         return max(self.width, self.height)
 
-    def basis(self) -> np.ndarray:
-        """Rows right, up, back (back = −forward)."""
+    @functools.cached_property
+    def _basis(self) -> np.ndarray:
         return view_basis(-np.asarray(self.forward, dtype=np.float64), self.up)
+
+    def basis(self) -> np.ndarray:
+        """Rows right, up, back (back = −forward); computed once per view."""
+        return self._basis
 
     def camera(self, origin: np.ndarray | None = None, far: float | None = None) -> Camera:
         """The eye pass's perspective Camera; `origin` is subtracted from the eye (a cloud's
