@@ -44,7 +44,7 @@ def flight_field(count: int, particles: int, seed: int = 7,
 
 
 def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float) -> list[FlyView]:
-    """A level flight at `step_m` metres per frame (8 m: 240 m/s at 30 frames/s) along +x
+    """A level flight at `step_m` metres per frame (12 m: 360 m/s at 30 frames/s) along +x
     through the largest cloud, OFF_CENTRE of its radius to the side of its centre (dead on
     the centre the parallax metric sees no error at all: near and far points stay in line),
     passing its centre at the middle frame."""
@@ -67,8 +67,8 @@ def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
     return AtlasDrawer(ctx, folder / "bake", field)
 
 
-def bench_flight(*, clouds: int = 24, particles: int = 2000, frames: int = 96,
-                 step_m: float = 8.0, spacing: float = 1000.0, size: tuple[int, int] = SIZE,
+def bench_flight(*, clouds: int = 24, particles: int = 2000, frames: int = 192,
+                 step_m: float = 12.0, spacing: float = 1000.0, size: tuple[int, int] = SIZE,
                  sweep=SWEEP_DEG, pool_clouds: int = 500,
                  echo: Callable[[str], None] = print) -> dict:
     """Rows per mode and per swept tolerance, the pop on screen-impostor frames, and the

@@ -83,17 +83,19 @@ class FlyRenderer:
         self.textures: list[dict[str, FloatTarget]] = [{} for _ in clouds]
         self.capture_up: dict[int, np.ndarray] = {}  #: the capture camera's up, per cloud
         self.target = FloatTarget(ctx, width, height)
-        self._depth = ctx.depth_renderbuffer((width, height))
-        self.fbo = ctx.framebuffer([self.target.texture], self._depth)
-        self.quads = QuadDrawer(ctx)
         self.objects = list(objects or [])
+        # A depth buffer only for objects: clearing one costs more than the colour (llvmpipe).
+        self._depth = ctx.depth_renderbuffer((width, height)) if self.objects else None
+        self.fbo = (ctx.framebuffer([self.target.texture], self._depth) if self.objects
+                    else self.target.fbo)
+        self.quads = QuadDrawer(ctx)
         self._positions = np.array([o.position for o in self.objects]).reshape(-1, 3)
         self.object_drawer = ObjectDrawer(ctx, self.objects, lights[0])
         self.atlas = atlas
 
     def render(self, view: FlyView, mode: str) -> FrameStats:
         self.fbo.use()
-        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)  # (no depth attached: colour only)
         if mode == "atlas":
             return self._atlas(view)
         return self._direct(view) if mode == "direct" else self._dynamic(view)
@@ -252,5 +254,6 @@ class FlyRenderer:
         self.object_drawer.release()
         if self.atlas is not None:
             self.atlas.release()
-        release_framebuffer(self.ctx, self.fbo, self._depth)
+        if self._depth is not None:
+            release_framebuffer(self.ctx, self.fbo, self._depth)
         self.target.release()
