@@ -214,8 +214,12 @@ def write_flight_chart(result: dict, path: Path) -> Path | None:
     for r in rows:
         ax.annotate(f"{r['tolerance_deg']:g}°", (r["seconds_per_frame"],
                                                  r["mean_rms_vs_direct"]), fontsize=8)
+    atlas = result["modes"][2]
+    ax.plot([atlas["seconds_per_frame"]], [atlas["mean_rms_vs_direct"]], "s", color="tab:red",
+            label="atlas (mean rms)")
     ax.axvline(result["modes"][0]["seconds_per_frame"], color="grey", ls="--", label="direct")
     ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel("seconds per frame")
     ax.set_ylabel("rms vs direct (premultiplied RGBA)")
     ax.set_title(f"flight, {result['clouds']} clouds, {result['size'][0]}x{result['size'][1]}",
