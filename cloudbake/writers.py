@@ -3,13 +3,17 @@
 A writer is an independent job: it takes what it needs (a CloudResult and the options), writes
 its files into the staging folder and returns the facts the report records (possibly none).
 Writers share no state, so they can run in any order or at once; a new output (six-way maps,
-say) is one more writer in CLOUD_WRITERS, not an edit of the bake.
+say) is one more writer in CLOUD_WRITERS, not an edit of the bake. The bake runs them as jobs of
+a WriteQueue (submit_cloud): a cloud's PNG, EXR and preview side by side, beside the next
+cloud's frames.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +27,7 @@ from cloudbake.export.gltf import write_glb
 from cloudbake.output import write_json
 from cloudbake.scene import Cloud, Scene
 from cloudbake.usd.write import write_shade_layer
+from cloudbake.write_queue import WriteQueue
 
 
 @dataclass(frozen=True)
@@ -42,19 +47,33 @@ class CloudResult:
 Writer = Callable[[CloudResult, BakeOptions], dict]
 
 
-def write_atlas_files(folder: Path, image: np.ndarray, manifest: dict,
-                      options: BakeOptions) -> None:
-    """atlas.json and the atlas images of one manifest into `folder`."""
-    write_manifest(folder / "atlas.json", manifest)
-    if "exr" in options.format:
-        write_exr(folder / "atlas.exr", image)
+def atlas_jobs(folder: Path, image: np.ndarray, manifest: dict,
+               options: BakeOptions) -> list[Callable[[], None]]:
+    """atlas.json and the atlas images of one manifest into `folder`, as independent jobs
+    (the PNG first: it is the longest)."""
+    jobs = [partial(write_manifest, folder / "atlas.json", manifest)]
     if "png" in options.format:
-        write_png(folder / "atlas.png", image, alpha=options.alpha)
+        jobs.insert(0, partial(write_png, folder / "atlas.png", image, alpha=options.alpha))
+    if "exr" in options.format:
+        jobs.append(partial(write_exr, folder / "atlas.exr", image))
+    return jobs
 
 
-def write_cloud_atlas(result: CloudResult, options: BakeOptions) -> dict:
-    if not result.packed:
-        write_atlas_files(result.folder, result.image, result.manifest, options)
+def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed:  # a packed atlas is written once, at the top of the bake
+        write_manifest(result.folder / "atlas.json", result.manifest)
+    return {}
+
+
+def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed and "png" in options.format:
+        write_png(result.folder / "atlas.png", result.image, alpha=options.alpha)
+    return {}
+
+
+def write_cloud_exr(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed and "exr" in options.format:
+        write_exr(result.folder / "atlas.exr", result.image)
     return {}
 
 
@@ -71,16 +90,23 @@ def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
     return {}
 
 
-#: The writers of each cloud's folder.
-CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_atlas, write_cloud_glb, write_cloud_preview)
+#: The writers of each cloud's folder, longest first: its atlas files one by one (so that the
+#: PNG and the EXR encode side by side), the preview, the manifest and the glb.
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_exr, write_cloud_preview,
+                                     write_cloud_atlas_json, write_cloud_glb)
 
 
-def write_cloud(result: CloudResult, options: BakeOptions,
-                writers: Sequence[Writer] = CLOUD_WRITERS) -> dict:
-    """Run every writer of one cloud; the facts they report, merged."""
+def submit_cloud(result: CloudResult, options: BakeOptions, writes: WriteQueue,
+                 writers: Sequence[Writer] = CLOUD_WRITERS) -> list[Future]:
+    """Every writer of one cloud as a job of `writes`; merged_facts of them once done."""
+    return [writes.submit(writer, result, options) for writer in writers]
+
+
+def merged_facts(jobs: Sequence[Future]) -> dict:
+    """The facts of finished writer jobs, merged in their order (as write_cloud merges)."""
     facts: dict = {}
-    for writer in writers:
-        facts.update(writer(result, options))
+    for job in jobs:
+        facts.update(job.result())
     return facts
 
 
@@ -110,12 +136,17 @@ class PackedAtlas:
         self.regions.append((x, y, w, h))
         return {"x": x, "y": y, "w": w, "h": h}
 
-    def write(self, staging: Path, options: BakeOptions) -> None:
-        """atlas.json and the atlas images at the top of the bake."""
+    def write(self, staging: Path, options: BakeOptions, writes: WriteQueue | None = None
+              ) -> None:
+        """atlas.json and the atlas images at the top of the bake (as jobs of `writes`)."""
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        write_atlas_files(staging, self.image, manifest, options)
+        for job in atlas_jobs(staging, self.image, manifest, options):
+            if writes is None:
+                job()
+            else:
+                writes.submit(job)
 
 
 def write_report(staging: Path, report: dict) -> dict:
