@@ -60,3 +60,28 @@ def test_inside_the_cloud_is_a_screen_impostor(renderer):
     assert [s.screen_impostors for s in stats] == [1, 1, 1]
     assert [s.updates for s in stats] == [1, 1, 1]
     assert renderer.read()[..., 3].max() > 0.1
+
+
+def test_passing_through_the_cloud_does_not_pop(renderer):
+    """Through the cloud, 0.2 R beside its centre, 0.05 R a frame: inside (screen impostors,
+    drawn at their low resolution) the picture stays near direct's, and no frame changes more
+    than direct's own change does."""
+    b = renderer.bounds[0]
+    offset = np.array([0.0, 0.0, 0.2 * b.radius])
+    eyes = [b.centre + offset + np.array([x, 0.0, 0.0])
+            for x in np.linspace(-2.0 * b.radius, 2.0 * b.radius, 81)]
+    previous, inside, worst = None, [], 0.0
+    for eye in eyes:
+        v = view(eye, forward=(1.0, 0.0, 0.0))
+        renderer.render(v, "direct")
+        direct = renderer.read()
+        screen = renderer.render(v, "dynamic").screen_impostors
+        dynamic = renderer.read()
+        if screen:
+            inside.append(_rms(dynamic, direct))
+        if previous is not None:
+            worst = max(worst, _rms(dynamic, previous[1]) - _rms(direct, previous[0]))
+        previous = (direct, dynamic)
+    assert len(inside) > 20  # the path does go through the cloud
+    assert max(inside) < 0.01
+    assert worst < 0.01
