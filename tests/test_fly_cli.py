@@ -129,3 +129,16 @@ def test_a_given_skybox_is_drawn(field, tmp_path):
     pixels = read_image(tmp_path / "s" / "frames" / "frame_0000.png")
     grey = np.rint(0.5 * 255) / 255  # the face value, through decode and encode
     assert np.mean(np.all(np.abs(pixels[..., :3] - grey) < 1.5 / 255, axis=-1)) > 0.5
+
+
+def test_the_flight_example_flies_its_camera_past_the_aircraft(tmp_path):
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parent.parent / "examples" / "flight.usda"
+    result = _fly(example, "-o", tmp_path / "f", "--frames", 3, "--size", "64x36",
+                  "--no-video", "--json")
+    report = json.loads(result.output)
+    assert report["camera"] == "/World/Camera"
+    with (tmp_path / "f" / "flight.csv").open() as handle:
+        first = next(csv.DictReader(handle))
+    assert first["split_impostors"] == "1"  # the aircraft is in the east cloud, in view
