@@ -1,0 +1,231 @@
+"""`cloudbake bench --flight`: one flight through a generated field, in one run, in every
+mode (seconds per frame, rms against direct), a sweep of the translation tolerance, and the
+texture pool's memory on a large field (runtime spec; README, "Flying through the clouds")."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake.fly.atlas import AtlasDrawer
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
+from cloudbake.fly.path import NEAR_FRACTION, generated_views
+from cloudbake.fly.render import FlyRenderer, FrameStats
+from cloudbake.fly.view import FlyView
+from cloudbake.generate import cumulus_arrays, sun
+from cloudbake.gl.context import renderer_info, shared_context
+from cloudbake.scene import Cloud
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.shade import shade
+
+SWEEP_DEG = (0.03, 0.0625, 0.125, 0.25, 0.5, 1.0, 2.0)
+SIZE = (1280, 720)
+OFF_CENTRE = 0.2
+
+
+def flight_field(count: int, particles: int, seed: int = 7,
+                 spacing: float = 1000.0) -> list[Cloud]:
+    """`count` cumulus of `particles` each, 150–400 m across, on a jittered grid `spacing` m
+    apart (a flight simulator's sky: clouds a kilometre or so apart)."""
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(count)))
+    clouds = []
+    for i in range(count):
+        centre = (np.array([i % side, i // side], dtype=float) - (side - 1) / 2) * spacing
+        centre += rng.uniform(-120.0, 120.0, 2)
+        positions, radii = cumulus_arrays(rng, particles, float(rng.uniform(150, 400)), centre)
+        clouds.append(Cloud.from_arrays(f"c{i:03d}", positions, radii, path=f"/World/c{i:03d}"))
+    return clouds
+
+
+def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float) -> list[FlyView]:
+    """A level flight at `step_m` metres per frame (12 m: 360 m/s at 30 frames/s) along +x
+    through the largest cloud, OFF_CENTRE of its radius to the side of its centre (dead on
+    the centre the parallax metric sees no error at all: near and far points stay in line),
+    passing its centre at the middle frame."""
+    biggest = max(bounds, key=lambda b: b.radius)
+    near = NEAR_FRACTION * min(b.radius for b in bounds)
+    offsets = (np.arange(frames) - (frames - 1) / 2) * step_m
+    side = np.array([0.0, 0.0, OFF_CENTRE * biggest.radius])
+    return [FlyView(biggest.centre + side + np.array([x, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
+                    np.array([0.0, 1.0, 0.0]), 60.0, *size, near, 1e5) for x in offsets]
+
+
+def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
+    from cloudbake.bake import bake_stage
+    from cloudbake.config import BakeOptions
+    from cloudbake.usd.write import write_points_stage
+
+    write_points_stage(folder / "field.usda", field, [sun()])
+    options = replace(BakeOptions(), frames=12, max_atlas=2048, format=("exr",))
+    bake_stage(str(folder / "field.usda"), str(folder / "bake"), options)
+    return AtlasDrawer(ctx, folder / "bake", field)
+
+
+def bench_flight(*, clouds: int = 24, particles: int = 2000, frames: int = 192,
+                 step_m: float = 12.0, spacing: float = 1000.0, size: tuple[int, int] = SIZE,
+                 sweep=SWEEP_DEG, pool_clouds: int = 500,
+                 echo: Callable[[str], None] = print) -> dict:
+    """Rows per mode and per swept tolerance, the pop on screen-impostor frames, and the
+    pool's figures on `pool_clouds` clouds."""
+    ctx = shared_context()
+    field = flight_field(clouds, particles, spacing=spacing)
+    params = ModelParams()
+    lits = [shade(ctx, c, [sun()], params).lit for c in field]
+    tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
+    with tempfile.TemporaryDirectory() as tmp:
+        renderers = {t: FlyRenderer(ctx, field, [sun()], lits, params, *size, t)
+                     for t in tolerances}
+        renderers["atlas"] = FlyRenderer(ctx, field, [sun()], lits, params, *size,
+                                         DEFAULT_TOLERANCE_DEG, atlas=_baked(ctx, field, Path(tmp)))
+    reference_renderer = renderers[DEFAULT_TOLERANCE_DEG]
+    views = flight_views(reference_renderer.bounds, frames, size, step_m)
+    runs = {key: _Run() for key in ["direct", *renderers]}
+    previous: dict = {}
+    for view in views:
+        reference, spent, _ = _timed(reference_renderer, view, "direct")
+        runs["direct"].add(spent, 0.0, None, reference, None, None)
+        for key, renderer in renderers.items():
+            image, spent, stats = _timed(renderer, view, "atlas" if key == "atlas" else "dynamic")
+            runs[key].add(spent, _rms(image, reference), stats, image, previous.get(key),
+                          previous.get("direct"), reference)
+            previous[key] = image
+        previous["direct"] = reference
+    for renderer in renderers.values():
+        renderer.release()
+    direct_s = runs["direct"].seconds_per_frame
+    modes = [runs["direct"].row("direct", "", direct_s),
+             runs[DEFAULT_TOLERANCE_DEG].row("dynamic", DEFAULT_TOLERANCE_DEG, direct_s),
+             runs["atlas"].row("atlas", "", direct_s)]
+    sweep_rows = [runs[t].row("dynamic", t, direct_s) for t in tolerances]
+    return {"modes": modes, "sweep": sweep_rows, "pool": bench_pool(pool_clouds, size),
+            "renderer": renderer_info(ctx)["renderer"], "frames": frames, "clouds": clouds,
+            "particles_per_cloud": particles, "size": list(size), "step_m": step_m,
+            "spacing_m": spacing}
+
+
+def _rms(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((a - b) ** 2)))
+
+
+class _Run:
+    """One mode's figures over the flight."""
+
+    def __init__(self):
+        self.seconds, self.errors, self.updates, self.screen_frames = [], [], 0, 0
+        self.pop = 0.0  #: max over frames of (its frame-to-frame change − direct's)
+        self.screen_error = 0.0  #: max rms on frames with a screen impostor
+
+    def add(self, seconds, error, stats, image, before, direct_before, direct=None):
+        self.seconds.append(seconds)
+        self.errors.append(error)
+        if stats is not None:
+            self.updates += stats.updates
+            if stats.screen_impostors:
+                self.screen_frames += 1
+                self.screen_error = max(self.screen_error, error)
+        if before is not None and direct_before is not None and direct is not None:
+            self.pop = max(self.pop, _rms(image, before) - _rms(direct, direct_before))
+
+    @property
+    def seconds_per_frame(self) -> float:
+        return float(np.mean(self.seconds))
+
+    def row(self, mode: str, tolerance, direct_s: float) -> dict:
+        return {"mode": mode, "tolerance_deg": tolerance,
+                "seconds_per_frame": self.seconds_per_frame,
+                "speedup_vs_direct": direct_s / self.seconds_per_frame,
+                "mean_rms_vs_direct": float(np.mean(self.errors)),
+                "max_rms_vs_direct": float(np.max(self.errors)), "updates": self.updates,
+                "screen_frames": self.screen_frames, "screen_max_rms": self.screen_error,
+                "pop": self.pop}
+
+
+def _timed(renderer: FlyRenderer, view, mode: str) -> tuple[np.ndarray, float, FrameStats]:
+    started = time.perf_counter()
+    stats = renderer.render(view, mode)
+    renderer.target.finish()
+    spent = time.perf_counter() - started
+    return renderer.read(), spent, stats
+
+
+def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
+    """A flight over `count` small clouds: textures made and the pool's peak texels, against
+    one screen/2-sized texture per cloud (what no pool and no culling would hold)."""
+    ctx = shared_context()
+    field = flight_field(count, 40, seed=11)
+    lits = [shade(ctx, c, [sun()], ModelParams()).lit for c in field]
+    renderer = FlyRenderer(ctx, field, [sun()], lits, ModelParams(), *size, 0.125)
+    try:
+        peak_out = 0
+        for view in generated_views("orbit", renderer.bounds, frames, *size, 60.0):
+            renderer.render(view, "dynamic")
+            peak_out = max(peak_out, renderer.pool.out)
+        half = 1 << (max(size) // 2 - 1).bit_length()
+        return {"clouds": count, "frames": frames, "textures_made": renderer.pool.made,
+                "peak_checked_out": peak_out, "peak_texels": renderer.pool.peak_texels,
+                "peak_mib": renderer.pool.peak_texels * 16 / 2**20,
+                "unpooled_mib": count * half * half * 16 / 2**20}
+    finally:
+        renderer.release()
+
+
+def format_flight_table(result: dict) -> str:
+    lines = [f"flight: {result['clouds']} clouds × {result['particles_per_cloud']} particles, "
+             f"{result['frames']} frames at {result['size'][0]}x{result['size'][1]} on "
+             f"{result['renderer']}, {result['spacing_m']:g} m apart, {result['step_m']:g} m per "
+             "frame (ratios within this run)",
+             f"{'mode':8} {'tol°':>7} {'s/frame':>9} {'speedup':>8} {'mean rms':>9} "
+             f"{'max rms':>9} {'updates':>8}"]
+    for row in result["modes"] + [dict(r, mode="sweep") for r in result["sweep"]]:
+        tol = f"{row['tolerance_deg']:g}" if row["tolerance_deg"] != "" else "-"
+        lines.append(f"{row['mode']:8} {tol:>7} {row['seconds_per_frame']:9.4f} "
+                     f"{row['speedup_vs_direct']:8.1f} {row['mean_rms_vs_direct']:9.5f} "
+                     f"{row['max_rms_vs_direct']:9.5f} {row['updates']!s:>8}")
+    pool = result["pool"]
+    lines.append(f"pool on {pool['clouds']} clouds: {pool['textures_made']} textures made, "
+                 f"peak {pool['peak_mib']:.1f} MiB (one screen/2 texture each: "
+                 f"{pool['unpooled_mib']:.0f} MiB)")
+    lines.append(f"pass-through: pop (frame-to-frame change beyond direct's) dynamic "
+                 f"{result['modes'][1]['pop']:.5f}, atlas {result['modes'][2]['pop']:.5f}; "
+                 f"max rms on {result['modes'][1]['screen_frames']} screen-impostor frames "
+                 f"{result['modes'][1]['screen_max_rms']:.5f}")
+    return "\n".join(lines)
+
+
+def write_flight_chart(result: dict, path: Path) -> Path | None:
+    """Error against time per frame for each tolerance, direct as a vertical line."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
+    rows = result["sweep"]
+    ax.plot([r["seconds_per_frame"] for r in rows], [r["mean_rms_vs_direct"] for r in rows],
+            "o-", label="dynamic (mean rms)")
+    for r in rows:
+        ax.annotate(f"{r['tolerance_deg']:g}°", (r["seconds_per_frame"],
+                                                 r["mean_rms_vs_direct"]), fontsize=8)
+    atlas = result["modes"][2]
+    ax.plot([atlas["seconds_per_frame"]], [atlas["mean_rms_vs_direct"]], "s", color="tab:red",
+            label="atlas (mean rms)")
+    ax.axvline(result["modes"][0]["seconds_per_frame"], color="grey", ls="--", label="direct")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("seconds per frame")
+    ax.set_ylabel("rms vs direct (premultiplied RGBA)")
+    ax.set_title(f"flight, {result['clouds']} clouds, {result['size'][0]}x{result['size'][1]}",
+                 fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
+    return path
