@@ -4,6 +4,8 @@ the colour atlas of shade() + render_atlas, code the six-way eye pass does not s
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from clouds import cumulus_cloud, random_directions, synthetic_manifest
@@ -77,6 +79,24 @@ def test_a_frame_relit_along_its_axes_is_the_plain_bake_fast_route(ctx, cloud):
     assert max(errors) < FAST_MAX_TOLERANCE, dict(zip(AXES, errors, strict=True))
     # Not the exact maps by accident: the interpolation leaves a visible difference.
     assert max(errors) > TOL.eye_pass_atol
+
+
+def test_a_tinted_cloud_relit_with_its_tint_as_base_colour_is_its_plain_bake(ctx):
+    """The maps leave the tint out (one channel per light); the engine's base colour puts it
+    back: exact for a cloud of one tint."""
+    tint = np.array([1.0, 0.8, 0.55])
+    tinted = replace(cumulus_cloud(300, seed=3), tint=np.tile(tint, (300, 1)))
+    maps = _maps(ctx, tinted, "exact")
+    manifest = synthetic_manifest(LAYOUT, ATLAS)
+    frame = (1, 2)
+    basis = sixway_basis(LAYOUT.frame_directions()[frame], frame_ups(LAYOUT)[frame])
+    travel = axis_light_directions(basis)[1]  # from +y, the frame's top
+    plain = frame_image(_plain(ctx, tinted, Light("l", "", travel, np.ones(3))),
+                        frame_rects(manifest)[frame])
+    relit = relight(maps[POSITIVE], maps[NEGATIVE], manifest, travel, frame=frame,
+                    ambient=PARAMS.ambient, base_colour=tint)
+    assert np.abs(relit - plain).max() < TOL.eye_pass_atol
+    assert np.abs(plain[..., 0] - plain[..., 2]).max() > 0.05  # it is tinted
 
 
 def test_fast_maps_are_within_the_documented_tolerance_of_exact(ctx, cloud):

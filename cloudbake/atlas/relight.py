@@ -19,10 +19,11 @@ from cloudbake.shading.sixway.axes import sixway_basis, towards_light
 
 def relight_frame(positive: np.ndarray, negative: np.ndarray, basis: np.ndarray,
                   light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0),
-                  ambient: float = 0.0) -> np.ndarray:
+                  ambient: float = 0.0, base_colour=(1.0, 1.0, 1.0)) -> np.ndarray:
     """(h, w, 4) premultiplied RGBA of one frame's maps under a light travelling along
-    `light_direction` with `light_colour`, plus `ambient` × opacity (the model's ambient term:
-    exact for untinted particles)."""
+    `light_direction` with `light_colour`, plus `ambient` × opacity (the model's ambient term),
+    all times `base_colour` (Unity's Base Color: the particles' displayColor, which the maps
+    leave out; exact for a cloud of one tint)."""
     d = towards_light(basis, light_direction)
     pos = np.asarray(positive, dtype=np.float64)
     neg = np.asarray(negative, dtype=np.float64)
@@ -30,7 +31,7 @@ def relight_frame(positive: np.ndarray, negative: np.ndarray, basis: np.ndarray,
     transmission = weights @ (d * d)
     alpha = pos[..., 3:4]
     rgb = transmission[..., None] * np.asarray(light_colour, dtype=np.float64) + ambient * alpha
-    return np.concatenate([rgb, alpha], axis=-1)
+    return np.concatenate([rgb * np.asarray(base_colour, dtype=np.float64), alpha], axis=-1)
 
 
 def _frame_bases(section: dict) -> dict[tuple[int, int], np.ndarray]:
@@ -41,11 +42,13 @@ def _frame_bases(section: dict) -> dict[tuple[int, int], np.ndarray]:
 def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: dict,
             light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0), *,
             view: np.ndarray | None = None, frame: tuple[int, int] | None = None,
-            ambient: float | None = None, cloud: str | None = None) -> np.ndarray:
+            ambient: float | None = None, base_colour=(1.0, 1.0, 1.0),
+            cloud: str | None = None) -> np.ndarray:
     """A frame (`frame` = (row, col)) or a reconstructed view (`view`: unit, cloud → viewer)
     of a six-way bake under a light travelling along `light_direction`, premultiplied RGBA.
 
-    `ambient` defaults to the bake's own (the manifest's model.ambient). The atlases are the
+    `ambient` defaults to the bake's own (the manifest's model.ambient); `base_colour` is the
+    particles' tint (see relight_frame). The atlases are the
     EXR's values (linear, premultiplied); `cloud`: which cloud of a packed manifest.
     """
     if (view is None) == (frame is None):
@@ -58,7 +61,8 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
     def one(row_col: tuple[int, int]) -> np.ndarray:
         rect = rects[row_col]
         return relight_frame(frame_image(positive_atlas, rect), frame_image(negative_atlas, rect),
-                             bases[row_col], light_direction, light_colour, ambient)
+                             bases[row_col], light_direction, light_colour, ambient,
+                             base_colour)
 
     if frame is not None:
         return one(tuple(frame))
