@@ -281,5 +281,8 @@ def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, reference
               quick=quick, counts=parsed, references=references, echo=click.echo)
 
 
+from cli.view import view as _view  # noqa: E402 (its own module: the page is a separate concern)
+cli.add_command(_view)
+
 if __name__ == "__main__":
     cli()

@@ -1,0 +1,63 @@
+"""`cloudbake view`: the bake in a three.js page (or one headless view with --screenshot)."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from cloudbake.errors import CloudbakeError
+
+
+def _vector(value: str | None):
+    if value is None:
+        return None
+    try:
+        parts = [float(v) for v in value.split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) != 3:
+        raise click.BadParameter(f"{value!r}: expected X,Y,Z")
+    return parts
+
+
+def _size(value: str):
+    try:
+        w, h = (int(v) for v in value.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: expected WxH, e.g. 1280x720") from None
+    if w < 1 or h < 1:
+        raise click.BadParameter(f"{value!r}: width and height must be positive")
+    return w, h
+
+
+@click.command()
+@click.argument("out", type=click.Path())
+@click.option("--port", type=click.IntRange(0, 65535), default=0, help="Port (default: a free one).")
+@click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
+@click.option("--skybox", type=click.Path(), help="Folder of faces px nx py ny pz nz.")
+@click.option("--screenshot", type=click.Path(dir_okay=False),
+              help="Render one view in headless Chromium to this file, then exit.")
+@click.option("--eye", help="X,Y,Z of the camera (with --screenshot).")
+@click.option("--target", help="X,Y,Z the camera looks at (with --screenshot).")
+@click.option("--size", default="1280x720", show_default=True, help="WxH of the screenshot.")
+@click.option("--fov", type=click.FloatRange(1, 179), default=60.0, show_default=True,
+              help="Vertical field of view in degrees.")
+def view(out, port, no_browser, skybox, screenshot, eye, target, size, fov):
+    """Fly through the clouds of bake folder OUT (one cloud, several, or --pack) in a browser."""
+    from cloudbake.view import app
+
+    eye, target, size = _vector(eye), _vector(target), _size(size)
+    try:
+        if screenshot:
+            if eye is None or target is None:
+                raise click.UsageError("--screenshot needs --eye and --target")
+            report = app.screenshot(out, screenshot, eye=eye, target=target, size=size, fov=fov,
+                                    skybox=skybox)
+            click.echo(f"cloudbake view: wrote {report['file']} (Chromium {report['chromium']})")
+        else:
+            app.serve(out, port=port, skybox=skybox, open_browser=not no_browser,
+                      echo=click.echo)
+    except CloudbakeError as exc:
+        click.echo(f"cloudbake: error: {exc}", err=True)
+        sys.exit(1)

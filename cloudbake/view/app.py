@@ -1,0 +1,77 @@
+"""The two ways `cloudbake view` runs: serving a bake to a browser, or one headless view."""
+
+from __future__ import annotations
+
+import tempfile
+import webbrowser
+from collections.abc import Callable
+from pathlib import Path
+from urllib.parse import urlencode
+
+import numpy as np
+
+from cloudbake.atlas.images import read_image, write_rgba8
+from cloudbake.errors import CloudbakeError
+from cloudbake.view.bake_folder import read_bake_folder
+from cloudbake.view.browser import browser_page
+from cloudbake.view.server import routes, serving, sky_faces
+
+
+def prepare(folder: str | Path, skybox: str | Path | None = None) -> dict:
+    """Every route of the page for `folder`, checked (CloudbakeError before any server)."""
+    return routes(read_bake_folder(folder), sky_faces(skybox))
+
+
+def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None,
+          open_browser: bool = True, echo: Callable[[str], None] = print,
+          wait: Callable[[], None] | None = None) -> None:
+    """Serve the page for `folder` on 127.0.0.1 until interrupted (or until `wait` returns)."""
+    table = prepare(folder, skybox)
+    with serving(table, port) as address:
+        echo(f"cloudbake view: serving {folder} at {address} (Ctrl-C stops)")
+        if open_browser:
+            webbrowser.open(address)
+        try:
+            (wait or _forever)()
+        except KeyboardInterrupt:
+            pass
+
+
+def _forever() -> None:
+    import threading
+
+    threading.Event().wait()
+
+
+def view_query(eye=None, target=None, fov: float | None = None, **extra) -> str:
+    """The page's URL parameters (main.js)."""
+    params = {k: ",".join(f"{float(v):g}" for v in value)
+              for k, value in (("eye", eye), ("target", target)) if value is not None}
+    if fov is not None:
+        params["fov"] = f"{float(fov):g}"
+    params.update({k: str(v) for k, v in extra.items()})
+    return "?" + urlencode(params)
+
+
+def screenshot(folder: str | Path, out: str | Path, *, eye, target,
+               size: tuple[int, int] = (1280, 720), fov: float = 60.0,
+               skybox: str | Path | None = None) -> dict:
+    """Render one view of `folder` in headless Chromium and write it to `out` (any format
+    OpenImageIO writes); no server is left running."""
+    table = prepare(folder, skybox)
+    with serving(table) as address, browser_page(address + view_query(eye, target, fov, still=1),
+                                                 size) as page:
+        state = page.state()
+        if state["state"] != "ready":
+            raise CloudbakeError(state["error"] or "the page did not load", file=str(folder))
+        png = page.page.locator("#view").screenshot()
+        version = page.version
+    with tempfile.TemporaryDirectory() as tmp:
+        shot = Path(tmp) / "view.png"
+        shot.write_bytes(png)
+        pixels = read_image(shot)
+    rgba = np.clip(np.rint(pixels * 255.0), 0, 255).astype(np.uint8)
+    if rgba.shape[2] == 3:
+        rgba = np.concatenate([rgba, np.full(rgba.shape[:2] + (1,), 255, np.uint8)], axis=2)
+    write_rgba8(out, rgba)
+    return {"file": str(out), "size": list(size), "chromium": version}

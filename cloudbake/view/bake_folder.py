@@ -1,0 +1,111 @@
+"""What a bake folder holds, checked before anything is served: its manifests and images.
+
+A folder is a bake when it holds `atlas.json` (a `--pack` bake, or one cloud's folder) or
+sub-folders that do (one per cloud). Every manifest must pass schemas/manifest.schema.json and
+list `atlas.png` (the image the page reads) and have it beside it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from cloudbake.atlas.manifest import is_packed, validate_manifest
+from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import UP_FALLBACK_DEG
+from cloudbake.views.camera import FALLBACK_UP
+
+MANIFEST = "atlas.json"
+
+
+@dataclass(frozen=True)
+class Atlas:
+    """One manifest and the image the page samples, as paths relative to the bake folder."""
+
+    manifest: str
+    image: str
+    clouds: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class BakeFolder:
+    root: Path
+    atlases: tuple[Atlas, ...]
+
+    def files(self) -> list[str]:
+        """Every file of the bake the page may fetch (relative, forward slashes)."""
+        return sorted({a.manifest for a in self.atlases} | {a.image for a in self.atlases})
+
+
+def _manifest_paths(root: Path) -> list[Path]:
+    if (root / MANIFEST).is_file():
+        return [root / MANIFEST]
+    return sorted(p for p in root.glob(f"*/{MANIFEST}") if p.is_file())
+
+
+def _load(path: Path) -> dict:
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise CloudbakeError(f"cannot read the manifest: {exc}", file=str(path)) from None
+    import jsonschema
+
+    try:
+        validate_manifest(manifest)
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(p) for p in exc.absolute_path) or "(top level)"
+        raise CloudbakeError(f"manifest fails its schema at {where}: {exc.message}",
+                             file=str(path)) from None
+    return manifest
+
+
+def _image(path: Path, manifest: dict) -> str:
+    """The image the page reads, atlas.png; it must exist."""
+    name = "atlas.png"
+    if name not in manifest["cloudbake"]["images"]:
+        raise CloudbakeError("the page reads atlas.png, and this bake has none: bake with "
+                             "--format png,exr (the default)", file=str(path))
+    if not (path.parent / name).is_file():
+        raise CloudbakeError(f"the manifest lists {name}, which is missing",
+                             file=str(path.parent / name))
+    return name
+
+
+def _cloud_names(manifest: dict) -> tuple[str, ...]:
+    section = manifest["cloudbake"]
+    if is_packed(manifest):
+        return tuple(c["cloud"]["name"] for c in section["clouds"])
+    return (section["cloud"]["name"],)
+
+
+def read_bake_folder(folder: str | Path) -> BakeFolder:
+    """The checked contents of a bake folder; CloudbakeError naming the file otherwise."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise CloudbakeError("not a folder", file=str(root))
+    paths = _manifest_paths(root)
+    if not paths:
+        raise CloudbakeError(f"not a bake folder: no {MANIFEST} in it or in its sub-folders",
+                             file=str(root))
+    atlases = []
+    for path in paths:
+        manifest = _load(path)
+        rel = path.parent.relative_to(root).as_posix()
+        prefix = "" if rel == "." else rel + "/"
+        atlases.append(Atlas(prefix + MANIFEST, prefix + _image(path, manifest),
+                             _cloud_names(manifest)))
+    return BakeFolder(root, tuple(atlases))
+
+
+def scene_description(bake: BakeFolder, sky_size: int) -> dict:
+    """/scene.json: what the page loads (URLs under /bake/) and the constants it needs."""
+    return {
+        "atlases": [{"manifest": f"bake/{a.manifest}", "image": f"bake/{a.image}",
+                     "clouds": list(a.clouds)} for a in bake.atlases],
+        "sky": {"url": "sky.rgba", "size": sky_size},
+        # Frames seen from within this angle of ±Y use the fallback up (views/camera.py).
+        "up_fallback_cos": math.cos(math.radians(UP_FALLBACK_DEG)),
+        "fallback_up": [float(v) for v in FALLBACK_UP],
+    }

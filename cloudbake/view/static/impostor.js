@@ -1,0 +1,60 @@
+// One cloud record (manifest.js) → a three.js mesh drawn with impostor.*.glsl.
+import * as THREE from "three";
+import { shaderSource } from "./shaders.js";
+
+function frameTexture(values, cols, rows) {
+  const texture = new THREE.DataTexture(values, cols, rows, THREE.RGBAFormat, THREE.FloatType);
+  texture.minFilter = texture.magFilter = THREE.NearestFilter;
+  texture.needsUpdate = true;
+  return texture;
+}
+
+export async function impostorMesh(cloud, atlas, constants) {
+  const material = new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3,
+    vertexShader: await shaderSource("impostor.vert.glsl"),
+    fragmentShader: await shaderSource("impostor.frag.glsl"),
+    uniforms: {
+      centre: { value: new THREE.Vector3(...cloud.centre) },
+      radius: { value: cloud.radius },
+      layoutKind: { value: cloud.kind },
+      swapXZ: { value: cloud.swapXZ },
+      grid: { value: new THREE.Vector2(cloud.cols, cloud.rows) },
+      atlasSize: { value: new THREE.Vector2(...cloud.atlasSize) },
+      frameRects: { value: frameTexture(cloud.rects, cloud.cols, cloud.rows) },
+      frameDirections: { value: frameTexture(cloud.directions, cloud.cols, cloud.rows) },
+      upFallbackCos: { value: constants.up_fallback_cos },
+      fallbackUp: { value: new THREE.Vector3(...constants.fallback_up) },
+      atlas: { value: atlas },
+      srgbEncoded: { value: cloud.srgb },
+      straightAlpha: { value: cloud.straight },
+    },
+    // Premultiplied alpha, back to front (spec/runtime.md, "Drawing").
+    transparent: true,
+    blending: THREE.CustomBlending,
+    blendEquation: THREE.AddEquation,
+    blendSrc: THREE.OneFactor,
+    blendDst: THREE.OneMinusSrcAlphaFactor,
+    blendSrcAlpha: THREE.OneFactor,
+    blendDstAlpha: THREE.OneMinusSrcAlphaFactor,
+    depthTest: false,
+    depthWrite: false,
+  });
+  const mesh = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), material);
+  mesh.frustumCulled = false;  // the quad moves in the vertex shader; culled by sphere below
+  mesh.userData.cloud = cloud;
+  return mesh;
+}
+
+// atlas.png as stored: no flip, no premultiplication, no colour conversion by the browser.
+export function atlasTexture(image) {
+  const texture = new THREE.Texture(image);
+  texture.flipY = false;  // rects count rows from the image's top
+  texture.premultiplyAlpha = false;
+  texture.colorSpace = THREE.NoColorSpace;  // decoded in the shader, as the manifest says
+  texture.minFilter = THREE.LinearMipmapLinearFilter;
+  texture.magFilter = THREE.LinearFilter;
+  texture.generateMipmaps = true;
+  texture.needsUpdate = true;
+  return texture;
+}

@@ -1,0 +1,117 @@
+// Boots the page: /scene.json → manifests, atlases, sky → the view, camera, input, overlay.
+// URL parameters: eye=X,Y,Z target=X,Y,Z fov=DEG (degrees, vertical); still=1 draws only on
+// request (headless screenshots); step=fixed advances 1/60 s per frame (input tests).
+// window.cloudbake reports the state to the headless driver (cloudbake/view/browser.py).
+import * as THREE from "three";
+import { FirstPersonCamera } from "./camera.js";
+import { Controls } from "./controls.js";
+import { atlasTexture, impostorMesh } from "./impostor.js";
+import { cloudRecords } from "./manifest.js";
+import { Overlay, pickCloud } from "./overlay.js";
+import { probeImpostor } from "./probe.js";
+import { skyMesh } from "./sky.js";
+import { View } from "./view.js";
+
+const api = { state: "loading", error: null, frames: 0 };
+window.cloudbake = api;
+
+async function fetchOk(url, kind) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: ${kind} not found (HTTP ${response.status})`);
+  return response;
+}
+
+async function loadImpostors(scene) {
+  const meshes = [];
+  for (const entry of scene.atlases) {
+    const manifest = await (await fetchOk(`/${entry.manifest}`, "manifest")).json();
+    const blob = await (await fetchOk(`/${entry.image}`, "image")).blob();
+    const bitmap = await createImageBitmap(blob, {
+      premultiplyAlpha: "none", colorSpaceConversion: "none", imageOrientation: "from-image",
+    });
+    const atlas = atlasTexture(bitmap);
+    for (const cloud of cloudRecords(manifest, entry.image)) {
+      meshes.push(await impostorMesh(cloud, atlas, scene));
+    }
+  }
+  return meshes;
+}
+
+function vector(text) {
+  const values = text?.split(",").map(Number);
+  return values?.length === 3 && values.every(Number.isFinite) ? values : null;
+}
+
+// Without eye= and target=: back from the clouds' middle along +Z, a little above, facing it.
+function startCamera(meshes, params) {
+  const clouds = meshes.map((m) => m.userData.cloud);
+  const middle = [0, 1, 2].map((i) => clouds.reduce((s, c) => s + c.centre[i], 0) / clouds.length);
+  const extent = Math.max(...clouds.map((c) =>
+    Math.hypot(...c.centre.map((v, i) => v - middle[i])) + c.radius));
+  const eye = vector(params.get("eye")) ?? [middle[0], middle[1] + 0.5 * extent, middle[2] + 2.5 * extent];
+  const camera = new FirstPersonCamera(eye);
+  camera.lookAt(vector(params.get("target")) ?? middle);
+  return { camera, speed: extent / 4 };
+}
+
+function fail(error) {
+  const message = `cloudbake view: ${error.message ?? error}`;
+  const box = document.getElementById("error");
+  box.textContent = message;
+  box.hidden = false;
+  console.error(message);
+  api.state = "error";
+  api.error = message;
+}
+
+async function boot() {
+  const params = new URLSearchParams(location.search);
+  const scene = await (await fetchOk("/scene.json", "scene")).json();
+  const canvas = document.getElementById("view");
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false,
+    preserveDrawingBuffer: true });
+  renderer.autoClear = false;
+  const meshes = await loadImpostors(scene);
+  const { camera: fps, speed } = startCamera(meshes, params);
+  const camera = new THREE.PerspectiveCamera(Number(params.get("fov") ?? 60), 1, 1, 1e7);
+  const view = new View(renderer, camera, await skyMesh(scene), meshes);
+  await view.prepare();
+  const controls = new Controls(canvas, fps, speed);
+  const overlay = new Overlay(document.getElementById("overlay"));
+  const resize = () => view.resize(innerWidth, innerHeight);
+  window.addEventListener("resize", resize);
+  resize();
+
+  const frame = (now, seconds) => {
+    controls.update(seconds);
+    fps.apply(camera);
+    view.draw();
+    const size = [innerWidth, innerHeight];
+    overlay.show(now, fps.position, pickCloud(meshes, camera, controls.mouse, size));
+    api.frames += 1;
+  };
+  const fallback = { cos: scene.up_fallback_cos, up: scene.fallback_up };
+  Object.assign(api, {
+    clouds: meshes.map((m) => m.userData.cloud.name),
+    camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
+      forward: fps.forward() }),
+    renderOnce: () => frame(performance.now(), 0),
+    probe: (index, direction) => probeImpostor(renderer, meshes[index], direction, fallback),
+  });
+  api.state = "ready";
+  if (params.get("still") === "1") {
+    document.getElementById("overlay").hidden = true;  // a clean picture
+    api.renderOnce();
+    return;
+  }
+  const fixed = params.get("step") === "fixed";
+  let last = performance.now();
+  const loop = (now) => {
+    frame(now, fixed ? 1 / 60 : Math.min(0.1, (now - last) / 1000));
+    last = now;
+    requestAnimationFrame(loop);
+  };
+  requestAnimationFrame(loop);
+}
+
+boot().catch(fail);

@@ -1,0 +1,47 @@
+// A bake manifest (atlas.json) → one record per cloud: everything the impostor shader needs.
+// Reads only the manifest's own fields (README, "the manifest"); nothing is guessed.
+
+export const LAYOUT_KINDS = { "hemi-octahedral": 0, "octahedral": 1, "latlong": 2, "explicit": 3 };
+
+function cloudSections(manifest) {
+  const section = manifest.cloudbake;
+  return section.clouds ?? [section];
+}
+
+// Per frame (col, row): the content rect (x, y, w, h) in texels, y from the top, and direction.
+function frameTable(manifest, section) {
+  const { cols, rows } = section.layout;
+  const rects = new Float32Array(cols * rows * 4);
+  const directions = new Float32Array(cols * rows * 4);
+  for (const record of section.frames) {
+    const r = manifest.frames[record.name].frame;
+    const k = 4 * (record.row * cols + record.col);
+    rects.set([r.x, r.y, r.w, r.h], k);
+    directions.set([...record.direction, 0], k);
+  }
+  return { rects, directions };
+}
+
+function imageEncoding(manifest, imageUrl) {
+  const name = imageUrl.split("/").pop();
+  const image = manifest.cloudbake.images[name];
+  return { srgb: image.color_space === "sRGB", straight: image.alpha === "straight" };
+}
+
+export function cloudRecords(manifest, imageUrl) {
+  const size = manifest.meta.size;
+  return cloudSections(manifest).map((section) => ({
+    name: section.cloud.name,
+    centre: section.bounds.centre,
+    radius: section.bounds.radius,
+    layout: section.layout.name,
+    kind: LAYOUT_KINDS[section.layout.name],
+    swapXZ: section.layout.convention === "godot",
+    cols: section.layout.cols,
+    rows: section.layout.rows,
+    content: section.tile.content,
+    atlasSize: [size.w, size.h],
+    ...frameTable(manifest, section),
+    ...imageEncoding(manifest, imageUrl),
+  }));
+}

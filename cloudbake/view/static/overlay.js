@@ -1,0 +1,57 @@
+// The overlay: frame rate, camera position, and for the cloud under the cursor its frames and
+// weights (blend.js, the manifest's rule). Its numbers are also on the element's dataset.
+import * as THREE from "three";
+import { blendFrames } from "./blend.js";
+
+// The nearest cloud whose bounding sphere the ray through pixel `mouse` hits.
+export function pickCloud(meshes, camera, mouse, size) {
+  if (!mouse) return null;
+  const ndc = new THREE.Vector2((2 * mouse[0]) / size[0] - 1, 1 - (2 * mouse[1]) / size[1]);
+  const ray = new THREE.Raycaster();
+  ray.setFromCamera(ndc, camera);
+  let best = null;
+  let bestDistance = Infinity;
+  for (const mesh of meshes) {
+    const cloud = mesh.userData.cloud;
+    const sphere = new THREE.Sphere(new THREE.Vector3(...cloud.centre), cloud.radius);
+    const hit = ray.ray.intersectSphere(sphere, new THREE.Vector3());
+    const distance = hit ? hit.distanceTo(ray.ray.origin) : Infinity;
+    if (distance < bestDistance) [best, bestDistance] = [cloud, distance];
+  }
+  return best;
+}
+
+export class Overlay {
+  constructor(element) {
+    this.element = element;
+    this.frames = [];
+  }
+
+  fps(now) {
+    this.frames.push(now);
+    while (this.frames.length && now - this.frames[0] > 1000) this.frames.shift();
+    return this.frames.length;
+  }
+
+  show(now, position, cloud) {
+    const fps = this.fps(now);
+    const lines = [`${fps} fps`, `eye ${position.map((v) => v.toFixed(1)).join(", ")}`];
+    const data = this.element.dataset;
+    data.fps = fps;
+    data.eye = JSON.stringify(position);
+    if (cloud) {
+      const toEye = position.map((p, i) => p - cloud.centre[i]);
+      const { frames, weights } = blendFrames(cloud, toEye);
+      lines.push(`${cloud.name} (${cloud.layout})`);
+      frames.forEach((f, i) => {
+        if (weights[i] > 0) lines.push(`  frame c${f[0]} r${f[1]}  weight ${weights[i].toFixed(3)}`);
+      });
+      data.cloud = cloud.name;
+      data.blend = JSON.stringify({ frames, weights });
+    } else {
+      delete data.cloud;
+      delete data.blend;
+    }
+    this.element.textContent = lines.join("\n");
+  }
+}

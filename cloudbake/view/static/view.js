@@ -1,0 +1,69 @@
+// Drawing one frame: the sky, then the impostors back to front by distance, frustum-culled by
+// their bounding spheres (spec/runtime.md, "Drawing"), in linear light into a half-float
+// target; then output.frag.glsl encodes it to the sRGB canvas.
+import * as THREE from "three";
+import { shaderSource } from "./shaders.js";
+import { fullscreenGeometry, updateSky } from "./sky.js";
+
+export class View {
+  constructor(renderer, camera, sky, impostors) {
+    this.renderer = renderer;
+    this.camera = camera;
+    this.sky = sky;
+    this.impostors = impostors;
+    this.scene = new THREE.Scene();
+    this.scene.add(sky, ...impostors);
+    this.frustum = new THREE.Frustum();
+    this.target = null;
+  }
+
+  async prepare() {
+    this.output = new THREE.Mesh(fullscreenGeometry(), new THREE.RawShaderMaterial({
+      glslVersion: THREE.GLSL3,
+      vertexShader: await shaderSource("fullscreen.vert.glsl"),
+      fragmentShader: await shaderSource("output.frag.glsl"),
+      uniforms: { scene: { value: null } },
+      depthTest: false,
+      depthWrite: false,
+    }));
+    this.output.frustumCulled = false;
+    this.outputScene = new THREE.Scene().add(this.output);
+    this.outputCamera = new THREE.OrthographicCamera();
+  }
+
+  resize(width, height) {
+    this.renderer.setSize(width, height, false);
+    this.camera.aspect = width / height;
+    this.camera.updateProjectionMatrix();
+    this.target?.dispose();
+    this.target = new THREE.WebGLRenderTarget(width, height, { type: THREE.HalfFloatType });
+    this.output.material.uniforms.scene.value = this.target.texture;
+  }
+
+  order() {
+    const eye = this.camera.position;
+    this.frustum.setFromProjectionMatrix(new THREE.Matrix4().multiplyMatrices(
+      this.camera.projectionMatrix, this.camera.matrixWorldInverse));
+    const sphere = new THREE.Sphere();
+    const far = [];
+    for (const mesh of this.impostors) {
+      const cloud = mesh.userData.cloud;
+      sphere.set(new THREE.Vector3(...cloud.centre), cloud.radius);
+      mesh.visible = this.frustum.intersectsSphere(sphere);
+      far.push([sphere.center.distanceToSquared(eye), mesh]);
+    }
+    far.sort((a, b) => b[0] - a[0]);
+    far.forEach(([, mesh], i) => { mesh.renderOrder = i; });
+  }
+
+  draw() {
+    updateSky(this.sky, this.camera);
+    this.order();
+    this.renderer.setRenderTarget(this.target);
+    this.renderer.setClearColor(0x000000, 0);
+    this.renderer.clear();
+    this.renderer.render(this.scene, this.camera);
+    this.renderer.setRenderTarget(null);
+    this.renderer.render(this.outputScene, this.outputCamera);
+  }
+}
