@@ -1,0 +1,80 @@
+"""The page's impostor shader equals the numpy reference runtime (`runtime.reconstruct`):
+for every layout and convention we write, 20+ seeded view directions, the page's own pixels
+read back as floats from a float render target (WebGL2, EXT_color_buffer_float)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from view_page import linear_premultiplied, page_over, require_browser, tiny_bake
+
+from cloudbake.atlas.runtime import reconstruct
+
+VIEWS = 24
+RMS_TOLERANCE = 1e-3
+
+CASES = {
+    "hemi-octahedral-amplify": dict(layout="hemi-octahedral", convention="amplify"),
+    "hemi-octahedral-godot": dict(layout="hemi-octahedral", convention="godot"),
+    "octahedral": dict(layout="octahedral"),
+    "latlong": dict(layout="latlong", frames=[5, 3]),
+    "explicit": dict(layout="explicit", frames=None, directions=[
+        [0, 1, 0], [1, 0.2, 0], [-1, 0.2, 0], [0, 0.2, 1], [0, 0.2, -1], [0.5, -0.7, 0.5]]),
+    "packed-premultiplied": dict(kind="field", particles=400, pack=True, alpha="premultiplied"),
+}
+
+
+def _directions(seed: int) -> np.ndarray:
+    """Seeded directions over the sphere (hemi-octahedral clamps those below the horizon, as
+    its rule says; both sides must agree there too)."""
+    v = np.random.default_rng(seed).normal(size=(VIEWS, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+@pytest.fixture(scope="module")
+def bakes(tmp_path_factory):
+    require_browser()
+    root = tmp_path_factory.mktemp("conformance")
+    return {name: tiny_bake(root / name, **case) for name, case in CASES.items()}
+
+
+def _manifests(bake):
+    paths = [bake / "atlas.json"] if (bake / "atlas.json").is_file() \
+        else sorted(bake.glob("*/atlas.json"))
+    return [(p, json.loads(p.read_text())) for p in paths]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_page_impostors_equal_reconstruct(bakes, case):
+    bake = bakes[case]
+    errors = []
+    with page_over(bake, "?still=1") as page:
+        assert page.state()["state"] == "ready", page.state()
+        names = page.page.evaluate("() => window.cloudbake.clouds")
+        index = 0
+        for path, manifest in _manifests(bake):
+            alpha = manifest["cloudbake"]["images"]["atlas.png"]["alpha"]
+            atlas = linear_premultiplied(path.parent / "atlas.png", alpha)
+            clouds = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
+            for section in clouds:
+                name = section["cloud"]["name"]
+                assert names[index] == name
+                for k, d in enumerate(_directions(seed=index)):
+                    got = page.page.evaluate("([i, d]) => window.cloudbake.probe(i, d)",
+                                             [index, d.tolist()])
+                    n = got["size"]
+                    image = np.asarray(got["pixels"], dtype=np.float64).reshape(n, n, 4)
+                    want = reconstruct(atlas, manifest, d, cloud=name)
+                    assert want.shape == image.shape
+                    errors.append((name, k, float(np.sqrt(np.mean((image - want) ** 2))),
+                                   float(np.abs(want).max())))
+                index += 1
+        assert not page.errors, page.errors
+    worst = max(errors, key=lambda e: e[2])
+    print(f"{case}: {len(errors)} views, worst RMS {worst[2]:.2e} ({worst[0]} view {worst[1]})")
+    assert len(errors) >= 20
+    # the views show something (an all-empty impostor would match trivially)
+    assert min(e[3] for e in errors) > 0.05
+    assert worst[2] <= RMS_TOLERANCE

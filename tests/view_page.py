@@ -1,0 +1,70 @@
+"""Tiny bakes and a headless page over them, for the tests of `cloudbake view`.
+
+Where Chromium, Playwright or the pinned three.js is missing, `require_browser` skips the test
+with the reason (tools/setup.sh --test installs all three).
+"""
+
+from __future__ import annotations
+
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cloudbake import api
+from cloudbake.atlas.images import read_image, srgb_decode
+
+
+def require_browser() -> None:
+    from cloudbake.errors import CloudbakeError
+    from cloudbake.view.browser import chromium_path
+    from cloudbake.view.server import three_build
+
+    try:
+        import playwright  # noqa: F401
+    except ImportError:
+        pytest.skip("playwright is not installed (the test extra); run tools/setup.sh --test")
+    try:
+        chromium_path()
+        three_build()
+    except CloudbakeError as exc:
+        pytest.skip(str(exc))
+
+
+def tiny_bake(folder: Path, kind: str = "cumulus", particles: int = 300, **bake) -> Path:
+    """A bake of a generated cloud (or field), a few frames of small tiles: seconds."""
+    folder.mkdir(parents=True, exist_ok=True)
+    stage = folder / f"{kind}.usda"
+    api.generate(kind, str(stage), particles=particles, overwrite=True)
+    settings = {k: v for k, v in {"frames": 4, "tile": 32, **bake}.items() if v is not None}
+    out = folder / "bake"
+    api.bake(str(stage), str(out), api.options_from(None, {"bake": settings}))
+    return out
+
+
+def linear_premultiplied(png: Path, alpha: str) -> np.ndarray:
+    """atlas.png as an engine blends it: sRGB decoded, alpha premultiplied (float64)."""
+    stored = read_image(png).astype(np.float64)
+    colour = srgb_decode(stored[..., :3])
+    if alpha == "straight":
+        colour = colour * stored[..., 3:4]
+    return np.concatenate([colour, stored[..., 3:4]], axis=-1)
+
+
+@contextmanager
+def page_over(folder: Path, query: str = "", size=(320, 240), skybox=None, wait=True):
+    """A served bake and headless Chromium on it (cloudbake.view.browser.Page)."""
+    from cloudbake.view.app import prepare
+    from cloudbake.view.browser import browser_page
+    from cloudbake.view.server import serving
+
+    with serving(prepare(folder, skybox)) as address, \
+            browser_page(address + query, size, wait=wait) as page:
+        yield page
+
+
+def copy_bake(src: Path, dst: Path) -> Path:
+    shutil.copytree(src, dst)
+    return dst
