@@ -241,9 +241,9 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 
 
 @cli.command()
-@click.argument("kind", type=click.Choice(api.GENERATOR_KINDS))
-@click.option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
-              help="The USD stage to write (.usda, .usdc).")
+@click.argument("kind", type=click.Choice([*api.GENERATOR_KINDS, "skybox"]))
+@click.option("-o", "--output", "out", required=True, type=click.Path(),
+              help="The USD stage to write (.usda, .usdc); for skybox, a folder.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--particles", type=click.IntRange(1, 10_000_000), default=2000, show_default=True,
               help="Particles in all (a field splits them among its clouds).")
@@ -254,7 +254,12 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 @click.option("--overwrite", is_flag=True, help="Replace an existing file.")
 @_fail_cleanly
 def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overwrite):
-    """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage."""
+    """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage, or (skybox)
+    the procedural sky's six faces px nx py ny pz nz.tga to a folder."""
+    if kind == "skybox":
+        click.echo(f"wrote {api.generate_skybox(out, overwrite=overwrite)['output']}: "
+                   "skybox faces px nx py ny pz nz (.tga)")
+        return
     report = api.generate(kind, out, seed=seed, particles=particles, lights=lights,
                           up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
     click.echo(api.format_generate_report(report))

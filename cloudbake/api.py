@@ -70,6 +70,13 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
                           up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
 
 
+def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
+    """Write the procedural sky as six TGA faces (spec/runtime.md, "Skybox")."""
+    from cloudbake.sky import generate_skybox as write_skybox
+
+    return write_skybox(out, overwrite=overwrite)
+
+
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, quick: bool = False,
           counts: list[int] | None = None,

@@ -128,3 +128,14 @@ def face_strip(faces: dict[str, np.ndarray]) -> np.ndarray:
     rgb8 = np.clip(np.rint(rgb * 255.0), 0, 255).astype(np.uint8)
     alpha = np.full(rgb8.shape[:2] + (1,), 255, np.uint8)
     return np.concatenate([rgb8, alpha], axis=-1)
+
+
+def generate_skybox(out: str | Path, size: int = DEFAULT_SIZE, overwrite: bool = False) -> dict:
+    """`cloudbake generate skybox -o DIR`: the procedural sky as six TGA faces (whole or not
+    at all, like every output)."""
+    from cloudbake.output import staged_directory
+
+    with staged_directory(out, overwrite=overwrite) as staging:
+        write_faces(staging, procedural_faces(size))
+    return {"output": str(out), "kind": "skybox", "faces": [f"{f}.tga" for f in FACES],
+            "size": size}

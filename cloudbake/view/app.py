@@ -45,10 +45,10 @@ def _forever() -> None:
 
 def view_query(eye=None, target=None, fov: float | None = None, **extra) -> str:
     """The page's URL parameters (main.js)."""
-    params = {k: ",".join(f"{float(v):g}" for v in value)
+    params = {k: ",".join(repr(float(v)) for v in value)
               for k, value in (("eye", eye), ("target", target)) if value is not None}
     if fov is not None:
-        params["fov"] = f"{float(fov):g}"
+        params["fov"] = repr(float(fov))
     params.update({k: str(v) for k, v in extra.items()})
     return "?" + urlencode(params)
 

@@ -93,6 +93,7 @@ async function boot() {
   const fallback = { cos: scene.up_fallback_cos, up: scene.fallback_up };
   Object.assign(api, {
     clouds: meshes.map((m) => m.userData.cloud.name),
+    speed,
     camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
       forward: fps.forward() }),
     renderOnce: () => frame(performance.now(), 0),

@@ -1,0 +1,140 @@
+"""The page itself in headless Chromium: it loads cleanly, input drives the first-person
+camera as spec/runtime.md says (keys and mouse sent through the browser, not internals),
+the overlay names the blended frames, and a missing image is reported on the page."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from view_page import page_over, require_browser, tiny_bake
+
+from cloudbake.atlas.runtime import layout_from_manifest
+
+EYE = (0.0, 1000.0, 4000.0)
+TARGET = (0.0, 1000.0, 0.0)
+QUERY = "?eye=0,1000,4000&target=0,1000,0&step=fixed"
+HOLD_FRAMES = 30
+
+
+@pytest.fixture(scope="module")
+def bake(tmp_path_factory):
+    require_browser()
+    return tiny_bake(tmp_path_factory.mktemp("page"))
+
+
+def _camera(page):
+    return page.page.evaluate("() => ({ ...window.cloudbake.camera(), "
+                              "frames: window.cloudbake.frames })")
+
+
+def _hold(page, key, modifier=None):
+    """Hold `key` for HOLD_FRAMES rendered frames; (displacement, frames elapsed)."""
+    before = _camera(page)
+    if modifier:
+        page.page.keyboard.down(modifier)
+    page.page.keyboard.down(key)
+    page.page.wait_for_function(f"() => window.cloudbake.frames >= {before['frames'] + HOLD_FRAMES}")
+    page.page.keyboard.up(key)
+    if modifier:
+        page.page.keyboard.up(modifier)
+    after = _camera(page)
+    return np.subtract(after["position"], before["position"]), after["frames"] - before["frames"]
+
+
+def test_loads_without_console_errors(bake):
+    with page_over(bake, QUERY) as page:
+        assert page.state() == {"state": "ready", "error": None}
+        page.page.wait_for_function("() => window.cloudbake.frames > 3")
+        assert page.errors == []
+        camera = _camera(page)
+        assert camera["position"] == list(EYE)
+        assert camera["forward"] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
+
+
+def test_keys_move_along_view_and_sideways(bake):
+    with page_over(bake, QUERY) as page:
+        page.page.mouse.click(160, 120)  # focus
+        start = _camera(page)
+        forward, _ = _hold(page, "w")
+        assert forward[2] < 0 and abs(forward[0]) < 1e-6 and abs(forward[1]) < 1e-6
+        back, _ = _hold(page, "ArrowDown")
+        assert back[2] > 0 and abs(back[0]) < 1e-6
+        right, _ = _hold(page, "d")
+        assert right[0] > 0 and abs(right[2]) < 1e-6
+        left, _ = _hold(page, "ArrowLeft")
+        assert left[0] < 0 and abs(left[2]) < 1e-6
+        assert _camera(page)["yaw"] == start["yaw"]  # moving never turns
+
+
+def test_shift_is_a_speed_modifier(bake):
+    with page_over(bake, QUERY) as page:
+        slow, slow_frames = _hold(page, "w")
+        fast, fast_frames = _hold(page, "w", modifier="Shift")
+        # Per rendered frame (fixed 1/60 s steps); key events land between frames (±2).
+        ratio = (np.linalg.norm(fast) / fast_frames) / (np.linalg.norm(slow) / slow_frames)
+        assert 5 * (1 - 2.5 / HOLD_FRAMES) < ratio < 5 / (1 - 2.5 / HOLD_FRAMES)
+
+
+def test_mouse_turns_yaw_about_y_then_pitch_clamped(bake):
+    with page_over(bake, QUERY) as page:
+        mouse = page.page.mouse
+        mouse.move(160, 120)
+        mouse.down()
+        mouse.move(260, 120, steps=5)  # 100 px right: turn right, about +Y only
+        turned = _camera(page)
+        mouse.move(260, 70, steps=5)  # 50 px up: look up
+        looked = _camera(page)
+        mouse.move(260, -100000, steps=3)  # far up: pitch stops at +89.9°
+        clamped = _camera(page)
+        mouse.up()
+    assert turned["yaw"] < 0 and turned["pitch"] == 0
+    assert looked["pitch"] > 0 and looked["yaw"] == turned["yaw"]
+    assert clamped["pitch"] == pytest.approx(math.radians(89.9), abs=1e-12)
+    # yaw first, then pitch about the new right axis: forward from the two angles alone
+    yaw, pitch = looked["yaw"], looked["pitch"]
+    expected = [-math.sin(yaw) * math.cos(pitch), math.sin(pitch), -math.cos(yaw) * math.cos(pitch)]
+    assert looked["forward"] == pytest.approx(expected, abs=1e-12)
+    # turning right from −Z swings forward towards +X
+    assert turned["forward"][0] > 0
+
+
+def test_overlay_names_the_frames_the_manifest_blends(bake):
+    manifest = json.loads((bake / "cumulus" / "atlas.json").read_text())
+    section = manifest["cloudbake"]
+    centre = np.array(section["bounds"]["centre"])
+    eye = centre + np.array([700.0, 900.0, 2500.0])
+    query = "?eye={}&target={}&step=fixed".format(*(",".join(repr(float(v)) for v in p)
+                                                    for p in (eye, centre)))
+    with page_over(bake, query) as page:
+        page.page.mouse.move(160, 120)  # the cloud's centre is at the middle of the screen
+        page.page.wait_for_function("() => document.getElementById('overlay').dataset.blend")
+        data = page.page.evaluate("() => ({ ...document.getElementById('overlay').dataset })")
+        text = page.page.inner_text("#overlay")
+    assert data["cloud"] == "cumulus" and "fps" in text
+    blend = json.loads(data["blend"])
+    direction = (eye - centre) / np.linalg.norm(eye - centre)
+    nodes, weights = layout_from_manifest(manifest).blend_frames(direction[None])
+    assert blend["frames"] == nodes[0].tolist()
+    assert blend["weights"] == pytest.approx(weights[0].tolist(), abs=1e-9)
+
+
+def test_missing_image_is_reported_on_the_page_and_console(bake, tmp_path):
+    from cloudbake.view.app import prepare
+    from cloudbake.view.browser import browser_page
+    from cloudbake.view.server import serving
+
+    import shutil
+    copy = shutil.copytree(bake, tmp_path / "bake")
+    table = prepare(copy)  # checked while the image was there
+    (copy / "cumulus" / "atlas.png").unlink()
+    with serving(table) as address, browser_page(address + QUERY, (320, 240)) as page:
+        state = page.state()
+        banner = page.page.inner_text("#error")
+        visible = page.page.is_visible("#error")
+        errors = list(page.errors)
+    assert state["state"] == "error" and "atlas.png" in state["error"]
+    assert visible and "atlas.png" in banner
+    assert any("atlas.png" in e and "cloudbake view" in e for e in errors)
