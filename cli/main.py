@@ -273,20 +273,24 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @click.option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
 @click.option("--scale", is_flag=True,
               help="Only time and peak memory as particle and frame counts double.")
+@click.option("--view", "view_bench", is_flag=True,
+              help="Only the page's frame rate in headless Chromium (1, 50, 200 clouds).")
 @click.option("--quick", is_flag=True,
               help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @click.option("--counts", help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
 @click.option("--references", type=click.Path(file_okay=False),
               help="Cached path-traced references (default: the checkout's .cache/references).")
 @_fail_cleanly
-def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references):
+def bench(out, light_pass, bake_bench, accuracy, scale, view_bench, quick, counts, references):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     parsed = [int(c) for c in counts.split(",")] if counts else None
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, counts=parsed, references=references, echo=click.echo)
+              quick=quick, view=view_bench, counts=parsed, references=references,
+              echo=click.echo)
 
 
 from cli.view import view as _view  # noqa: E402 (its own module: the page is a separate concern)
+
 cli.add_command(_view)
 
 if __name__ == "__main__":

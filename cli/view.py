@@ -33,7 +33,8 @@ def _size(value: str):
 
 @click.command()
 @click.argument("out", type=click.Path())
-@click.option("--port", type=click.IntRange(0, 65535), default=0, help="Port (default: a free one).")
+@click.option("--port", type=click.IntRange(0, 65535), default=0,
+              help="Port on 127.0.0.1 (default: a free one).")
 @click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
 @click.option("--skybox", type=click.Path(), help="Folder of faces px nx py ny pz nz.")
 @click.option("--screenshot", type=click.Path(dir_okay=False),

@@ -79,7 +79,7 @@ def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, quick: bool = False,
-          counts: list[int] | None = None,
+          view: bool = False, counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
@@ -90,7 +90,8 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, quick=quick, counts=counts, references=references, echo=echo)
+                          scale=scale, quick=quick, view=view, counts=counts,
+                          references=references, echo=echo)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

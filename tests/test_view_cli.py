@@ -71,3 +71,10 @@ def test_screenshot_writes_one_view_and_leaves_no_server(bake, tmp_path):
 def test_screenshot_needs_eye_and_target(bake, tmp_path):
     result = _view(bake, "--screenshot", tmp_path / "v.png")
     assert result.exit_code == 2
+
+
+def test_missing_three_js_names_the_fix(bake, tmp_path, monkeypatch):
+    import cloudbake.view.server as server
+
+    monkeypatch.setattr(server, "THREE_BUILD", tmp_path / "nothing")
+    _fails_cleanly(_view(bake), "three.js", "tools/browser.sh")

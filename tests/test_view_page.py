@@ -12,6 +12,7 @@ import pytest
 from view_page import page_over, require_browser, tiny_bake
 
 from cloudbake.atlas.runtime import layout_from_manifest
+from cloudbake.view.app import view_query
 
 EYE = (0.0, 1000.0, 4000.0)
 TARGET = (0.0, 1000.0, 0.0)
@@ -36,7 +37,8 @@ def _hold(page, key, modifier=None):
     if modifier:
         page.page.keyboard.down(modifier)
     page.page.keyboard.down(key)
-    page.page.wait_for_function(f"() => window.cloudbake.frames >= {before['frames'] + HOLD_FRAMES}")
+    until = before["frames"] + HOLD_FRAMES
+    page.page.wait_for_function(f"() => window.cloudbake.frames >= {until}")
     page.page.keyboard.up(key)
     if modifier:
         page.page.keyboard.up(modifier)
@@ -106,8 +108,7 @@ def test_overlay_names_the_frames_the_manifest_blends(bake):
     section = manifest["cloudbake"]
     centre = np.array(section["bounds"]["centre"])
     eye = centre + np.array([700.0, 900.0, 2500.0])
-    query = "?eye={}&target={}&step=fixed".format(*(",".join(repr(float(v)) for v in p)
-                                                    for p in (eye, centre)))
+    query = view_query(eye, centre, step="fixed")
     with page_over(bake, query) as page:
         page.page.mouse.move(160, 120)  # the cloud's centre is at the middle of the screen
         page.page.wait_for_function("() => document.getElementById('overlay').dataset.blend")
@@ -122,11 +123,11 @@ def test_overlay_names_the_frames_the_manifest_blends(bake):
 
 
 def test_missing_image_is_reported_on_the_page_and_console(bake, tmp_path):
+    import shutil
+
     from cloudbake.view.app import prepare
     from cloudbake.view.browser import browser_page
     from cloudbake.view.server import serving
-
-    import shutil
     copy = shutil.copytree(bake, tmp_path / "bake")
     table = prepare(copy)  # checked while the image was there
     (copy / "cumulus" / "atlas.png").unlink()

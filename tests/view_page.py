@@ -6,7 +6,6 @@ with the reason (tools/setup.sh --test installs all three).
 
 from __future__ import annotations
 
-import shutil
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -63,8 +62,3 @@ def page_over(folder: Path, query: str = "", size=(320, 240), skybox=None, wait=
     with serving(prepare(folder, skybox)) as address, \
             browser_page(address + query, size, wait=wait) as page:
         yield page
-
-
-def copy_bake(src: Path, dst: Path) -> Path:
-    shutil.copytree(src, dst)
-    return dst

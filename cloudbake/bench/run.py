@@ -54,7 +54,7 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
                    accuracy: bool = False, scale: bool = False, quick: bool = False,
-                   counts: list[int] | None = None,
+                   view: bool = False, counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
@@ -62,7 +62,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
     cached path-traced references (default: the source checkout's .cache/references).
     """
-    everything = not (light_pass or bake or accuracy or scale)
+    everything = not (light_pass or bake or accuracy or scale or view)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -93,6 +93,14 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+    if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
+        from cloudbake.bench.view import bench_view, format_view_table
+
+        rows = bench_view()
+        echo(format_view_table(rows))
+        results["view"] = rows
+        if folder:
+            _write_csv(folder / "view.csv", rows)
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,

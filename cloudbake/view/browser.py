@@ -33,7 +33,8 @@ def _playwright():
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        raise CloudbakeError("headless use needs Playwright: pip install 'cloudbake[view]'") from None
+        raise CloudbakeError("headless use needs Playwright: pip install 'cloudbake[view]'"
+                             ) from None
     return sync_playwright
 
 
@@ -52,12 +53,13 @@ class Page:
 
 
 @contextmanager
-def browser_page(url: str, size: tuple[int, int] = (1280, 720),
-                 wait: bool = True) -> Iterator[Page]:
+def browser_page(url: str, size: tuple[int, int] = (1280, 720), wait: bool = True,
+                 extra_args: tuple[str, ...] = ()) -> Iterator[Page]:
     """Chromium on `url` at `size`; with `wait`, until the page is ready or has failed."""
     with _playwright()() as playwright:
         browser = playwright.chromium.launch(executable_path=chromium_path(),
-                                             args=list(CHROMIUM_FLAGS), headless=True)
+                                             args=[*CHROMIUM_FLAGS, *extra_args],
+                                             headless=True)
         try:
             page = browser.new_page(viewport={"width": size[0], "height": size[1]})
             loaded = Page(page, browser.version)
