@@ -32,12 +32,13 @@ def _camera(page):
 
 
 def _hold(page, key, modifier=None):
-    """Hold `key` for HOLD_FRAMES rendered frames; (displacement, frames elapsed)."""
+    """Hold `key` for HOLD_FRAMES rendered frames after the page has it; (displacement,
+    frames elapsed in all)."""
     before = _camera(page)
     if modifier:
         page.page.keyboard.down(modifier)
     page.page.keyboard.down(key)
-    until = before["frames"] + HOLD_FRAMES
+    until = page.page.evaluate("() => window.cloudbake.frames") + HOLD_FRAMES
     page.page.wait_for_function(f"() => window.cloudbake.frames >= {until}")
     page.page.keyboard.up(key)
     if modifier:
@@ -73,11 +74,16 @@ def test_keys_move_along_view_and_sideways(bake):
 
 def test_shift_is_a_speed_modifier(bake):
     with page_over(bake, QUERY) as page:
-        slow, slow_frames = _hold(page, "w")
-        fast, fast_frames = _hold(page, "w", modifier="Shift")
-        # Per rendered frame (fixed 1/60 s steps); key events land between frames (±2).
-        ratio = (np.linalg.norm(fast) / fast_frames) / (np.linalg.norm(slow) / slow_frames)
-        assert 5 * (1 - 2.5 / HOLD_FRAMES) < ratio < 5 / (1 - 2.5 / HOLD_FRAMES)
+        step = page.page.evaluate("() => window.cloudbake.speed") / 60  # step=fixed: 1/60 s
+        slow, _ = _hold(page, "w")
+        fast, elapsed = _hold(page, "w", modifier="Shift")
+    # Every frame with the key held moves one step (5 with Shift): whole numbers of them,
+    # and at least the frames waited for while the key was down.
+    frames_slow = np.linalg.norm(slow) / step
+    frames_fast = np.linalg.norm(fast) / (5 * step)
+    assert abs(frames_slow - round(frames_slow)) < 1e-6
+    assert abs(frames_fast - round(frames_fast)) < 1e-6
+    assert HOLD_FRAMES - 1 <= round(frames_fast) <= elapsed
 
 
 def test_mouse_turns_yaw_about_y_then_pitch_clamped(bake):

@@ -1,0 +1,65 @@
+"""The server of `cloudbake view`: prints its 127.0.0.1 address, serves the page, three.js and
+the bake's own files, and nothing else."""
+
+from __future__ import annotations
+
+import json
+import re
+import socket
+import urllib.error
+import urllib.request
+
+import pytest
+from view_page import tiny_bake
+
+from cloudbake.view import app
+from cloudbake.view.server import three_build
+
+
+@pytest.fixture(scope="module")
+def bake(tmp_path_factory):
+    return tiny_bake(tmp_path_factory.mktemp("server"), kind="field", particles=200)
+
+
+def _get(url: str) -> tuple[int, bytes]:
+    try:
+        with urllib.request.urlopen(url, timeout=10) as response:
+            return response.status, response.read()
+    except urllib.error.HTTPError as exc:
+        return exc.code, b""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_serves_the_page_three_and_the_bake_only(bake):
+    try:
+        three_build()
+    except Exception as exc:  # noqa: BLE001 (skip with the reason the page would give)
+        pytest.skip(str(exc))
+    port = _free_port()
+    lines, seen = [], {}
+
+    def visit():
+        address = re.search(r"http://127\.0\.0\.1:(\d+)/", lines[0])
+        assert address and int(address.group(1)) == port
+        base = address.group(0)
+        for path in ("", "static/main.js", "static/impostor.vert.glsl", "three/three.module.js",
+                     "scene.json", "sky.rgba", "bake/cumulus_01/atlas.json",
+                     "bake/cumulus_01/atlas.png", "bake/report.json", "bake/../pyproject.toml"):
+            seen[path] = _get(base + path)
+
+    app.serve(bake, port=port, open_browser=False, echo=lines.append, wait=visit)
+    assert all(seen[p][0] == 200 for p in ("", "static/main.js", "three/three.module.js",
+                                             "bake/cumulus_01/atlas.png"))
+    assert b"importmap" in seen[""][1] and b"void main" in seen["static/impostor.vert.glsl"][1]
+    scene = json.loads(seen["scene.json"][1])
+    assert len(scene["atlases"]) == 8  # one per cloud of the field
+    size = scene["sky"]["size"]
+    assert len(seen["sky.rgba"][1]) == 6 * size * size * 4
+    assert seen["bake/report.json"][0] == 404 and seen["bake/../pyproject.toml"][0] == 404
+    with pytest.raises(urllib.error.URLError):
+        urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2)  # the server stopped
