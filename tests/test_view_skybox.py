@@ -1,15 +1,15 @@
 """The page shows each skybox face where spec/runtime.md puts it, not mirrored: a 90° view
-along each axis (through `cloudbake view --screenshot`) is that face's picture."""
+along each axis is that face's picture (one page, as `cloudbake view --screenshot` takes it)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from view_page import require_browser, tiny_bake
+from view_page import page_over, require_browser, tiny_bake
 
 from cloudbake import sky
 from cloudbake.atlas.images import read_image
-from cloudbake.view.app import screenshot
+from cloudbake.view.app import view_query
 
 SIZE = 48
 #: Looking along each axis; up and down tip the head from facing −Z (pitch stops at 89.9°).
@@ -25,21 +25,26 @@ def _faces() -> dict[str, np.ndarray]:
 
 
 @pytest.fixture(scope="module")
-def bake(tmp_path_factory):
+def page(tmp_path_factory):
     require_browser()
-    return tiny_bake(tmp_path_factory.mktemp("skybox"))
+    root = tmp_path_factory.mktemp("skybox")
+    sky.write_faces(root / "sky", _faces())
+    with page_over(tiny_bake(root), size=(SIZE, SIZE), skybox=root / "sky", wait=False) as page:
+        page.sky = root / "sky"
+        yield page
 
 
 @pytest.mark.parametrize("face", sky.FACES)
-def test_view_along_an_axis_is_its_face(bake, tmp_path, face):
-    faces = _faces()
-    sky.write_faces(tmp_path / "sky", faces)
+def test_view_along_an_axis_is_its_face(page, tmp_path, face):
+    address = page.page.url.split("?")[0]
+    page.page.goto(address + view_query(EYE, EYE + np.array(TARGETS[face]), 90.0, still=1))
+    page.page.wait_for_function("() => window.cloudbake && window.cloudbake.state === 'ready'")
     shot = tmp_path / f"{face}.png"
-    screenshot(bake, shot, eye=EYE, target=EYE + np.array(TARGETS[face]), size=(SIZE, SIZE),
-               fov=90.0, skybox=tmp_path / "sky")
+    shot.write_bytes(page.page.locator("#view").screenshot())
     seen = read_image(shot)[..., :3]
-    stored = read_image(tmp_path / "sky" / f"{face}.tga")[..., :3]
+    stored = read_image(page.sky / f"{face}.tga")[..., :3]
     error = np.abs(seen - stored).mean()
     mirrored = np.abs(seen - stored[:, ::-1]).mean()
     assert error < 0.01, (face, error)
     assert mirrored > 10 * error
+    assert not page.errors

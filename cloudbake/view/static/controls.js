@@ -37,8 +37,11 @@ export class Controls {
 
   look(event, canvas) {
     const rect = canvas.getBoundingClientRect();
-    this.mouse = [event.clientX - rect.left, event.clientY - rect.top];
-    if (document.pointerLockElement !== canvas && !this.dragging) return;
+    const locked = document.pointerLockElement === canvas;
+    // Under pointer lock the cursor is hidden: the cloud at the screen's centre is picked.
+    this.mouse = locked ? [rect.width / 2, rect.height / 2]
+      : [event.clientX - rect.left, event.clientY - rect.top];
+    if (!locked && !this.dragging) return;
     this.camera.turn(-event.movementX * RADIANS_PER_PIXEL, -event.movementY * RADIANS_PER_PIXEL);
   }
 
