@@ -22,6 +22,7 @@ CASES = {
     "latlong": dict(layout="latlong", frames=[5, 3]),
     "explicit": dict(layout="explicit", frames=None, directions=[
         [0, 1, 0], [1, 0.2, 0], [-1, 0.2, 0], [0, 0.2, 1], [0, 0.2, -1], [0.5, -0.7, 0.5]]),
+    "exr-only": dict(layout="octahedral", format=["exr"]),
     "packed-premultiplied": dict(kind="field", particles=400, pack=True, alpha="premultiplied"),
 }
 
@@ -55,8 +56,9 @@ def test_page_impostors_equal_reconstruct(bakes, case):
         names = page.page.evaluate("() => window.cloudbake.clouds")
         index = 0
         for path, manifest in _manifests(bake):
-            alpha = manifest["cloudbake"]["images"]["atlas.png"]["alpha"]
-            atlas = linear_premultiplied(path.parent / "atlas.png", alpha)
+            images = manifest["cloudbake"]["images"]
+            image_name = "atlas.png" if "atlas.png" in images else "atlas.exr"
+            atlas = linear_premultiplied(path.parent / image_name, images[image_name]["alpha"])
             clouds = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
             for section in clouds:
                 name = section["cloud"]["name"]

@@ -43,9 +43,12 @@ def tiny_bake(folder: Path, kind: str = "cumulus", particles: int = 300, **bake)
     return out
 
 
-def linear_premultiplied(png: Path, alpha: str) -> np.ndarray:
-    """atlas.png as an engine blends it: sRGB decoded, alpha premultiplied (float64)."""
-    stored = read_image(png).astype(np.float64)
+def linear_premultiplied(image: Path, alpha: str) -> np.ndarray:
+    """An atlas as an engine blends it (float64): atlas.png sRGB decoded, alpha premultiplied;
+    atlas.exr as stored (linear, premultiplied)."""
+    stored = read_image(image).astype(np.float64)
+    if image.suffix == ".exr":
+        return stored
     colour = srgb_decode(stored[..., :3])
     if alpha == "straight":
         colour = colour * stored[..., 3:4]

@@ -2,7 +2,8 @@
 
 A folder is a bake when it holds `atlas.json` (a `--pack` bake, or one cloud's folder) or
 sub-folders that do (one per cloud). Every manifest must pass schemas/manifest.schema.json and
-list `atlas.png` (the image the page reads) and have it beside it.
+have the image the page reads beside it: `atlas.png` where the bake wrote one (what engines
+ship, decoded by the browser), else `atlas.exr`.
 """
 
 from __future__ import annotations
@@ -62,11 +63,9 @@ def _load(path: Path) -> dict:
 
 
 def _image(path: Path, manifest: dict) -> str:
-    """The image the page reads, atlas.png; it must exist."""
-    name = "atlas.png"
-    if name not in manifest["cloudbake"]["images"]:
-        raise CloudbakeError("the page reads atlas.png, and this bake has none: bake with "
-                             "--format png,exr (the default)", file=str(path))
+    """The image the page reads (atlas.png where the bake wrote one, else atlas.exr); it must
+    exist."""
+    name = "atlas.png" if "atlas.png" in manifest["cloudbake"]["images"] else "atlas.exr"
     if not (path.parent / name).is_file():
         raise CloudbakeError(f"the manifest lists {name}, which is missing",
                              file=str(path.parent / name))

@@ -25,6 +25,8 @@ STATIC = HERE / "static"
 #: `npm ci` in this folder (tools/browser.sh) puts the pinned three.js here.
 THREE_BUILD = HERE / "node_modules" / "three" / "build"
 THREE_FILES = ("three.module.js", "three.core.js")
+#: three.js's EXR reader (for bakes without a PNG) and the inflate it imports.
+THREE_ADDONS = ("examples/jsm/loaders/EXRLoader.js", "examples/jsm/libs/fflate.module.js")
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
           ".glsl": "text/plain; charset=utf-8", ".css": "text/css; charset=utf-8",
           ".json": "application/json", ".png": "image/png", ".exr": "image/x-exr",
@@ -34,6 +36,7 @@ _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=
 def three_build() -> Path:
     """The folder of the pinned three.js; CloudbakeError naming the fix where it is missing."""
     missing = [f for f in THREE_FILES if not (THREE_BUILD / f).is_file()]
+    missing += [f for f in THREE_ADDONS if not (THREE_BUILD.parent / f).is_file()]
     if missing:
         raise CloudbakeError(
             f"three.js is not installed ({', '.join(missing)} missing); run "
@@ -54,6 +57,8 @@ def routes(bake: BakeFolder, faces: dict[str, np.ndarray]) -> dict[str, Path | b
         table[f"/static/{path.name}"] = path
     for name in THREE_FILES:
         table[f"/three/{name}"] = build / name
+    for name in THREE_ADDONS:
+        table[f"/three/{name}"] = build.parent / name
     for rel in bake.files():
         table[f"/bake/{rel}"] = bake.root / rel
     size = next(iter(faces.values())).shape[0]

@@ -1,6 +1,7 @@
 // The three frames blended with their weights, premultiplied linear RGBA out (drawn with
 // ONE, ONE_MINUS_SRC_ALPHA). atlas.png is 8-bit sRGB, straight or premultiplied alpha as the
-// manifest's images say: decoded here per texel, so blending stays linear.
+// manifest's images say: decoded here per texel, so blending stays linear (atlas.exr is
+// already linear and premultiplied: both flags off).
 precision highp float;
 precision highp int;
 

@@ -45,16 +45,3 @@ export async function impostorMesh(cloud, atlas, constants) {
   mesh.userData.cloud = cloud;
   return mesh;
 }
-
-// atlas.png as stored: no flip, no premultiplication, no colour conversion by the browser.
-export function atlasTexture(image) {
-  const texture = new THREE.Texture(image);
-  texture.flipY = false;  // rects count rows from the image's top
-  texture.premultiplyAlpha = false;
-  texture.colorSpace = THREE.NoColorSpace;  // decoded in the shader, as the manifest says
-  texture.minFilter = THREE.LinearMipmapLinearFilter;
-  texture.magFilter = THREE.LinearFilter;
-  texture.generateMipmaps = true;
-  texture.needsUpdate = true;
-  return texture;
-}

@@ -5,7 +5,8 @@
 import * as THREE from "three";
 import { FirstPersonCamera } from "./camera.js";
 import { Controls } from "./controls.js";
-import { atlasTexture, impostorMesh } from "./impostor.js";
+import { atlasTexture } from "./atlas.js";
+import { impostorMesh } from "./impostor.js";
 import { cloudRecords } from "./manifest.js";
 import { Overlay, pickCloud } from "./overlay.js";
 import { probeImpostor } from "./probe.js";
@@ -25,11 +26,7 @@ async function loadImpostors(scene) {
   const meshes = [];
   for (const entry of scene.atlases) {
     const manifest = await (await fetchOk(`/${entry.manifest}`, "manifest")).json();
-    const blob = await (await fetchOk(`/${entry.image}`, "image")).blob();
-    const bitmap = await createImageBitmap(blob, {
-      premultiplyAlpha: "none", colorSpaceConversion: "none", imageOrientation: "from-image",
-    });
-    const atlas = atlasTexture(bitmap);
+    const atlas = await atlasTexture(`/${entry.image}`);
     for (const cloud of cloudRecords(manifest, entry.image)) {
       meshes.push(await impostorMesh(cloud, atlas, scene));
     }

@@ -25,6 +25,7 @@ function frameTable(manifest, section) {
 function imageEncoding(manifest, imageUrl) {
   const name = imageUrl.split("/").pop();
   const image = manifest.cloudbake.images[name];
+  // atlas.exr: linear and premultiplied, so both flags are off.
   return { srgb: image.color_space === "sRGB", straight: image.alpha === "straight" };
 }
 
