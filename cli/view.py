@@ -39,12 +39,13 @@ def _size(value: str):
 @click.option("--skybox", type=click.Path(), help="Folder of faces px nx py ny pz nz.")
 @click.option("--screenshot", type=click.Path(dir_okay=False),
               help="Render one view in headless Chromium to this file, then exit.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing screenshot file.")
 @click.option("--eye", help="X,Y,Z of the camera (with --screenshot).")
 @click.option("--target", help="X,Y,Z the camera looks at (with --screenshot).")
 @click.option("--size", default="1280x720", show_default=True, help="WxH of the screenshot.")
 @click.option("--fov", type=click.FloatRange(1, 179), default=60.0, show_default=True,
               help="Vertical field of view in degrees.")
-def view(out, port, no_browser, skybox, screenshot, eye, target, size, fov):
+def view(out, port, no_browser, skybox, screenshot, overwrite, eye, target, size, fov):
     """Fly through the clouds of bake folder OUT (one cloud, several, or --pack) in a browser."""
     from cloudbake.view import app
 
@@ -54,7 +55,7 @@ def view(out, port, no_browser, skybox, screenshot, eye, target, size, fov):
             if eye is None or target is None:
                 raise click.UsageError("--screenshot needs --eye and --target")
             report = app.screenshot(out, screenshot, eye=eye, target=target, size=size, fov=fov,
-                                    skybox=skybox)
+                                    skybox=skybox, overwrite=overwrite)
             click.echo(f"cloudbake view: wrote {report['file']} (Chromium {report['chromium']})")
         else:
             app.serve(out, port=port, skybox=skybox, open_browser=not no_browser,

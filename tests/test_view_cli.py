@@ -66,6 +66,8 @@ def test_screenshot_writes_one_view_and_leaves_no_server(bake, tmp_path):
     assert pixels.shape == (120, 200, 4)
     assert pixels[..., :3].std() > 0.01  # a sky gradient and a cloud, not a blank canvas
     assert threading.active_count() == threads
+    again = _view(bake, "--screenshot", out, "--eye", "0,1000,4000", "--target", "0,1000,0")
+    _fails_cleanly(again, "already exists", "--overwrite")
 
 
 def test_screenshot_needs_eye_and_target(bake, tmp_path):

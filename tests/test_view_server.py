@@ -10,14 +10,14 @@ import urllib.error
 import urllib.request
 
 import pytest
-from view_page import tiny_bake
+from view_page import require_three, tiny_bake
 
 from cloudbake.view import app
-from cloudbake.view.server import three_build
 
 
 @pytest.fixture(scope="module")
 def bake(tmp_path_factory):
+    require_three()
     return tiny_bake(tmp_path_factory.mktemp("server"), kind="field", particles=200)
 
 
@@ -36,10 +36,6 @@ def _free_port() -> int:
 
 
 def test_serves_the_page_three_and_the_bake_only(bake):
-    try:
-        three_build()
-    except Exception as exc:  # noqa: BLE001 (skip with the reason the page would give)
-        pytest.skip(str(exc))
     port = _free_port()
     lines, seen = [], {}
 
@@ -63,3 +59,14 @@ def test_serves_the_page_three_and_the_bake_only(bake):
     assert seen["bake/report.json"][0] == 404 and seen["bake/../pyproject.toml"][0] == 404
     with pytest.raises(urllib.error.URLError):
         urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2)  # the server stopped
+
+
+def test_a_port_in_use_is_one_clear_error(bake):
+    from cloudbake.errors import CloudbakeError
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(CloudbakeError, match=f"cannot listen on 127.0.0.1:{port}"):
+            app.serve(bake, port=port, open_browser=False, echo=print, wait=lambda: None)

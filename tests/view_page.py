@@ -16,6 +16,16 @@ from cloudbake import api
 from cloudbake.atlas.images import read_image, srgb_decode
 
 
+def require_three() -> None:
+    from cloudbake.errors import CloudbakeError
+    from cloudbake.view.server import three_build
+
+    try:
+        three_build()
+    except CloudbakeError as exc:
+        pytest.skip(str(exc))
+
+
 def require_browser() -> None:
     from cloudbake.errors import CloudbakeError
     from cloudbake.view.browser import chromium_path

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import tempfile
 import webbrowser
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from urllib.parse import urlencode
 
@@ -12,6 +12,7 @@ import numpy as np
 
 from cloudbake.atlas.images import read_image, write_rgba8
 from cloudbake.errors import CloudbakeError
+from cloudbake.output import staged_file
 from cloudbake.view.bake_folder import read_bake_folder
 from cloudbake.view.browser import browser_page
 from cloudbake.view.server import routes, serving, sky_faces
@@ -43,7 +44,8 @@ def _forever() -> None:
     threading.Event().wait()
 
 
-def view_query(eye=None, target=None, fov: float | None = None, **extra) -> str:
+def view_query(eye: Sequence[float] | None = None, target: Sequence[float] | None = None,
+               fov: float | None = None, **extra) -> str:
     """The page's URL parameters (main.js)."""
     params = {k: ",".join(repr(float(v)) for v in value)
               for k, value in (("eye", eye), ("target", target)) if value is not None}
@@ -53,11 +55,11 @@ def view_query(eye=None, target=None, fov: float | None = None, **extra) -> str:
     return "?" + urlencode(params)
 
 
-def screenshot(folder: str | Path, out: str | Path, *, eye, target,
-               size: tuple[int, int] = (1280, 720), fov: float = 60.0,
-               skybox: str | Path | None = None) -> dict:
+def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
+               target: Sequence[float], size: tuple[int, int] = (1280, 720), fov: float = 60.0,
+               skybox: str | Path | None = None, overwrite: bool = False) -> dict:
     """Render one view of `folder` in headless Chromium and write it to `out` (any format
-    OpenImageIO writes); no server is left running."""
+    OpenImageIO writes; whole or not at all); no server is left running."""
     table = prepare(folder, skybox)
     with serving(table) as address, browser_page(address + view_query(eye, target, fov, still=1),
                                                  size) as page:
@@ -73,5 +75,6 @@ def screenshot(folder: str | Path, out: str | Path, *, eye, target,
     rgba = np.clip(np.rint(pixels * 255.0), 0, 255).astype(np.uint8)
     if rgba.shape[2] == 3:
         rgba = np.concatenate([rgba, np.full(rgba.shape[:2] + (1,), 255, np.uint8)], axis=2)
-    write_rgba8(out, rgba)
+    with staged_file(out, overwrite=overwrite) as staging:
+        write_rgba8(staging, rgba)
     return {"file": str(out), "size": list(size), "chromium": version}
