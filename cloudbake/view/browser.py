@@ -25,7 +25,7 @@ def chromium_path() -> str:
     path = os.environ.get("CLOUDBAKE_CHROMIUM") or shutil.which("chromium")
     if not path or not os.access(path, os.X_OK):
         raise CloudbakeError("Chromium not found: install it (`apt-get install chromium`, or "
-                             "`bash tools/browser.sh`) or set CLOUDBAKE_CHROMIUM")
+                             "`bash tools/browser.sh --test`) or set CLOUDBAKE_CHROMIUM")
     return path
 
 
