@@ -70,3 +70,22 @@ def test_a_port_in_use_is_one_clear_error(bake):
         port = taken.getsockname()[1]
         with pytest.raises(CloudbakeError, match=f"cannot listen on 127.0.0.1:{port}"):
             app.serve(bake, port=port, open_browser=False, echo=print, wait=lambda: None)
+
+
+def test_cli_prints_the_address_and_stops_on_interrupt(bake):
+    import signal
+    import subprocess
+    import sys
+
+    command = [sys.executable, "-c", "from cli.main import cli; cli()", "view", str(bake),
+               "--no-browser"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        address = re.search(r"http://127\.0\.0\.1:\d+/", line)
+        assert address, line + process.stderr.read()
+        assert _get(address.group(0))[0] == 200
+    finally:
+        process.send_signal(signal.SIGINT)
+        process.wait(timeout=30)
+    assert process.returncode == 0
