@@ -145,3 +145,20 @@ def test_missing_image_is_reported_on_the_page_and_console(bake, tmp_path):
     assert state["state"] == "error" and "atlas.png" in state["error"]
     assert visible and "atlas.png" in banner
     assert any("atlas.png" in e and "cloudbake view" in e for e in errors)
+
+
+def test_several_clouds_drawn_back_to_front_and_culled(tmp_path_factory):
+    require_browser()
+    folder = tiny_bake(tmp_path_factory.mktemp("field"), kind="field", particles=240)
+    centres = {p.parent.name: np.array(json.loads(p.read_text())["cloudbake"]["bounds"]["centre"])
+               for p in folder.glob("*/atlas.json")}
+    middle = np.mean(list(centres.values()), axis=0)
+    eye = middle + np.array([0.0, 2000.0, 9000.0])
+    with page_over(folder, view_query(eye, middle, still=1)) as page:
+        assert page.state()["state"] == "ready" and page.errors == []
+        drawn = page.page.evaluate("() => window.cloudbake.drawn()")
+    with page_over(folder, view_query(eye, 2 * eye - middle, still=1)) as page:  # facing away
+        behind = page.page.evaluate("() => window.cloudbake.drawn()")
+    far_to_near = sorted(centres, key=lambda n: -np.linalg.norm(centres[n] - eye))
+    assert drawn == far_to_near and len(drawn) == 8
+    assert behind == []

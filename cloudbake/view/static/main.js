@@ -91,6 +91,7 @@ async function boot() {
   Object.assign(api, {
     clouds: meshes.map((m) => m.userData.cloud.name),
     speed,
+    drawn: () => view.drawn,
     camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
       forward: fps.forward() }),
     renderOnce: () => frame(performance.now(), 0),

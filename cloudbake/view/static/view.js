@@ -54,6 +54,8 @@ export class View {
     }
     far.sort((a, b) => b[0] - a[0]);
     far.forEach(([, mesh], i) => { mesh.renderOrder = i; });
+    // What this frame draws, in order (reported to the headless driver).
+    this.drawn = far.filter(([, m]) => m.visible).map(([, m]) => m.userData.cloud.name);
   }
 
   draw() {
