@@ -83,7 +83,7 @@ def _fps(folder: Path, centre: np.ndarray, half_width: float) -> tuple[float, st
         return (t1[0] - t0[0]) / ((t1[1] - t0[1]) / 1000.0), page.version
 
 
-def bench_view(counts=COUNTS) -> list[dict]:
+def bench_view(counts: tuple[int, ...] = COUNTS) -> list[dict]:
     """One row per cloud count: frames per second and the ratio to the first count's."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
