@@ -80,3 +80,21 @@ def test_page_impostors_equal_reconstruct(bakes, case):
     # the views show something (an all-empty impostor would match trivially)
     assert min(e[3] for e in errors) > 0.05
     assert worst[2] <= RMS_TOLERANCE
+
+
+def test_impostors_blend_premultiplied_over_what_is_behind(bakes):
+    """ONE, ONE_MINUS_SRC_ALPHA: the result is the impostor plus (1 − its alpha) × behind."""
+    bake = bakes["octahedral"]
+    path, manifest = _manifests(bake)[0]
+    atlas = linear_premultiplied(path.parent / "atlas.png", "straight")
+    behind = np.array([0.2, 0.4, 0.7, 0.5])
+    with page_over(bake, "?still=1") as page:
+        for d in _directions(seed=7)[:4]:
+            got = page.page.evaluate("([d, b]) => window.cloudbake.probe(0, d, b)",
+                                     [d.tolist(), behind.tolist()])
+            n = got["size"]
+            image = np.asarray(got["pixels"], dtype=np.float64).reshape(n, n, 4)
+            front = reconstruct(atlas, manifest, d)
+            want = front + (1.0 - front[..., 3:4]) * behind
+            assert 0.0 < front[..., 3].mean() < 1.0  # partly transparent: the blend shows
+            assert np.sqrt(np.mean((image - want) ** 2)) <= RMS_TOLERANCE

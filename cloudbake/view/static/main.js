@@ -13,8 +13,7 @@ import { probeImpostor } from "./probe.js";
 import { skyMesh } from "./sky.js";
 import { View } from "./view.js";
 
-const api = { state: "loading", error: null, frames: 0 };
-window.cloudbake = api;
+const api = window.cloudbake;  // made by index.html, so that a module error is reported too
 
 async function fetchOk(url, kind) {
   const response = await fetch(url);
@@ -95,7 +94,8 @@ async function boot() {
     camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
       forward: fps.forward() }),
     renderOnce: () => frame(performance.now(), 0),
-    probe: (index, direction) => probeImpostor(renderer, meshes[index], direction, fallback),
+    probe: (index, direction, background) =>
+      probeImpostor(renderer, meshes[index], direction, fallback, background),
   });
   api.state = "ready";
   if (params.get("still") === "1") {

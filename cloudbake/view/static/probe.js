@@ -1,9 +1,10 @@
 // An impostor exactly as the page draws it, read back as floats (the conformance test):
 // the cloud's mesh alone, seen along `direction` by an orthographic camera that the quad
-// fills, into a content × content RGBA32F target; rows top first, premultiplied linear.
+// fills, into a content × content RGBA32F target cleared to `background` (premultiplied
+// linear RGBA); rows top first.
 import * as THREE from "three";
 
-export function probeImpostor(renderer, mesh, direction, fallback) {
+export function probeImpostor(renderer, mesh, direction, fallback, background = [0, 0, 0, 0]) {
   const cloud = mesh.userData.cloud;
   const d = new THREE.Vector3(...direction).normalize();
   const r = cloud.radius;
@@ -21,7 +22,10 @@ export function probeImpostor(renderer, mesh, direction, fallback) {
   const parent = mesh.parent;
   scene.add(mesh);
   renderer.setRenderTarget(target);
-  renderer.setClearColor(0x000000, 0);
+  // three premultiplies the clear colour by its alpha (premultipliedAlpha), so give it straight.
+  const a = background[3];
+  const straight = background.slice(0, 3).map((c) => (a > 0 ? c / a : 0));
+  renderer.setClearColor(new THREE.Color().setRGB(...straight, THREE.NoColorSpace), a);
   renderer.clear();
   renderer.render(scene, camera);
   const pixels = new Float32Array(n * n * 4);
