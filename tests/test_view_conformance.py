@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from view_page import linear_premultiplied, page_over, require_browser, tiny_bake
 
-from cloudbake.atlas.runtime import reconstruct
+from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
 
 VIEWS = 24
 RMS_TOLERANCE = 1e-3
@@ -32,6 +32,15 @@ def _directions(seed: int) -> np.ndarray:
     its rule says; both sides must agree there too)."""
     v = np.random.default_rng(seed).normal(size=(VIEWS, 3))
     return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _same_blend(page_blend: dict, numpy_blend) -> None:
+    """The overlay's frames and weights (blend.js) are the numpy runtime's; a frame whose
+    weight is 0 may differ (on a cell's diagonal either neighbour is right)."""
+    nodes, weights = numpy_blend
+    assert page_blend["weights"] == pytest.approx(weights[0].tolist(), abs=1e-9)
+    for got, want, w in zip(page_blend["frames"], nodes[0].tolist(), weights[0], strict=True):
+        assert got == want or w < 1e-9
 
 
 @pytest.fixture(scope="module")
@@ -70,6 +79,9 @@ def test_page_impostors_equal_reconstruct(bakes, case):
                     image = np.asarray(got["pixels"], dtype=np.float64).reshape(n, n, 4)
                     want = reconstruct(atlas, manifest, d, cloud=name)
                     assert want.shape == image.shape
+                    _same_blend(page.page.evaluate("([i, d]) => window.cloudbake.blend(i, d)",
+                                                   [index, d.tolist()]),
+                                layout_from_manifest(manifest, name).blend_frames(d[None]))
                     errors.append((name, k, float(np.sqrt(np.mean((image - want) ** 2))),
                                    float(np.abs(want).max())))
                 index += 1

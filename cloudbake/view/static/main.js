@@ -6,6 +6,7 @@ import * as THREE from "three";
 import { FirstPersonCamera } from "./camera.js";
 import { Controls } from "./controls.js";
 import { atlasTexture } from "./atlas.js";
+import { blendFrames } from "./blend.js";
 import { impostorMesh } from "./impostor.js";
 import { cloudRecords } from "./manifest.js";
 import { Overlay, pickCloud } from "./overlay.js";
@@ -91,6 +92,7 @@ async function boot() {
     clouds: meshes.map((m) => m.userData.cloud.name),
     speed,
     drawn: () => view.drawn,
+    blend: (index, direction) => blendFrames(meshes[index].userData.cloud, direction),
     camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
       forward: fps.forward() }),
     renderOnce: () => frame(performance.now(), 0),
