@@ -71,7 +71,7 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
 
 
 def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
-    """Write the procedural sky as six TGA faces (spec/runtime.md, "Skybox")."""
+    """Write the procedural sky as six TGA faces (README, "Skybox faces")."""
     from cloudbake.sky import generate_skybox as write_skybox
 
     return write_skybox(out, overwrite=overwrite)

@@ -1,8 +1,8 @@
-"""The skybox of spec/runtime.md ("Skybox") in numpy: six faces, read, written or generated.
+"""The skybox in numpy (README, "Skybox faces"): six faces, read, written or generated.
 
 Faces are named `px nx py ny pz nz` for +X −X +Y −Y +Z −Z of baked space (Y up, right-handed).
 Each is the picture a 90° pinhole camera at the centre takes along its axis, not mirrored;
-FACE_AXES holds each face's (forward, image-right, image-up) as the spec states them. Arrays
+FACE_AXES holds each face's (forward, image-right, image-up). Arrays
 are (size, size, 3) float32 sRGB-encoded values in 0..1, row 0 at the top, as stored in 8-bit
 files. Shared by `cloudbake view` and the offline runtime.
 """
@@ -19,7 +19,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.generate import sun
 
 FACES = ("px", "nx", "py", "ny", "pz", "nz")
-#: face → (forward, image-right, image-up), spec/runtime.md "Skybox".
+#: face → (forward, image-right, image-up), as README "Skybox faces" states them.
 FACE_AXES = {
     "px": ((1, 0, 0), (0, 0, 1), (0, 1, 0)),
     "nx": ((-1, 0, 0), (0, 0, -1), (0, 1, 0)),

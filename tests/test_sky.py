@@ -1,4 +1,5 @@
-"""The skybox faces land where spec/runtime.md says, not mirrored: read, written, generated."""
+"""The skybox faces land where README "Skybox faces" says, not mirrored (read, written,
+generated)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from cloudbake import sky
 from cloudbake.errors import CloudbakeError
 
 SIZE = 32
-#: The spec's words, restated: face → (looking along, image-right, image-up).
+#: The README's words, restated: face → (looking along, image-right, image-up).
 SPEC = {
     "px": ("+x", "+z", "+y"), "nx": ("-x", "-z", "+y"), "pz": ("+z", "-x", "+y"),
     "nz": ("-z", "+x", "+y"), "py": ("+y", "+x", "+z"), "ny": ("-y", "+x", "-z"),

@@ -1,5 +1,5 @@
 """The page itself in headless Chromium: it loads cleanly, input drives the first-person
-camera as spec/runtime.md says (keys and mouse sent through the browser, not internals),
+camera as README "Looking at a bake" says (keys and mouse sent through the browser, not internals),
 the overlay names the blended frames, and a missing image is reported on the page."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The page shows each skybox face where spec/runtime.md puts it, not mirrored: a 90° view
+"""The page shows each skybox face where README "Skybox faces" puts it, not mirrored: a 90° view
 along each axis is that face's picture (one page, as `cloudbake view --screenshot` takes it)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-// The first-person camera of spec/runtime.md: yaw about +Y, then pitch about the camera's
+// The first-person camera (README, "Looking at a bake"): yaw about +Y, then pitch about the camera's
 // right axis, pitch clamped to ±89.9°. yaw = 0 looks along −Z; positive yaw turns left.
 export const PITCH_LIMIT = (89.9 * Math.PI) / 180;
 

@@ -29,7 +29,7 @@ export async function impostorMesh(cloud, atlas, constants) {
       srgbEncoded: { value: cloud.srgb },
       straightAlpha: { value: cloud.straight },
     },
-    // Premultiplied alpha, back to front (spec/runtime.md, "Drawing").
+    // Premultiplied alpha, back to front (SkyWorks's drawing rules).
     transparent: true,
     blending: THREE.CustomBlending,
     blendEquation: THREE.AddEquation,

@@ -1,5 +1,5 @@
 // An impostor: a camera-facing quad through the cloud's centre, 2 radii across, oriented as
-// the bake oriented its frames (spec/impostors.md: up = world up projected onto the view
+// the bake oriented its frames (views/camera.py: up = world up projected onto the view
 // plane, a fallback near ±Y). The three frames and weights of the manifest's layout.blend
 // rule are chosen here, once per cloud, from the direction cloud → eye.
 precision highp float;
@@ -33,7 +33,8 @@ const float HEMI_MIN_Y = 0.001;
 
 float signNZ(float x) { return x >= 0.0 ? 1.0 : -1.0; }
 
-// spec/impostors.md, "Layouts": the inverse rules; continuous grid coordinates (col, row).
+// The layouts' inverse rules (views/layouts.py, the manifest's frame_rule): continuous grid
+// coordinates (col, row).
 vec2 directionToGrid(vec3 d) {
   if (swapXZ) d = d.zyx;
   vec2 f;

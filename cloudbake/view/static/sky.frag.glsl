@@ -1,6 +1,6 @@
-// The skybox of spec/runtime.md: six faces side by side (px nx py ny pz nz), each the picture
+// The skybox (README, "Skybox faces"): six faces side by side (px nx py ny pz nz), each the picture
 // a 90° camera takes along its axis, not mirrored. The face and texel are chosen here from
-// the view ray with the spec's image-right and image-up axes, so no cube-map flip applies.
+// the view ray with those image-right and image-up axes, so no cube-map flip applies.
 precision highp float;
 precision highp int;
 

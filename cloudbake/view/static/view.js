@@ -1,5 +1,5 @@
 // Drawing one frame: the sky, then the impostors back to front by distance, frustum-culled by
-// their bounding spheres (spec/runtime.md, "Drawing"), in linear light into a half-float
+// their bounding spheres (SkyWorks's drawing rules), in linear light into a half-float
 // target; then output.frag.glsl encodes it to the sRGB canvas.
 import * as THREE from "three";
 import { shaderSource } from "./shaders.js";
