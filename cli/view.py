@@ -40,8 +40,8 @@ def _size(value: str):
 @click.option("--screenshot", type=click.Path(dir_okay=False),
               help="Render one view in headless Chromium to this file, then exit.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing screenshot file.")
-@click.option("--eye", help="X,Y,Z of the camera (with --screenshot).")
-@click.option("--target", help="X,Y,Z the camera looks at (with --screenshot).")
+@click.option("--eye", help="X,Y,Z of the camera (needed with --screenshot).")
+@click.option("--target", help="X,Y,Z the camera looks at (needed with --screenshot).")
 @click.option("--size", default="1280x720", show_default=True, help="WxH of the screenshot.")
 @click.option("--fov", type=click.FloatRange(1, 179), default=60.0, show_default=True,
               help="Vertical field of view in degrees.")
@@ -59,7 +59,7 @@ def view(out, port, no_browser, skybox, screenshot, overwrite, eye, target, size
             click.echo(f"cloudbake view: wrote {report['file']} (Chromium {report['chromium']})")
         else:
             app.serve(out, port=port, skybox=skybox, open_browser=not no_browser,
-                      echo=click.echo)
+                      echo=click.echo, eye=eye, target=target, fov=fov)
     except CloudbakeError as exc:
         click.echo(f"cloudbake: error: {exc}", err=True)
         sys.exit(1)

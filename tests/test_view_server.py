@@ -78,12 +78,13 @@ def test_cli_prints_the_address_and_stops_on_interrupt(bake):
     import sys
 
     command = [sys.executable, "-c", "from cli.main import cli; cli()", "view", str(bake),
-               "--no-browser"]
+               "--no-browser", "--eye", "1,2,3", "--target", "0,0,0"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = process.stdout.readline()
         address = re.search(r"http://127\.0\.0\.1:\d+/", line)
         assert address, line + process.stderr.read()
+        assert "?eye=1.0,2.0,3.0&target=0.0,0.0,0.0&fov=60.0" in line
         assert _get(address.group(0))[0] == 200
     finally:
         process.send_signal(signal.SIGINT)

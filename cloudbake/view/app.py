@@ -25,13 +25,17 @@ def prepare(folder: str | Path, skybox: str | Path | None = None) -> dict:
 
 def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None,
           open_browser: bool = True, echo: Callable[[str], None] = print,
-          wait: Callable[[], None] | None = None) -> None:
-    """Serve the page for `folder` on 127.0.0.1 until interrupted (or until `wait` returns)."""
+          wait: Callable[[], None] | None = None, eye: Sequence[float] | None = None,
+          target: Sequence[float] | None = None, fov: float | None = None) -> None:
+    """Serve the page for `folder` on 127.0.0.1 until interrupted (or until `wait` returns);
+    `eye`, `target` and `fov` set the page's first view."""
     table = prepare(folder, skybox)
     with serving(table, port) as address:
-        echo(f"cloudbake view: serving {folder} at {address} (Ctrl-C stops)")
+        query = view_query(eye, target, fov)
+        url = address + (query if query != "?" else "")
+        echo(f"cloudbake view: serving {folder} at {url} (Ctrl-C stops)")
         if open_browser:
-            webbrowser.open(address)
+            webbrowser.open(url)
         try:
             (wait or _forever)()
         except KeyboardInterrupt:
@@ -52,7 +56,7 @@ def view_query(eye: Sequence[float] | None = None, target: Sequence[float] | Non
     if fov is not None:
         params["fov"] = repr(float(fov))
     params.update({k: str(v) for k, v in extra.items()})
-    return "?" + urlencode(params)
+    return "?" + urlencode(params, safe=",")
 
 
 def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
