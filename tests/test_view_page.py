@@ -162,3 +162,16 @@ def test_several_clouds_drawn_back_to_front_and_culled(tmp_path_factory):
     far_to_near = sorted(centres, key=lambda n: -np.linalg.norm(centres[n] - eye))
     assert drawn == far_to_near and len(drawn) == 8
     assert behind == []
+
+
+def test_click_locks_the_pointer_and_the_mouse_looks(bake):
+    with page_over(bake, QUERY) as page:
+        page.page.mouse.click(160, 120)
+        page.page.wait_for_function("() => document.pointerLockElement?.id === 'view'")
+        before = _camera(page)
+        page.page.mouse.move(210, 100, steps=5)  # no button held: pointer lock turns
+        page.page.wait_for_function(f"() => window.cloudbake.camera().yaw !== {before['yaw']}")
+        after = _camera(page)
+    # 50 px right and 20 px up at the page's 0.0025 rad per pixel (controls.js)
+    assert after["yaw"] - before["yaw"] == pytest.approx(-50 * 0.0025, abs=1e-9)
+    assert after["pitch"] - before["pitch"] == pytest.approx(20 * 0.0025, abs=1e-9)
