@@ -90,3 +90,21 @@ def test_cli_prints_the_address_and_stops_on_interrupt(bake):
         process.send_signal(signal.SIGINT)
         process.wait(timeout=30)
     assert process.returncode == 0
+
+
+@pytest.mark.parametrize("display", [None, ":0"])
+def test_opens_the_default_browser_only_where_there_is_a_display(bake, monkeypatch, display):
+    import webbrowser
+
+    opened, lines = [], []
+    monkeypatch.setattr(webbrowser, "open", opened.append)
+    monkeypatch.setattr("sys.platform", "linux")
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    if display:
+        monkeypatch.setenv("DISPLAY", display)
+    else:
+        monkeypatch.delenv("DISPLAY", raising=False)
+    app.serve(bake, open_browser=True, echo=lines.append, wait=lambda: None)
+    address = re.search(r"http://127\.0\.0\.1:\d+/\S*", lines[0]).group(0)
+    assert opened == ([address] if display else [])
+    assert ("no display" in " ".join(lines)) == (display is None)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import sys
 import tempfile
 import webbrowser
 from collections.abc import Callable, Sequence
@@ -34,12 +36,21 @@ def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None
         query = view_query(eye, target, fov)
         url = address + (query if query != "?" else "")
         echo(f"cloudbake view: serving {folder} at {url} (Ctrl-C stops)")
-        if open_browser:
+        if open_browser and _has_display():
             webbrowser.open(url)
+        elif open_browser:
+            echo("cloudbake view: no display here; open the address in a browser")
         try:
             (wait or _forever)()
         except KeyboardInterrupt:
             pass
+
+
+def _has_display() -> bool:
+    """False on a Linux machine without X or Wayland, where Python's webbrowser would start a
+    text-mode browser in this terminal."""
+    return not sys.platform.startswith("linux") or bool(
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _forever() -> None:
