@@ -22,11 +22,17 @@ async function fetchOk(url, kind) {
   return response;
 }
 
-async function loadImpostors(scene) {
+async function loadImpostors(scene, maxTextureSize) {
   const meshes = [];
   for (const entry of scene.atlases) {
     const manifest = await (await fetchOk(`/${entry.manifest}`, "manifest")).json();
     const atlas = await atlasTexture(`/${entry.image}`);
+    const { width, height } = atlas.image;
+    if (Math.max(width, height) > maxTextureSize) {
+      // three.js would shrink it, and every frame rect would then be wrong.
+      throw new Error(`/${entry.image}: ${width} × ${height} is over this GPU's texture limit `
+        + `(${maxTextureSize}); bake with a smaller --max-atlas`);
+    }
     for (const cloud of cloudRecords(manifest, entry.image)) {
       meshes.push(await impostorMesh(cloud, atlas, scene));
     }
@@ -68,7 +74,7 @@ async function boot() {
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false,
     preserveDrawingBuffer: true });
   renderer.autoClear = false;
-  const meshes = await loadImpostors(scene);
+  const meshes = await loadImpostors(scene, renderer.capabilities.maxTextureSize);
   const { camera: fps, speed } = startCamera(meshes, params);
   const camera = new THREE.PerspectiveCamera(Number(params.get("fov") ?? 60), 1, 1, 1e7);
   const view = new View(renderer, camera, await skyMesh(scene), meshes);
