@@ -71,15 +71,17 @@ async function boot() {
   const params = new URLSearchParams(location.search);
   const scene = await (await fetchOk("/scene.json", "scene")).json();
   const canvas = document.getElementById("view");
+  const still = params.get("still") === "1";
+  // Kept after a still frame is drawn, for the screenshot.
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false,
-    preserveDrawingBuffer: true });
+    preserveDrawingBuffer: still });
   renderer.autoClear = false;
   const meshes = await loadImpostors(scene, renderer.capabilities.maxTextureSize);
-  const { camera: fps, speed } = startCamera(meshes, params);
+  const { camera: firstPerson, speed } = startCamera(meshes, params);
   const camera = new THREE.PerspectiveCamera(Number(params.get("fov") ?? 60), 1, 1, 1e7);
   const view = new View(renderer, camera, await skyMesh(scene), meshes);
   await view.prepare();
-  const controls = new Controls(canvas, fps, speed);
+  const controls = new Controls(canvas, firstPerson, speed);
   const overlay = new Overlay(document.getElementById("overlay"));
   const resize = () => view.resize(innerWidth, innerHeight);
   window.addEventListener("resize", resize);
@@ -87,10 +89,10 @@ async function boot() {
 
   const frame = (now, seconds) => {
     controls.update(seconds);
-    fps.apply(camera);
+    firstPerson.apply(camera);
     view.draw();
     const size = [innerWidth, innerHeight];
-    overlay.show(now, fps.position, pickCloud(meshes, camera, controls.mouse, size));
+    overlay.show(now, firstPerson.position, pickCloud(meshes, camera, controls.mouse, size));
     api.frames += 1;
   };
   const fallback = { cos: scene.up_fallback_cos, up: scene.fallback_up };
@@ -99,14 +101,14 @@ async function boot() {
     speed,
     drawn: () => view.drawn,
     blend: (index, direction) => blendFrames(meshes[index].userData.cloud, direction),
-    camera: () => ({ position: [...fps.position], yaw: fps.yaw, pitch: fps.pitch,
-      forward: fps.forward() }),
+    camera: () => ({ position: [...firstPerson.position], yaw: firstPerson.yaw, pitch: firstPerson.pitch,
+      forward: firstPerson.forward() }),
     renderOnce: () => frame(performance.now(), 0),
     probe: (index, direction, background) =>
       probeImpostor(renderer, meshes[index], direction, fallback, background),
   });
   api.state = "ready";
-  if (params.get("still") === "1") {
+  if (still) {
     document.getElementById("overlay").hidden = true;  // a clean picture
     api.renderOnce();
     return;
