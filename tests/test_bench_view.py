@@ -28,6 +28,7 @@ def test_bench_view_measures_each_count(monkeypatch):
     import cloudbake.bench.view as view
 
     monkeypatch.setattr(view, "MEASURED_FRAMES", 10)
+    monkeypatch.setattr(view, "ROUNDS", 1)
     rows = bench_view(counts=(1, 3))
     assert [r["clouds"] for r in rows] == [1, 3]
     assert all(r["fps"] > 0 for r in rows) and rows[0]["fps_ratio"] == 1.0

@@ -3,7 +3,8 @@
 One small cloud is baked once; N copies of it share its atlas through one packed manifest
 (as an engine instances a bake), laid on a square grid at cloud altitude and all in view.
 The frame rate is the page's own requestAnimationFrame loop with Chromium's frame-rate cap
-off, counted over a fixed number of frames after a warm-up; ratios are within one run.
+off, counted over a fixed number of frames after a warm-up; the best of ROUNDS rounds over
+all counts; ratios are within one run.
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ COUNTS = (1, 50, 200)
 SIZE = (1280, 720)
 WARMUP_FRAMES = 10
 MEASURED_FRAMES = 60
+#: Rounds over all counts, each count once per round; each count's best round is kept (a
+#: shared machine's load comes and goes, and rounds spread it over every count alike).
+ROUNDS = 3
 #: Uncapped frames: the frame rate the renderer reaches, not the display's 60 Hz.
 UNCAPPED = ("--disable-frame-rate-limit", "--disable-gpu-vsync")
 SPACING = 3.0  # grid step, in cloud radii
@@ -73,26 +77,32 @@ def _fps(folder: Path, centre: np.ndarray, half_width: float) -> tuple[float, st
     query = view_query(eye, centre, 60.0)
     with serving(prepare(folder)) as address, \
             browser_page(address + query, SIZE, extra_args=UNCAPPED) as page:
-        evaluate = page.page.evaluate
-        start = evaluate("() => window.cloudbake.frames") + WARMUP_FRAMES
+        start = page.page.evaluate("() => window.cloudbake.frames") + WARMUP_FRAMES
         page.page.wait_for_function(f"() => window.cloudbake.frames >= {start}")
-        t0 = evaluate("() => [window.cloudbake.frames, performance.now()]")
-        page.page.wait_for_function(f"() => window.cloudbake.frames >= {t0[0] + MEASURED_FRAMES}",
-                                    timeout=600_000)
-        t1 = evaluate("() => [window.cloudbake.frames, performance.now()]")
-        return (t1[0] - t0[0]) / ((t1[1] - t0[1]) / 1000.0), page.version
+        return _window_fps(page.page), page.version
+
+
+def _window_fps(page) -> float:
+    """Frames per second over the next MEASURED_FRAMES frames, by the page's own clock."""
+    t0 = page.evaluate("() => [window.cloudbake.frames, performance.now()]")
+    page.wait_for_function(f"() => window.cloudbake.frames >= {t0[0] + MEASURED_FRAMES}",
+                           timeout=600_000)
+    t1 = page.evaluate("() => [window.cloudbake.frames, performance.now()]")
+    return (t1[0] - t0[0]) / ((t1[1] - t0[1]) / 1000.0)
 
 
 def bench_view(counts: tuple[int, ...] = COUNTS) -> list[dict]:
     """One row per cloud count: frames per second and the ratio to the first count's."""
-    rows = []
+    best = dict.fromkeys(counts, 0.0)
     with tempfile.TemporaryDirectory() as tmp:
         cloud = _baked_cloud(Path(tmp))
-        for count in counts:
-            folder, centre, half = instanced_bake(cloud, count, Path(tmp) / f"x{count}")
-            fps, version = _fps(folder, centre, half)
-            rows.append({"clouds": count, "fps": round(fps, 1), "chromium": version,
-                         "size": f"{SIZE[0]}x{SIZE[1]}"})
+        bakes = {n: instanced_bake(cloud, n, Path(tmp) / f"x{n}") for n in counts}
+        for _ in range(ROUNDS):
+            for count in counts:
+                fps, version = _fps(*bakes[count])
+                best[count] = max(best[count], fps)
+    rows = [{"clouds": n, "fps": round(fps, 1), "chromium": version,
+             "size": f"{SIZE[0]}x{SIZE[1]}"} for n, fps in best.items()]
     for row in rows:
         row["fps_ratio"] = round(row["fps"] / rows[0]["fps"], 3)
     return rows
