@@ -289,7 +289,7 @@ def bench(out, light_pass, bake_bench, accuracy, scale, view_bench, quick, count
               echo=click.echo)
 
 
-from cli.view import view as _view  # noqa: E402 (its own module: the page is a separate concern)
+from cloudbake.cli.view import view as _view  # noqa: E402 (its own module: the page)
 
 cli.add_command(_view)
 

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import struct
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from node_tools import need_node_package
 
 from cloudbake.export import write_glb
+from cloudbake.tolerances import TOL
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPONENTS = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
@@ -66,8 +66,8 @@ def test_glb_round_trip(tmp_path, offset):
     translation = np.array(document["nodes"][0]["translation"])
     # World position = node translation (float64 in JSON) + float32 local position.
     np.testing.assert_allclose(arrays["POSITION"] + translation, positions, rtol=0, atol=1e-4)
-    np.testing.assert_allclose(arrays["COLOR_0"], colors, rtol=1e-7)
-    np.testing.assert_allclose(arrays["_RADIUS"][:, 0], radii, rtol=1e-7)
+    np.testing.assert_allclose(arrays["COLOR_0"], colors, rtol=TOL.float32_storage)
+    np.testing.assert_allclose(arrays["_RADIUS"][:, 0], radii, rtol=TOL.float32_storage)
     accessor = document["accessors"][primitive["attributes"]["POSITION"]]
     np.testing.assert_array_equal(accessor["min"], arrays["POSITION"].min(axis=0))
     np.testing.assert_array_equal(accessor["max"], arrays["POSITION"].max(axis=0))
@@ -104,16 +104,8 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])))
 
 
 def validator_module() -> Path:
-    node = shutil.which("node")
-    modules = Path(
-        os.environ.get("CLOUDBAKE_NODE_MODULES", ROOT / ".cache" / "node" / "node_modules")
-    )
-    module = modules / "gltf-validator"
-    if node is None:
-        pytest.skip("node is not on PATH: the Khronos glTF validator cannot run")
-    if not (module / "package.json").exists():
-        pytest.skip(f"gltf-validator not found in {modules} (set CLOUDBAKE_NODE_MODULES)")
-    return module
+    _, modules = need_node_package("gltf-validator/package.json", "the Khronos glTF validator")
+    return modules / "gltf-validator"
 
 
 @pytest.mark.parametrize(("n", "offset"), [(1, 0.0), (300, 1e5)])

@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake import sky
 from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import TOL
 
 SIZE = 32
 #: The README's words, restated: face → (looking along, image-right, image-up).
@@ -63,7 +64,7 @@ def test_generated_sun_lands_where_the_spec_puts_it(tmp_path):
     assert faces["py"][..., 2].mean() > faces["ny"][..., 2].mean() + 0.2  # blue above, ground below
     peak = max(a.sum(-1).max() for a in faces.values())
     disc = [_direction_of(f, r, c, a.shape[0]) for f, a in faces.items()
-            for r, c in zip(*np.nonzero(a.sum(-1) >= peak - 1e-6), strict=True)]
+            for r, c in zip(*np.nonzero(a.sum(-1) >= peak - TOL.float32), strict=True)]
     seen = np.mean(disc, axis=0)  # the sun disc's centre, over whichever faces it spans
     seen /= np.linalg.norm(seen)
     assert np.degrees(np.arccos(min(1.0, seen @ sky.sun_direction()))) < 0.5
@@ -73,7 +74,7 @@ def test_faces_round_trip_and_bad_folders(tmp_path):
     faces = sky.procedural_faces(SIZE)
     sky.write_faces(tmp_path / "a", faces, ext="png")
     back = sky.read_faces(tmp_path / "a")
-    assert all(np.abs(back[f] - faces[f]).max() <= 0.5 / 255 + 1e-6 for f in sky.FACES)
+    assert all(np.abs(back[f] - faces[f]).max() <= 0.5 / 255 + TOL.float32 for f in sky.FACES)
     (tmp_path / "a" / "ny.png").unlink()
     with pytest.raises(CloudbakeError, match="no skybox face 'ny'"):
         sky.read_faces(tmp_path / "a")

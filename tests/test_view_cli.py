@@ -9,9 +9,9 @@ import threading
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from view_page import require_browser, tiny_bake
 
-from cli.main import cli
 from cloudbake.atlas.images import read_image
 
 

@@ -8,12 +8,13 @@ import json
 
 import numpy as np
 import pytest
+from clouds import random_directions
 from view_page import linear_premultiplied, page_over, require_browser, tiny_bake
 
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
+from cloudbake.tolerances import TOL
 
 VIEWS = 24
-RMS_TOLERANCE = 1e-3
 
 CASES = {
     "hemi-octahedral-amplify": dict(layout="hemi-octahedral", convention="amplify"),
@@ -28,19 +29,18 @@ CASES = {
 
 
 def _directions(seed: int) -> np.ndarray:
-    """Seeded directions over the sphere (hemi-octahedral clamps those below the horizon, as
-    its rule says; both sides must agree there too)."""
-    v = np.random.default_rng(seed).normal(size=(VIEWS, 3))
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
+    """Seeded directions over the whole sphere (hemi-octahedral clamps those below the
+    horizon, as its rule says; both sides must agree there too)."""
+    return random_directions(VIEWS, seed, upper=False)
 
 
 def _same_blend(page_blend: dict, numpy_blend) -> None:
     """The overlay's frames and weights (blend.js) are the numpy runtime's; a frame whose
     weight is 0 may differ (on a cell's diagonal either neighbour is right)."""
     nodes, weights = numpy_blend
-    assert page_blend["weights"] == pytest.approx(weights[0].tolist(), abs=1e-9)
+    assert page_blend["weights"] == pytest.approx(weights[0].tolist(), abs=TOL.float64_far)
     for got, want, w in zip(page_blend["frames"], nodes[0].tolist(), weights[0], strict=True):
-        assert got == want or w < 1e-9
+        assert got == want or w < TOL.float64_far
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +91,7 @@ def test_page_impostors_equal_reconstruct(bakes, case):
     assert len(errors) >= 20
     # the views show something (an all-empty impostor would match trivially)
     assert min(e[3] for e in errors) > 0.05
-    assert worst[2] <= RMS_TOLERANCE
+    assert worst[2] <= TOL.view_rms
 
 
 def test_impostors_blend_premultiplied_over_what_is_behind(bakes):
@@ -109,4 +109,4 @@ def test_impostors_blend_premultiplied_over_what_is_behind(bakes):
             front = reconstruct(atlas, manifest, d)
             want = front + (1.0 - front[..., 3:4]) * behind
             assert 0.0 < front[..., 3].mean() < 1.0  # partly transparent: the blend shows
-            assert np.sqrt(np.mean((image - want) ** 2)) <= RMS_TOLERANCE
+            assert np.sqrt(np.mean((image - want) ** 2)) <= TOL.view_rms

@@ -12,6 +12,7 @@ import pytest
 from view_page import page_over, require_browser, tiny_bake
 
 from cloudbake.atlas.runtime import layout_from_manifest
+from cloudbake.tolerances import TOL
 from cloudbake.view.app import view_query
 
 EYE = (0.0, 1000.0, 4000.0)
@@ -54,7 +55,7 @@ def test_loads_without_console_errors(bake):
         assert page.errors == []
         camera = _camera(page)
         assert camera["position"] == list(EYE)
-        assert camera["forward"] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
+        assert camera["forward"] == pytest.approx([0.0, 0.0, -1.0], abs=TOL.float64_far)
 
 
 def test_keys_move_along_view_and_sideways(bake):
@@ -62,13 +63,13 @@ def test_keys_move_along_view_and_sideways(bake):
         page.page.mouse.click(160, 120)  # focus
         start = _camera(page)
         forward, _ = _hold(page, "w")
-        assert forward[2] < 0 and abs(forward[0]) < 1e-6 and abs(forward[1]) < 1e-6
+        assert forward[2] < 0 and np.all(np.abs(forward[:2]) < TOL.float64_far)
         back, _ = _hold(page, "ArrowDown")
-        assert back[2] > 0 and abs(back[0]) < 1e-6
+        assert back[2] > 0 and abs(back[0]) < TOL.float64_far
         right, _ = _hold(page, "d")
-        assert right[0] > 0 and abs(right[2]) < 1e-6
+        assert right[0] > 0 and abs(right[2]) < TOL.float64_far
         left, _ = _hold(page, "ArrowLeft")
-        assert left[0] < 0 and abs(left[2]) < 1e-6
+        assert left[0] < 0 and abs(left[2]) < TOL.float64_far
         assert _camera(page)["yaw"] == start["yaw"]  # moving never turns
 
 
@@ -81,8 +82,8 @@ def test_shift_is_a_speed_modifier(bake):
     # and at least the frames waited for while the key was down.
     frames_slow = np.linalg.norm(slow) / step
     frames_fast = np.linalg.norm(fast) / (5 * step)
-    assert abs(frames_slow - round(frames_slow)) < 1e-6
-    assert abs(frames_fast - round(frames_fast)) < 1e-6
+    assert abs(frames_slow - round(frames_slow)) < TOL.float64_far
+    assert abs(frames_fast - round(frames_fast)) < TOL.float64_far
     assert HOLD_FRAMES - 1 <= round(frames_fast) <= elapsed
 
 
@@ -100,11 +101,11 @@ def test_mouse_turns_yaw_about_y_then_pitch_clamped(bake):
         mouse.up()
     assert turned["yaw"] < 0 and turned["pitch"] == 0
     assert looked["pitch"] > 0 and looked["yaw"] == turned["yaw"]
-    assert clamped["pitch"] == pytest.approx(math.radians(89.9), abs=1e-12)
+    assert clamped["pitch"] == pytest.approx(math.radians(89.9), abs=TOL.float64)
     # yaw first, then pitch about the new right axis: forward from the two angles alone
     yaw, pitch = looked["yaw"], looked["pitch"]
     expected = [-math.sin(yaw) * math.cos(pitch), math.sin(pitch), -math.cos(yaw) * math.cos(pitch)]
-    assert looked["forward"] == pytest.approx(expected, abs=1e-12)
+    assert looked["forward"] == pytest.approx(expected, abs=TOL.float64)
     # turning right from −Z swings forward towards +X
     assert turned["forward"][0] > 0
 
@@ -125,7 +126,7 @@ def test_overlay_names_the_frames_the_manifest_blends(bake):
     direction = (eye - centre) / np.linalg.norm(eye - centre)
     nodes, weights = layout_from_manifest(manifest).blend_frames(direction[None])
     assert blend["frames"] == nodes[0].tolist()
-    assert blend["weights"] == pytest.approx(weights[0].tolist(), abs=1e-9)
+    assert blend["weights"] == pytest.approx(weights[0].tolist(), abs=TOL.float64_far)
 
 
 def test_missing_image_is_reported_on_the_page_and_console(bake, tmp_path):
@@ -173,5 +174,5 @@ def test_click_locks_the_pointer_and_the_mouse_looks(bake):
         page.page.wait_for_function(f"() => window.cloudbake.camera().yaw !== {before['yaw']}")
         after = _camera(page)
     # 50 px right and 20 px up at the page's 0.0025 rad per pixel (controls.js)
-    assert after["yaw"] - before["yaw"] == pytest.approx(-50 * 0.0025, abs=1e-9)
-    assert after["pitch"] - before["pitch"] == pytest.approx(20 * 0.0025, abs=1e-9)
+    assert after["yaw"] - before["yaw"] == pytest.approx(-50 * 0.0025, abs=TOL.float64_far)
+    assert after["pitch"] - before["pitch"] == pytest.approx(20 * 0.0025, abs=TOL.float64_far)

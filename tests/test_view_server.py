@@ -77,7 +77,7 @@ def test_cli_prints_the_address_and_stops_on_interrupt(bake):
     import subprocess
     import sys
 
-    command = [sys.executable, "-c", "from cli.main import cli; cli()", "view", str(bake),
+    command = [sys.executable, "-c", "from cloudbake.cli.main import cli; cli()", "view", str(bake),
                "--no-browser", "--eye", "1,2,3", "--target", "0,0,0"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

@@ -7,8 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from clouds import random_directions
+from convergence import ConvergenceCheck
 
 from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
 from cloudbake.views.metrics import (
     DEFAULT_ANGLE_TOLERANCE_DEG,
@@ -23,11 +26,7 @@ from cloudbake.views.metrics import (
 
 def _brute_force_coverage(layout, count: int, seed: int) -> float:
     """Max over random covered directions of the angle to the nearest frame (independent)."""
-    rng = np.random.default_rng(seed)
-    d = rng.normal(size=(count, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    if layout.name == "hemi-octahedral":
-        d[:, 1] = np.abs(d[:, 1])
+    d = random_directions(count, seed, upper=layout.name == "hemi-octahedral")
     frames = layout.frame_directions().reshape(-1, 3)
     best = np.max(d @ frames.T, axis=1)
     return math.degrees(float(np.arccos(np.clip(best.min(), -1, 1))))
@@ -58,10 +57,11 @@ def test_coverage_agrees_with_brute_force_sampling(name, n):
 
 
 def test_coverage_falls_as_the_grid_grows():
-    values = [angular_coverage(make_layout("hemi-octahedral", n)) for n in range(2, 18)]
-    assert all(b < a for a, b in zip(values, values[1:], strict=False))
-    blends = [blend_coverage(make_layout("hemi-octahedral", n)) for n in (4, 8, 16)]
-    assert blends[0] > blends[1] > blends[2] > 0
+    ConvergenceCheck("angular coverage").check(
+        {n: angular_coverage(make_layout("hemi-octahedral", n)) for n in range(2, 18)})
+    blends = {n: blend_coverage(make_layout("hemi-octahedral", n)) for n in (4, 8, 16)}
+    ConvergenceCheck("blend coverage").check(blends)
+    assert blends[16] > 0
 
 
 def test_default_tolerance_chooses_16x16_hemi_octahedral():
@@ -122,7 +122,8 @@ def test_tile_clamps_to_the_atlas_limit_and_records_the_zoom_error():
 
 def test_fixed_tile_records_its_zoom_error():
     tile = evaluate_tile(128, radius=1.0, gutter=4)
-    assert tile.content == 120 and tile.zoom_error == pytest.approx(233.826859 / 120, rel=1e-6)
+    assert tile.content == 120
+    assert tile.zoom_error == pytest.approx(233.826859 / 120, rel=TOL.printed)
 
 
 def test_bad_tile_inputs_are_user_errors():

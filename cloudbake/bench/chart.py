@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.bench.accuracy import SweepResult
 from cloudbake.bench.errors import pareto_front
+from cloudbake.bench.sweep import SweepResult
 
 MISSING_CHART = "the chart needs matplotlib: pip install cloudbake[chart]"
 #: Use a log axis when the values span more than this ratio.
@@ -37,7 +37,7 @@ class Panel:
 
 
 PANELS = (
-    Panel("per-particle light vs the oracle recurrence (shading/oracle.py)", ("light pass",),
+    Panel("per-particle light vs the oracle recurrence (reference/light_pass.py)", ("light pass",),
           "seconds", "light_rel_rms", "light pass seconds (sweep cloud)",
           "relative RMS of I_k vs oracle at the finest L"),
     Panel("impostor (runtime.reconstruct) vs a direct eye-pass render", ("bake",),

@@ -1,4 +1,4 @@
-"""Light-pass benchmark: the exact method against the readback baseline (spec/quality.md).
+"""Light-pass benchmark: the exact method against the readback baseline (README, "Benchmarks").
 
 Both methods run in one process on the same cloud, the project generator's cumulus under its
 sun (as the bake benchmark uses); their I_k are compared, and the table reports the largest
@@ -16,9 +16,13 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import LIGHT_PASS_RTOL
+
+#: Steps of light_exact.comp.glsl a profile may leave out, each by defining SKIP_<name> (its
+#: I_k are then wrong: for timing the stages only).
+STAGES = ("PATCH", "SPLAT", "COLUMNS")
 
 
 def bench_scene(count: int, seed: int) -> tuple[Cloud, Light]:
@@ -116,14 +120,9 @@ def profile_exact_light_pass(
     particle, best of `repeats`, CPU time): the whole light_pass call, the shader alone, and
     each shader stage as the time it adds to a shader with every stage left out.
     """
-    from cloudbake.shading.light_blocks import patch_terms, tight_boxes
-    from cloudbake.shading.light_exact import (
-        GROUP_SIZE,
-        STAGES,
-        dispatch_bounds,
-        run_exact_shader,
-    )
-    from cloudbake.shading.light_upload import sorted_particles
+    from cloudbake.shading.light.blocks import patch_terms, tight_boxes
+    from cloudbake.shading.light.exact import GROUP_SIZE, dispatch_bounds, exact_light_pass
+    from cloudbake.shading.light.upload import sorted_particles
 
     ctx = ctx or shared_context()
     rows = []
@@ -145,7 +144,8 @@ def profile_exact_light_pass(
             repeats, light_pass, ctx, *scene, params, "exact") / count * 1e6
         variants = {"none": STAGES, "full": ()}
         variants |= {s.lower(): tuple(t for t in STAGES if t != s) for s in STAGES}
-        seconds = {name: _best_cpu_seconds(repeats, run_exact_shader, ctx, particles, skip=skip)
+        seconds = {name: _best_cpu_seconds(repeats, exact_light_pass, ctx, particles,
+                                           extra_defines=tuple(f"SKIP_{s}" for s in sorted(skip)))
                    for name, skip in variants.items()}
         row["shader_us"] = seconds["full"] / count * 1e6
         row["per_particle_us"] = seconds["none"] / count * 1e6

@@ -1,4 +1,4 @@
-"""`cloudbake bench`: the benchmarks, each a ratio measured in one run (spec/quality.md)."""
+"""`cloudbake bench`: the benchmarks, each a ratio measured in one run (README, "Benchmarks")."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import csv
 from collections.abc import Callable
 from pathlib import Path
 
-from cloudbake.bench.accuracy import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
+from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:

@@ -4,7 +4,7 @@ Particles are split, in light order, into K groups of (nearly) equal count; for 
 buffer is read back once, every I_k of the group is a patch mean from a float64 summed-area
 table (4 look-ups), and the group's splats are drawn in one instanced draw in light order. A
 particle therefore misses the shadow of earlier particles of its own slice: the error this
-costs is measured against the exact pass (the speed–accuracy chart, spec/quality.md).
+costs is measured against the exact pass (README, "Speed and accuracy").
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from cloudbake.shading.light_readback import splat_draws
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.readback import splat_draws
+from cloudbake.shading.light.upload import SortedParticles
 
 
 def patch_means(buffer: np.ndarray, patches: np.ndarray) -> np.ndarray:

@@ -1,22 +1,18 @@
 """The exact light pass: the sequential recurrence run on the device in one workgroup.
 
-Why one workgroup: in a cumulus the read patches (side sqrt(γ)·d, up to 0.6 R) overlap most
-earlier splats, so even texel-exact read-after-write dependency levels number 0.45–0.48 n at
-every buffer size (measured at 1k and 10k particles, L = 64…256); one round trip per level
-would be barely better than one per particle. Keeping the whole chain inside one compute
-workgroup of GROUP_SIZE invocations (one llvmpipe SIMD coroutine) costs a workgroup barrier per
-step instead of a host round trip: one round trip in all.
+The chain of particles in light order stays inside one compute workgroup of GROUP_SIZE
+invocations, with a workgroup barrier per step instead of a host round trip: one round trip in
+all. Read patches overlap most earlier splats, so dependency levels would not save many steps
+(README, "Benchmarks", has the figures behind this design).
 
-Why block sums: on the generator's cumulus at L = 256 a read patch averages ~1800 texels and a
-splat box 100 texels (10k particles) or 26 (100k), so summing each patch texel by texel was
-~95% of the work. So the pass keeps, in one image beside the buffer, sums over 4-texel row and
-column runs and 4 × 4 blocks (light_blocks.py): a patch sum takes ~165 look-ups instead of
-~1800 (whole blocks, the edge columns' and rows' runs, the corner texels). Per particle k, in
-light order, with a workgroup barrier after each step:
+Beside the light buffer one image keeps sums over 4-texel row and column runs and 4 × 4 blocks
+(light/blocks.py), so a patch sum is whole blocks, the edge columns' and rows' runs and the
+corner texels rather than every texel. Per particle k, in light order, with a workgroup
+barrier after each step:
 
 1. patch: each invocation sums a share of patch k's look-ups (one loop over the whole block
-   rows, one over the edge rows, the column picking the kind of look-up); the
-   shares are added in a fixed order and I_k = Σ / area (spec/shading.md, "Light pass" 3);
+   rows, one over the edge rows, the column picking the kind of look-up); the shares are
+   added in a fixed order and I_k = Σ / area (Harris & Lastra 2001, the light pass);
 2. splat: each invocation takes whole row runs of k's splat box, splats their texels,
    dst = c·s + (1 − s)·dst where f < 1, and stores each run's new sum;
 3. columns: it recomputes the column runs over the box and the blocks (from the fresh row
@@ -24,11 +20,11 @@ light order, with a workgroup barrier after each step:
 
 Every sum is a float32 sum of non-negative terms recomputed from the current values (never
 updated by differences, whose rounding would pile up over a deep cloud), so I_k agree with the
-float64 oracle to float rounding (tests/test_shading_exact*.py, down to I ≈ 1e-4). Particle
-data is read from an image (llvmpipe loads an SSBO vec4 ~15× slower); splat boxes drop the
-spare row and column splat_boxes leaves (light_blocks.tight_boxes). Device memory is the
-(5L/4)² image plus one 48-byte record (rows rounded up to a power of two) and one float per
-particle: linear in n (tests/test_shading_exact_blocks.py).
+float64 oracle to float rounding (tests/test_shading_exact*.py). Particle data is read from an
+image, not an SSBO (README, "Benchmarks"); splat boxes drop the spare row and column
+splat_boxes leaves (blocks.tight_boxes). Device memory is the (5L/4)² image plus one
+48-byte record (rows rounded up to a power of two) and one float per particle: linear in n
+(tests/test_shading_exact_blocks.py).
 """
 
 from __future__ import annotations
@@ -37,9 +33,10 @@ import moderngl
 import numpy as np
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.gl.context import check_error, load_shader
+from cloudbake.gl.context import check_error
+from cloudbake.gl.shaders import shader_source
 from cloudbake.shading.gl_programs import cached
-from cloudbake.shading.light_blocks import (
+from cloudbake.shading.light.blocks import (
     BLOCK,
     BLOCK_SHIFT,
     RECORD_ROW_SHIFT,
@@ -49,7 +46,7 @@ from cloudbake.shading.light_blocks import (
     particle_records,
     tight_boxes,
 )
-from cloudbake.shading.light_upload import SortedParticles
+from cloudbake.shading.light.upload import SortedParticles
 
 #: Invocations of the one workgroup: each takes 1/GROUP_SIZE of every loop of a step.
 GROUP_SIZE = 8
@@ -79,52 +76,46 @@ def dispatch_bounds(
     return np.append(firsts, n)
 
 
-#: Steps of the shader a profile may leave out (cloudbake/bench/light_pass.py), as SKIP_<name>.
-STAGES = ("PATCH", "SPLAT", "COLUMNS")
-
-
-def _program(
-    ctx: moderngl.Context, padded: int, skip: tuple[str, ...] = ()
-) -> moderngl.ComputeShader:
-    source = load_shader(__file__, "light_exact.comp.glsl")
+def exact_shader_source(padded: int, extra_defines: tuple[str, ...] = ()) -> str:
+    """The compute shader's text for a light buffer padded to `padded` texels."""
     # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
     partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
     run = " + ".join(f"imageLoad(u_atlas, (at) + {i} * (dir)).r" for i in range(BLOCK))
     texel = "splat_texel((at) + ivec2({}, 0), b, sp, colour)"
     splat_run = " + ".join(texel.format(i) for i in range(BLOCK))
-    defines = (
-        f"#define GROUP_SIZE {GROUP_SIZE}\n#define BLOCK_SHIFT {BLOCK_SHIFT}\n"
-        f"#define PADDED {padded}\n#define RECORD_ROW_SHIFT {RECORD_ROW_SHIFT}\n"
-        f"#define SUM_PARTIALS ({partials})\n#define SUM_RUN(at, dir) ({run})\n"
-        f"#define SPLAT_RUN(at) ({splat_run})\n"
-    ) + "".join(f"#define SKIP_{stage}\n" for stage in skip)
-    source = source.replace("#version 430\n", "#version 430\n" + defines, 1)
-    key = f"light_exact_{padded}" + "".join(skip)
-    return cached(ctx, key, lambda: ctx.compute_shader(source))
+    defines = {
+        "GROUP_SIZE": GROUP_SIZE, "BLOCK_SHIFT": BLOCK_SHIFT, "PADDED": padded,
+        "RECORD_ROW_SHIFT": RECORD_ROW_SHIFT, "SUM_PARTIALS": f"({partials})",
+        "SUM_RUN(at, dir)": f"({run})", "SPLAT_RUN(at)": f"({splat_run})",
+        **{name: None for name in extra_defines},
+    }
+    return shader_source(__file__, "light_exact.comp.glsl", defines)
+
+
+def exact_program(ctx: moderngl.Context, padded: int,
+                  extra_defines: tuple[str, ...] = ()) -> moderngl.ComputeShader:
+    """The compiled shader (once per context); `extra_defines` make a benchmark's variants."""
+    key = f"light_exact_{padded}" + "".join(extra_defines)
+    return cached(ctx, key,
+                  lambda: ctx.compute_shader(exact_shader_source(padded, extra_defines)))
 
 
 def exact_light_pass(
-    ctx: moderngl.Context, particles: SortedParticles, *, budget: int = LOOP_BUDGET
-) -> tuple[np.ndarray, int, int]:
-    """(I_k in light order, round trips = 1, sequential steps = n).
-
-    `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
-    """
-    return run_exact_shader(ctx, particles, budget=budget)
-
-
-def run_exact_shader(
     ctx: moderngl.Context,
     particles: SortedParticles,
     *,
     budget: int = LOOP_BUDGET,
-    skip: tuple[str, ...] = (),
+    extra_defines: tuple[str, ...] = (),
 ) -> tuple[np.ndarray, int, int]:
-    """exact_light_pass, leaving out the STAGES in `skip` (wrong I_k: for timing them only)."""
+    """(I_k in light order, round trips = 1, sequential steps = n).
+
+    `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
+    `extra_defines`: compile with these too (cloudbake/bench/light_pass.py leaves stages out).
+    """
     n = len(particles)
     if n == 0:
         return np.zeros(0), 0, 0
-    program = _program(ctx, padded_size(particles.size), tuple(sorted(skip)))
+    program = exact_program(ctx, padded_size(particles.size), extra_defines)
     atlas = initial_atlas(particles.size)
     boxes = tight_boxes(particles)
     records = particle_records(particles, boxes)
