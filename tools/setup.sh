@@ -42,4 +42,4 @@ if [ ! -f "$stamp" ]; then
   rm -f .venv/.cloudbake-* && touch "$stamp"
 fi
 if [ "$want_tests" = 1 ]; then bash tools/node-tools.sh; fi
-bash tools/browser.sh "$([ "$want_tests" = 1 ] && echo --test)"
+[ ! -f tools/browser.sh ] || bash tools/browser.sh "$([ "$want_tests" = 1 ] && echo --test)"
