@@ -48,7 +48,8 @@ def test_manifest_failing_its_schema(bake, tmp_path):
 def test_missing_image(bake, tmp_path):
     copy = shutil.copytree(bake, tmp_path / "bake")
     (copy / "cumulus" / "atlas.png").unlink()
-    _fails_cleanly(_view(copy), "atlas.png", "missing")
+    prim = json.loads((copy / "cumulus" / "atlas.json").read_text())["cloudbake"]["cloud"]["prim"]
+    _fails_cleanly(_view(copy), "atlas.png", "missing", prim)
 
 
 def test_bad_skybox(bake, tmp_path):

@@ -67,8 +67,10 @@ def _image(path: Path, manifest: dict) -> str:
     exist."""
     name = "atlas.png" if "atlas.png" in manifest["cloudbake"]["images"] else "atlas.exr"
     if not (path.parent / name).is_file():
+        section = manifest["cloudbake"]
+        prim = None if is_packed(manifest) else section["cloud"]["prim"]
         raise CloudbakeError(f"the manifest lists {name}, which is missing",
-                             file=str(path.parent / name))
+                             file=str(path.parent / name), prim=prim)
     return name
 
 
