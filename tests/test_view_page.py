@@ -53,6 +53,10 @@ def test_loads_without_console_errors(bake):
         assert page.state() == {"state": "ready", "error": None}
         page.page.wait_for_function("() => window.cloudbake.frames > 3")
         assert page.errors == []
+        # offline: three.js, the page and the bake all come from our own server
+        origin = page.page.url.split("?")[0]
+        assert any(u.startswith(origin + "three/") for u in page.requests)
+        assert all(u.startswith(origin) or u.startswith("data:") for u in page.requests)
         camera = _camera(page)
         assert camera["position"] == list(EYE)
         assert camera["forward"] == pytest.approx([0.0, 0.0, -1.0], abs=TOL.float64_far)

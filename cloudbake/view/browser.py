@@ -46,6 +46,7 @@ class Page:
     version: str
     console: list[str] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
+    requests: list[str] = field(default_factory=list)  # every URL the page asked for
 
     def state(self) -> dict:
         return self.page.evaluate("() => ({ state: window.cloudbake.state, "
@@ -66,6 +67,7 @@ def browser_page(url: str, size: tuple[int, int] = (1280, 720), wait: bool = Tru
             page.on("console", lambda m: (loaded.errors if m.type == "error"
                                           else loaded.console).append(m.text))
             page.on("pageerror", lambda e: loaded.errors.append(str(e)))
+            page.on("request", lambda r: loaded.requests.append(r.url))
             page.goto(url)
             if wait:
                 page.wait_for_function("() => window.cloudbake && window.cloudbake.state "
