@@ -40,6 +40,14 @@ class FloatTarget:
         pixels = np.frombuffer(raw, dtype=np.float32).reshape(self.height, self.width, 4)
         return pixels if bottom_up else np.ascontiguousarray(np.flipud(pixels))
 
+    def read_view(self) -> np.ndarray:
+        """(height, width, 4) float32, row 0 on top, as a view of the read-back buffer seen
+        upside down (a negative row stride, not a copy: an atlas is 256 MiB at 4096²); the
+        image writers read such a view as it is."""
+        pixels = np.empty((self.height, self.width, 4), dtype=np.float32)
+        self.fbo.read_into(pixels, components=4, dtype="f4")
+        return np.flipud(pixels)
+
     def finish(self) -> None:
         """Wait until every draw into the target is done (reads one texel back)."""
         self.fbo.read(viewport=(0, 0, 1, 1), components=4, dtype="f4")
