@@ -72,9 +72,16 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
                           up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
 
 
+def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
+    """Write the procedural sky as six TGA faces (README, "Skybox faces")."""
+    from cloudbake.sky import generate_skybox as write_skybox
+
+    return write_skybox(out, overwrite=overwrite)
+
+
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, quick: bool = False,
-          counts: list[int] | None = None,
+          view: bool = False, counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print,
           flight: bool = False) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
@@ -86,8 +93,8 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, quick=quick, counts=counts, references=references, echo=echo,
-                          flight=flight)
+                          scale=scale, quick=quick, view=view, counts=counts,
+                          references=references, echo=echo, flight=flight)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

@@ -44,6 +44,10 @@ class Tolerances:
     #: ... plus this relative part for bright views (colours ~ 10–100 under forward-peaked
     #: phases, where float32 blending differs by up to 5e-5 relative, measured).
     eye_pass_rtol: float = 2e-4
+    #: The page's impostor (float32 on the device, read back from a float target) against
+    #: `runtime.reconstruct`, RMS over premultiplied RGBA; measured ≤ 3e-6 on SwiftShader,
+    #: while a wrong frame, weight or axis swap costs ≥ 0.1.
+    view_rms: float = 1e-3
 
 
 #: The tolerances the tests use.
