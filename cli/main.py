@@ -247,9 +247,9 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 
 
 @cli.command()
-@click.argument("kind", type=click.Choice(api.GENERATOR_KINDS))
-@click.option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
-              help="The USD stage to write (.usda, .usdc).")
+@click.argument("kind", type=click.Choice([*api.GENERATOR_KINDS, "skybox"]))
+@click.option("-o", "--output", "out", required=True, type=click.Path(),
+              help="The USD stage to write (.usda, .usdc); for skybox, a folder.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--particles", type=click.IntRange(1, 10_000_000), default=2000, show_default=True,
               help="Particles in all (a field splits them among its clouds).")
@@ -260,7 +260,12 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 @click.option("--overwrite", is_flag=True, help="Replace an existing file.")
 @_fail_cleanly
 def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overwrite):
-    """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage."""
+    """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage, or (skybox)
+    the procedural sky's six faces px nx py ny pz nz.tga to a folder."""
+    if kind == "skybox":
+        click.echo(f"wrote {api.generate_skybox(out, overwrite=overwrite)['output']}: "
+                   "skybox faces px nx py ny pz nz (.tga)")
+        return
     report = api.generate(kind, out, seed=seed, particles=particles, lights=lights,
                           up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
     click.echo(api.format_generate_report(report))
@@ -274,6 +279,8 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @click.option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
 @click.option("--scale", is_flag=True,
               help="Only time and peak memory as particle and frame counts double.")
+@click.option("--view", "view_bench", is_flag=True,
+              help="Only the page's frame rate in headless Chromium (1, 50, 200 clouds).")
 @click.option("--quick", is_flag=True,
               help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @click.option("--sixway", is_flag=True,
@@ -283,18 +290,21 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
               help="Cached path-traced references (default: the checkout's .cache/references).")
 @click.option("--flight", is_flag=True, help="Only the runtime's flight benchmark (cloudbake fly).")
 @_fail_cleanly
-def bench(out, light_pass, bake_bench, accuracy, scale, quick, sixway, counts, references,
+def bench(out, light_pass, bake_bench, accuracy, scale, view_bench, quick, sixway, counts,
+          references,
           flight):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     parsed = [int(c) for c in counts.split(",")] if counts else None
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, sixway=sixway, counts=parsed, references=references,
+              quick=quick, view=view_bench, sixway=sixway, counts=parsed, references=references,
               echo=click.echo, flight=flight)
 
 
 from cloudbake.cli.fly import fly  # noqa: E402 - registers `fly` (its module needs the above)
+from cloudbake.cli.view import view as _view  # noqa: E402 (its own module: the page)
 
 cli.add_command(fly)
+cli.add_command(_view)
 
 if __name__ == "__main__":
     cli()
