@@ -32,11 +32,12 @@ def bake(input_path: str, out: str, options: BakeOptions | None = None, *,
 
 
 def shade(input_path: str, out_layer: str, options: BakeOptions | None = None, *,
-          overwrite: bool = False) -> dict:
+          overwrite: bool = False, show_progress: bool = False) -> dict:
     """The light pass only: write per-particle colours as a USD layer over `input_path`."""
     from cloudbake.bake import shade_stage
 
-    return shade_stage(input_path, out_layer, options or BakeOptions(), overwrite=overwrite)
+    return shade_stage(input_path, out_layer, options or BakeOptions(), overwrite=overwrite,
+                       show_progress=show_progress)
 
 
 def inspect(input_path: str, options: BakeOptions | None = None) -> dict:

@@ -9,11 +9,13 @@ from __future__ import annotations
 import hashlib
 import logging
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from cloudbake import __version__
+from cloudbake.atlas.exposure import choose_exposure, expose, warn_clipping
 from cloudbake.atlas.images import downsample, write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_manifest, build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
@@ -27,16 +29,22 @@ from cloudbake.gl.context import (
     renderer_info,
     shared_context,
 )
-from cloudbake.output import staged_directory, staged_file, write_json
-from cloudbake.plan import CloudPlan, plan_cloud, plan_pack
-from cloudbake.progress import ProgressBar, no_progress
+from cloudbake.output import (
+    check_output_file,
+    relative_path,
+    staged_directory,
+    staged_file,
+    write_json,
+)
+from cloudbake.plan import CloudPlan, describe_plan, plan_cloud, plan_pack
+from cloudbake.progress import ProgressBar, StageLog, no_progress
 from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
 from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.shade import ShadeResult, shade
 from cloudbake.usd.describe import describe
 from cloudbake.usd.read import read_stage
-from cloudbake.usd.write import write_shade_layer
+from cloudbake.usd.write import check_layer_path, write_shade_layer
 from cloudbake.views.camera import frame_up
 from cloudbake.views.layouts import Layout
 
@@ -84,7 +92,7 @@ def input_digest(path: str) -> str:
 
 def _read(input_path: str, options: BakeOptions) -> Scene:
     scene = read_stage(input_path, list(options.prims) or None, options.time,
-                       options.default_radius)
+                       options.default_radius, skip_invalid=options.skip_invalid)
     for cloud in scene.clouds:  # the model's albedo applies where the stage authored none
         if "cloudbake:albedo" not in scene.primvars_used.get(cloud.path, []):
             cloud.albedo[:] = options.model.albedo
@@ -111,19 +119,21 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                record_timings: bool = False, show_progress: bool = False) -> dict:
     """Read → shade → bake every cloud; write the outputs of spec/product.md into `out`."""
     started = time.perf_counter()
-    timings: dict[str, float] = {}
+    timings: dict[str, float] = StageLog(log)
     scene = _read(input_path, options)
     plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
     packing = None
     if options.pack:
         plans, packing = plan_pack(scene.clouds, plans, options)
+    for cloud, plan in zip(scene.clouds, plans, strict=True):
+        log.debug("%s", describe_plan(cloud, plan, options))
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
     clouds_report = []
     lit, colours, opacities = {}, {}, {}
     bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
-        with staged_directory(out, overwrite=overwrite) as staging:
+        with staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging:
             packed = None if packing is None else _PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
                 entry, shaded = _bake_cloud(ctx, scene, cloud, plan, options, staging, bar,
@@ -162,20 +172,27 @@ class _PackedAtlas:
         self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
         self.manifests: list[dict] = []
         self.regions: list[tuple[int, int, int, int]] = []
+        self.exposures: list[float] = []
 
-    def add(self, cloud: Cloud, image: np.ndarray, manifest: dict) -> dict:
+    def add(self, cloud: Cloud, image: np.ndarray, manifest: dict, exposure: float) -> dict:
         """Copy one cloud's atlas in; its region as a report entry."""
         x, y, w, h = self.packing.regions[cloud.path]
         self.image[y : y + h, x : x + w] = image
         self.manifests.append(manifest)
         self.regions.append((x, y, w, h))
+        self.exposures.append(exposure)
         return {"x": x, "y": y, "w": w, "h": h}
 
     def write(self, staging: Path, options: BakeOptions) -> None:
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        _write_atlas(staging, self.image, manifest, options)
+        display = self.image
+        if any(f != 1.0 for f in self.exposures):  # each region at its own cloud's exposure
+            display = self.image.copy()
+            for (x, y, w, h), factor in zip(self.regions, self.exposures, strict=True):
+                display[y : y + h, x : x + w] = expose(self.image[y : y + h, x : x + w], factor)
+        _write_atlas(staging, self.image, manifest, options, display)
 
     def report_entry(self, options: BakeOptions) -> dict:
         return {"manifest": "atlas.json",
@@ -184,13 +201,15 @@ class _PackedAtlas:
                 "clouds": len(self.manifests), "method": PACKING_METHOD}
 
 
-def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions) -> None:
-    """atlas.json and the atlas images of one manifest into `folder`."""
+def _write_atlas(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions,
+                 display: np.ndarray) -> None:
+    """atlas.json and the atlas images of one manifest into `folder`: the EXR the exact
+    linear bake, the PNG `display` (the bake at its exposure)."""
     write_manifest(folder / "atlas.json", manifest)
     if "exr" in options.format:
         write_exr(folder / "atlas.exr", image)
     if "png" in options.format:
-        write_png(folder / "atlas.png", image, alpha=options.alpha)
+        write_png(folder / "atlas.png", display, alpha=options.alpha)
 
 
 def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeOptions,
@@ -211,16 +230,20 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
         alpha=options.alpha, formats=options.format, supersample=options.supersample,
         source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
     )
+    colour, opacity = _particle_colours(cloud, shaded, options)
+    exposure = choose_exposure(image, colour, options.exposure)
+    warn_clipping(cloud.path, exposure, log)
+    manifest["cloudbake"]["exposure"] = exposure.manifest_entry()
+    display = expose(image, exposure.factor)
     region = None
     if packed is None:
-        _write_atlas(folder, image, manifest, options)
+        _write_atlas(folder, image, manifest, options, display)
     else:
-        region = packed.add(cloud, image, manifest)
-    colour, opacity = _particle_colours(cloud, shaded, options)
+        region = packed.add(cloud, image, manifest, exposure.factor)
     clipped = write_glb(folder / "particles.glb", cloud.positions,
-                        np.concatenate([colour, opacity[:, None]], axis=1), cloud.radii,
-                        name=cloud.name)
-    write_rgba8(folder / "preview.png", compose_preview(image, manifest))
+                        np.concatenate([colour * exposure.factor, opacity[:, None]], axis=1),
+                        cloud.radii, name=cloud.name)
+    write_rgba8(folder / "preview.png", compose_preview(display, manifest))
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = t2 - t1
     timings[f"{cloud.name}.files"] = time.perf_counter() - t2
@@ -237,6 +260,8 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
         "light_pass": {"method": options.method,
                        "round_trips": [int(r) for r in shaded.round_trips]},
         "glb_clipped_components": int(clipped),
+        "exposure": {"factor": exposure.factor, "rule": exposure.rule,
+                     "clipped_share": round(exposure.clipped_texels, 6)},
     }
     if region is not None:
         entry["region"] = region
@@ -261,27 +286,36 @@ def _bake_report(input_path: str, scene: Scene, options: BakeOptions, clouds: li
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
-                overwrite: bool = False) -> dict:
-    """The light pass only: write per-particle colours as a USD layer over the input."""
+                overwrite: bool = False, show_progress: bool = False) -> dict:
+    """The light pass only: write per-particle colours as a USD layer over the input (which
+    it sublayers, by its path relative to the layer)."""
+    check_layer_path(out_layer)
+    check_output_file(out_layer, overwrite=overwrite, inputs=[input_path])
     scene = _read(input_path, options)
     ctx = shared_context()
     lit, colours, opacities, clouds = {}, {}, {}, []
+    bar = ProgressBar(len(scene.clouds), "light pass", show_progress)
     for cloud in scene.clouds:
         shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
         lit[cloud.path] = shaded.lit
         colours[cloud.path], opacities[cloud.path] = _particle_colours(cloud, shaded, options)
         clouds.append({"name": cloud.name, "prim": cloud.path, "particles": len(cloud),
                        "round_trips": [int(r) for r in shaded.round_trips]})
-    with staged_file(out_layer, overwrite=overwrite) as staging:
-        write_shade_layer(staging, scene, lit, colours, opacities)
+        bar(1)
+    bar.close()
+    sublayer = relative_path(input_path, Path(out_layer).parent)
+    with staged_file(out_layer, overwrite=overwrite, inputs=[input_path]) as staging:
+        write_shade_layer(staging, scene, lit, colours, opacities, sublayer=sublayer)
     return {"output": str(out_layer), "input": {"file": Path(input_path).name},
             "method": options.method, "lights": _light_entries(scene), "clouds": clouds,
+            "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
             "notes": list(scene.notes)}
 
 
 def inspect_stage(input_path: str, options: BakeOptions) -> dict:
-    """What the stage holds and what a bake would choose, and why; nothing is rendered."""
-    scene = _read(input_path, options)
+    """What the stage holds and what a bake would choose, and why; nothing is rendered.
+    A bad cloud does not stop it: it is listed under `skipped` with the reason."""
+    scene = _read(input_path, replace(options, skip_invalid=True))
     chosen = [plan_cloud(cloud, options) for cloud in scene.clouds]
     packing = None
     if options.pack:  # the tiles a packed bake would use
@@ -330,6 +364,8 @@ def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
     from cloudbake.scene import Light
     from cloudbake.usd.write import write_points_stage
 
+    check_layer_path(out)
+    check_output_file(out, overwrite=overwrite)
     clouds, base = generate(kind, seed, particles)
     chosen = list(base[:lights])
     for i in range(max(0, lights - len(chosen))):

@@ -7,13 +7,19 @@ checked against `schemas/config.schema.json`, so both are validated by the same 
 from __future__ import annotations
 
 import copy
+import difflib
+import logging
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.schemas import validate
+from cloudbake.schemas import load_schema, validate
 from cloudbake.shading.model import ModelParams
+from cloudbake.views.layouts import DEFAULT_CONVENTION
+from cloudbake.views.metrics import DEFAULT_ANGLE_TOLERANCE_DEG
+
+log = logging.getLogger("cloudbake")
 
 #: Where each option lives in the config file.
 SECTIONS = ("bake", "view", "model")
@@ -33,11 +39,11 @@ class BakeOptions:
     prims: tuple[str, ...] = ()
     time: float | None = None
     layout: str = "hemi-octahedral"
-    convention: str | None = None  #: None: the layout's default convention
+    convention: str = DEFAULT_CONVENTION
     frames: int | tuple[int, int] | str = "auto"
     directions: tuple[tuple[float, float, float], ...] = ()
     tile: int | str = "auto"
-    angle_tolerance: float | None = None  #: None: the metric's documented default
+    angle_tolerance: float = DEFAULT_ANGLE_TOLERANCE_DEG
     max_atlas: int = 8192
     gutter: int = 8  #: texels each side of a frame's content, inside its cell
     supersample: int = 1
@@ -46,6 +52,8 @@ class BakeOptions:
     method: str = "exact"
     pack: bool = False
     default_radius: float = 0.5
+    exposure: float | str = "auto"  #: "auto" or a factor for the PNG, preview and glTF colours
+    skip_invalid: bool = False  #: bake the valid clouds and record the bad ones as skipped
     view: ViewOptions = field(default_factory=ViewOptions)
     model: ModelParams = field(default_factory=ModelParams)
 
@@ -75,8 +83,85 @@ def load_config(path: str | Path) -> dict:
         raise CloudbakeError(f"cannot read config file ({exc})", file=source) from None
     except tomllib.TOMLDecodeError as exc:
         raise CloudbakeError(f"not valid TOML ({exc})", file=source) from None
+    _check_keys(document, source)
     validate(document, "config", source=source)
     return document
+
+
+def _check_keys(document: dict, source: str) -> None:
+    """An unknown section or key is an error that suggests the nearest known one."""
+    schema = load_schema("config")["properties"]
+    for section, values in document.items():
+        if section not in schema:
+            raise CloudbakeError(f"unknown section [{section}]{_did_you_mean(section, schema)}",
+                                 file=source)
+        if not isinstance(values, dict):
+            continue
+        known = schema[section]["properties"]
+        for key in values:
+            if key not in known:
+                raise CloudbakeError(
+                    f"{section}.{key}: unknown key{_did_you_mean(key, known)}", file=source)
+
+
+def _did_you_mean(word: str, known) -> str:
+    close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else f" (known: {', '.join(known)})"
+
+
+class OptionError(CloudbakeError):
+    """Options that contradict each other; `key` names the option at fault (section.key)."""
+
+    def __init__(self, key: str, message: str):
+        self.key = key
+        super().__init__(message, file=None)
+
+
+#: Layouts whose grid is square (N×N frames): COLSxROWS is for latlong only.
+SQUARE_LAYOUTS = ("hemi-octahedral", "octahedral")
+
+
+def check_combinations(merged: dict) -> None:
+    """Raise OptionError for options that contradict each other; warn (logging) about options
+    that have no effect with the others given. `merged` is the config document with the
+    command line on top, before defaults, so it holds only what the user asked for."""
+    bake, view, model = (merged.get(s, {}) for s in SECTIONS)
+    layout = bake.get("layout", BakeOptions.layout)
+    phase = model.get("phase", ModelParams.named(model.get("model", "harris")).phase)
+    if model.get("g", 0.0) != 0.0 and phase != "henyey-greenstein":  # 0: no asymmetry
+        raise OptionError("model.g", f"g applies only with phase henyey-greenstein, not {phase}; "
+                          "add --phase henyey-greenstein or drop --g")
+    frames = bake.get("frames")
+    if isinstance(frames, list) and layout != "latlong":
+        raise OptionError("bake.frames", f"COLSxROWS applies to the latlong layout; {layout} "
+                          "grids are square: give N (N×N frames)")
+    if layout == "explicit" and frames not in (None, "auto"):
+        raise OptionError("bake.frames", "the explicit layout takes its frames from "
+                          "bake.directions; drop --frames")
+    if layout == "explicit" and not bake.get("directions"):
+        raise OptionError("bake.layout", "layout 'explicit' needs bake.directions in the "
+                          "config file")
+    tile = bake.get("tile")
+    if isinstance(tile, int) and tile & (tile - 1):
+        log.warning("warning: --tile %d is not a power of two: mip levels stop where the tile "
+                    "stops halving evenly (%d or %d keep them all)", tile,
+                    1 << (tile.bit_length() - 1), 1 << tile.bit_length())
+    _warn_ignored(bake, view, layout)
+
+
+def _warn_ignored(bake: dict, view: dict, layout: str) -> None:
+    if "angle_tolerance" in bake and (bake.get("frames", "auto") != "auto"
+                                      or layout == "explicit"):
+        log.warning("warning: --angle-tolerance has no effect: the frames are given")
+    if "convention" in bake and layout in ("latlong", "explicit"):
+        log.warning("warning: --convention has no effect on the %s layout (it orients the "
+                    "octahedral maps)", layout)
+    if "alpha" in bake and "png" not in bake.get("format", ["png"]):
+        log.warning("warning: --alpha has no effect without png in --format (the EXR is "
+                    "always premultiplied)")
+    if view and bake.get("tile", "auto") != "auto":
+        log.warning("warning: --near-distance, --screen-height and --fov have no effect: "
+                    "--tile is given (they size tiles only with --tile auto)")
 
 
 def resolve_options(config: dict | None = None, overrides: dict | None = None) -> BakeOptions:
@@ -87,6 +172,7 @@ def resolve_options(config: dict | None = None, overrides: dict | None = None) -
             if value is not None:
                 merged.setdefault(section, {})[key] = value
     validate(merged, "config", source="options")
+    check_combinations(merged)
     bake = dict(merged.get("bake", {}))
     if "format" in bake:
         bake["format"] = tuple(bake["format"])
@@ -96,8 +182,6 @@ def resolve_options(config: dict | None = None, overrides: dict | None = None) -
         bake["frames"] = tuple(bake["frames"])
     if "directions" in bake:
         bake["directions"] = tuple(tuple(float(c) for c in d) for d in bake["directions"])
-    if bake.get("layout") == "explicit" and not bake.get("directions"):
-        raise CloudbakeError("layout 'explicit' needs bake.directions in the config file")
     return BakeOptions(
         **bake,
         view=ViewOptions(**merged.get("view", {})),

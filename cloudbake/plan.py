@@ -129,3 +129,12 @@ def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
     shrunk = [_shrunk_tile(c, p, b.atlas.cell, options)
               for c, p, b in zip(clouds, plans, blocks, strict=True)]
     return shrunk, packing
+
+
+def describe_plan(cloud: Cloud, plan: CloudPlan, options: BakeOptions) -> str:
+    """-vv: what a bake of `cloud` renders and why, in one line."""
+    return (f"{cloud.path}: {plan.layout.name} {plan.layout.cols}×{plan.layout.rows} frames "
+            f"({plan.frames_reason}; largest gap {plan.coverage.nearest_deg:.2f}° against "
+            f"{plan.angle_tolerance_deg:g}°); tile {plan.tile.cell} px ({plan.tile_reason}); "
+            f"light pass {options.method}, phase {options.model.phase}, exposure "
+            f"{options.exposure}")

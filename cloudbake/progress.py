@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Callable
 
@@ -32,3 +33,18 @@ class ProgressBar:
         if self._bar is not None:
             self._bar.__exit__(None, None, None)
             self._bar = None
+
+
+class StageLog(dict):
+    """Stage name → seconds, logged as each is recorded: `-v` shows one line per stage with
+    its time as the bake goes (the same figures --timings records)."""
+
+    def __init__(self, logger: logging.Logger):
+        super().__init__()
+        self._log = logger
+
+    def __setitem__(self, stage: str, seconds: float) -> None:
+        super().__setitem__(stage, seconds)
+        where, _, what = stage.rpartition(".")  # "<cloud>.light_pass" or "total"
+        self._log.info("%s%s: %.2f s", f"{where}: " if where else "", what.replace("_", " "),
+                       seconds)

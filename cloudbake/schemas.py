@@ -34,8 +34,29 @@ def validation_errors(document: object, name: str) -> list[str]:
     lines = []
     for error in sorted(validator.iter_errors(document), key=lambda e: list(map(str, e.path))):
         where = ".".join(str(p) for p in error.absolute_path) or "(top level)"
-        lines.append(f"{where}: {error.message}")
+        message = error.message
+        if error.validator == "oneOf":  # jsonschema's "not valid under any of the given schemas"
+            allowed = " or ".join(_describe(s) for s in error.validator_value)
+            message = f"{error.instance!r} is not {allowed}"
+        lines.append(f"{where}: {message}")
     return lines
+
+
+def _describe(schema: dict) -> str:
+    """A value a schema accepts, in words: 'auto', 'an integer 8..8192', 'a number > 0'."""
+    if "const" in schema:
+        return repr(schema["const"])
+    kind = {"integer": "an integer", "number": "a number", "array": "a list"}.get(
+        schema.get("type", ""), "a value")
+    if schema.get("type") == "array" and "items" in schema:
+        return f"a list of {_describe(schema['items']).removeprefix('an ').removeprefix('a ')}"
+    low = schema.get("minimum", schema.get("exclusiveMinimum"))
+    high = schema.get("maximum", schema.get("exclusiveMaximum"))
+    if low is not None and high is not None:
+        return f"{kind} {low}..{high}"
+    if low is not None:
+        return f"{kind} {'>' if 'exclusiveMinimum' in schema else '≥'} {low}"
+    return kind
 
 
 def validate(document: object, name: str, *, source: str) -> None:

@@ -95,9 +95,9 @@ def test_shade_writes_a_layer_over_the_input(tmp_path):
     layer = tmp_path / "shaded.usda"
     result = run("shade", EXAMPLES / "cumulus.usda", "-o", layer)
     assert result.exit_code == 0, result.output
-    stage = Usd.Stage.Open(str(EXAMPLES / "cumulus.usda"))
-    stage.GetRootLayer().subLayerPaths.insert(0, str(layer))
+    stage = Usd.Stage.Open(str(layer))  # alone: it sublayers its input
     prim = stage.GetPrimAtPath("/World/cumulus")
+    assert UsdGeom.Points(prim).GetPointsAttr().Get() is not None  # the input's points
     api = UsdGeom.PrimvarsAPI(prim)
     n = len(UsdGeom.Points(prim).GetPointsAttr().Get())
     assert len(api.GetPrimvar("cloudbake:lit:sun").Get()) == n
@@ -138,7 +138,7 @@ def test_bad_input_is_one_line_and_exit_1(tmp_path, make_input, message):
 def test_bad_option_value_and_unwritable_output(tmp_path):
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",
                                       str(tmp_path / "o"), "--supersample", "0"])
-    assert result.exit_code == 1 and "supersample" in result.stderr
+    assert result.exit_code == 2 and "Invalid value for '--supersample'" in result.stderr
     assert not (tmp_path / "o").exists()
     (tmp_path / "file").write_text("not a folder")
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",

@@ -27,26 +27,71 @@ def test_failure_leaves_nothing_behind(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_existing_output_is_kept_unless_overwrite(tmp_path):
-    out = tmp_path / "out"
+def _previous_bake(out):
     out.mkdir()
-    (out / "mine.txt").write_text("precious")
+    (out / "report.json").write_text('{"cloudbake": {"version": "0"}}')
+    (out / "old.txt").write_text("old")
+
+
+def test_a_previous_bake_is_kept_unless_overwrite(tmp_path):
+    out = tmp_path / "out"
+    _previous_bake(out)
     with pytest.raises(CloudbakeError, match="--overwrite"), staged_directory(out):
         pass
-    assert (out / "mine.txt").read_text() == "precious"
+    assert (out / "old.txt").read_text() == "old"
     with staged_directory(out, overwrite=True) as staging:
         (staging / "new.txt").write_text("new")
-    assert sorted(p.name for p in out.iterdir()) == ["new.txt"]
+    assert sorted(p.name for p in out.iterdir()) == ["new.txt"]  # replaced as a whole
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_overwrite_never_replaces_a_folder_cloudbake_did_not_write(tmp_path):
+    out = tmp_path / "out"
+    (out / "sub").mkdir(parents=True)
+    (out / "notes.txt").write_text("precious")
+    with pytest.raises(CloudbakeError, match="did not write.*notes.txt"):
+        with staged_directory(out, overwrite=True):
+            pass
+    assert (out / "notes.txt").read_text() == "precious" and (out / "sub").is_dir()
+    (out / "report.json").write_text('{"not": "ours"}')  # a report.json, but not a bake's
+    with pytest.raises(CloudbakeError, match="did not write"):
+        with staged_directory(out, overwrite=True):
+            pass
+
+
+def test_the_input_and_a_folder_holding_it_are_never_outputs(tmp_path):
+    folder = tmp_path / "clouds"
+    folder.mkdir()
+    source = folder / "a.usda"
+    source.write_text("#usda 1.0\n")
+    (folder / "report.json").write_text('{"cloudbake": {}}')  # even one that looks like a bake
+    for out in (folder, tmp_path):
+        with pytest.raises(CloudbakeError, match="holds the input"):
+            with staged_directory(out, overwrite=True, inputs=[source]):
+                pass
+    with pytest.raises(CloudbakeError, match="is the input"):
+        with staged_file(source, overwrite=True, inputs=[folder / ".." / "clouds" / "a.usda"]):
+            pass
+    assert source.read_text() == "#usda 1.0\n"
+
+
+def test_a_previous_output_that_is_a_file_is_refused(tmp_path):
+    (tmp_path / "out").write_text("a file")
+    with pytest.raises(CloudbakeError, match="not a folder"):
+        with staged_directory(tmp_path / "out", overwrite=True):
+            pass
+    with pytest.raises(CloudbakeError, match="is a folder"):
+        with staged_file(tmp_path, overwrite=True):
+            pass
 
 
 def test_failed_overwrite_keeps_the_old_output(tmp_path):
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "mine.txt").write_text("precious")
+    _previous_bake(out)
     with pytest.raises(RuntimeError), staged_directory(out, overwrite=True):
         raise RuntimeError("boom")
-    assert (out / "mine.txt").read_text() == "precious"
+    assert (out / "old.txt").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_missing_parent_folders_are_made(tmp_path):

@@ -120,5 +120,5 @@ def test_k_times_the_atlas_over_max_atlas_is_an_error():
 def test_cli_rejects_k_out_of_the_schema_range(tmp_path):
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",
                                       str(tmp_path / "o"), "--supersample", "9"])
-    assert result.exit_code == 1 and "supersample" in result.stderr
+    assert result.exit_code == 2 and "Invalid value for '--supersample'" in result.stderr
     assert not (tmp_path / "o").exists()

@@ -20,7 +20,7 @@ from cloudbake.views.camera import frame_up
 from cloudbake.views.layouts import Layout
 from cloudbake.views.metrics import Coverage, TileChoice
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  #: 2: the exposure of the 8-bit outputs (cloudbake.exposure)
 #: Decimal places kept for every float, so that manifests are byte-stable across runs.
 FLOAT_DIGITS = 6
 IMAGE_FORMATS = ("png", "exr")

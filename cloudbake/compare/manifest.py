@@ -14,6 +14,9 @@ from typing import Any
 #: Per-component agreement required of frame directions and up vectors (unit vectors).
 MANIFEST_VECTOR_ATOL = 1e-5
 
+#: Agreement required of the 8-bit outputs' exposure factor (renderers round differently).
+EXPOSURE_ATOL = 1e-3
+
 _ABSENT = object()
 _LAYOUT_KEYS = ("name", "convention", "cols", "rows")
 _FRAME_EXACT_KEYS = ("name", "col", "row")
@@ -126,6 +129,8 @@ def _differences(ref: dict, new: dict) -> Iterator[str | None]:
     yield _subtree_difference(ref, new, "cloudbake.tile")
     yield _subtree_difference(ref, new, "cloudbake.model")
     yield _first_difference(_image_names(ref), _image_names(new), "cloudbake.images")
+    yield _subtree_difference(ref, new, "cloudbake.images")  # alpha, colour space, bits
+    yield _subtree_difference(ref, new, "cloudbake.exposure.factor", EXPOSURE_ATOL)
 
 
 def manifest_difference(ref: dict, new: dict) -> str | None:

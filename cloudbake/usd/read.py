@@ -46,24 +46,27 @@ def read_stage(
     prims: list[str] | None = None,
     time: float | None = None,
     default_radius: float = 0.5,
+    skip_invalid: bool = False,
 ) -> StageScene:
     """Every renderable Points prim under `prims` (default: all) and every DistantLight.
 
     `default_radius` is in metres (baked space) and used where a prim has no widths.
-    Raises CloudbakeError naming the file, the prim and the first bad index.
+    Raises CloudbakeError naming the file, the prim and the first bad index; with
+    `skip_invalid` a bad Points prim is listed in `skipped` with the reason instead.
     """
     file = str(path)
     if not (math.isfinite(default_radius) and default_radius > 0.0):
         raise CloudbakeError(f"default radius {default_radius} must be > 0", file=file)
     stage = open_stage(file)
     try:
-        return _read(stage, file, prims or [], time, default_radius)
+        return _read(stage, file, prims or [], time, default_radius, skip_invalid)
     except Tf.ErrorException as error:
         raise CloudbakeError(tf_message(error), file=file) from None
 
 
 def _read(
-    stage: Usd.Stage, file: str, selection: list[str], time: float | None, default_radius: float
+    stage: Usd.Stage, file: str, selection: list[str], time: float | None, default_radius: float,
+    skip_invalid: bool = False,
 ) -> StageScene:
     up_axis, meters_per_unit, notes = stage_axes(stage, file)
     roots = _selected_roots(stage, file, selection)
@@ -87,12 +90,20 @@ def _read(
     names = unique_names([prim.GetName() for prim in clouds_prims], fallback="cloud")
     clouds, used = [], {}
     for name, prim in zip(names, clouds_prims, strict=True):
-        cloud, primvars, cloud_notes = _read_cloud(
-            name, prim, cache, code, up_axis, meters_per_unit, default_radius, file
-        )
+        try:
+            cloud, primvars, cloud_notes = _read_cloud(
+                name, prim, cache, code, up_axis, meters_per_unit, default_radius, file
+            )
+        except CloudbakeError as error:
+            if not skip_invalid:
+                raise _with_hint(error, len(clouds_prims)) from None
+            skipped.append((str(prim.GetPath()), error.message))
+            continue
         clouds.append(cloud)
         used[cloud.path] = primvars
         notes += cloud_notes
+    if not clouds:
+        raise CloudbakeError(_no_clouds_message(selection, skipped), file=file)
     lights, light_notes = read_lights(light_prims, cache, code, up_axis, file)
     notes += light_notes
     default_light = not lights
@@ -111,6 +122,15 @@ def _read(
         notes=notes,
         primvars_used=used,
     )
+
+
+def _with_hint(error: CloudbakeError, candidates: int) -> CloudbakeError:
+    """A bad cloud among good ones: say how to bake the others."""
+    if candidates < 2:
+        return error
+    return CloudbakeError(f"{error.message}; the other clouds are fine: --prim PATH bakes "
+                          "only those named, --skip-invalid bakes all but the bad ones",
+                          file=error.file, prim=error.prim)
 
 
 def _selected_roots(stage: Usd.Stage, file: str, selection: list[str]) -> list[Sdf.Path]:

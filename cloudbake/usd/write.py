@@ -12,8 +12,21 @@ from os import PathLike
 import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, Vt
 
+from cloudbake.errors import CloudbakeError
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.usd.space import direction_from_baked, from_baked
+
+#: What USD can write, by the suffix it picks the format from (.usdz packages are read-only).
+LAYER_SUFFIXES = (".usda", ".usdc", ".usd")
+
+
+
+def check_layer_path(path: str | PathLike) -> None:
+    """A path USD can write a layer to; CloudbakeError otherwise (before any work is done)."""
+    if not str(path).lower().endswith(LAYER_SUFFIXES):
+        raise CloudbakeError(f"a USD layer ends in {', '.join(LAYER_SUFFIXES)} (USD picks the "
+                             "format by it; .usdz packages are not written)", file=str(path))
+
 
 #: Cloud fields written as primvars when any value differs from the default a reader fills in.
 _PRIMVARS = (
@@ -57,8 +70,10 @@ def write_shade_layer(
     lit: dict[str, np.ndarray],
     display_color: dict[str, np.ndarray],
     display_opacity: dict[str, np.ndarray],
+    sublayer: str | None = None,
 ) -> None:
-    """A layer of `over`s at each cloud's prim path carrying its per-particle colours.
+    """A layer of `over`s at each cloud's prim path carrying its per-particle colours; with
+    `sublayer` (the input, relative to the layer) opening the layer alone shows the clouds.
 
     `lit[cloud.path]` is (n_lights, n, 3) in scene.lights order, written as
     `primvars:cloudbake:lit:<light name>`; display colour (n, 3) and opacity (n,) as
@@ -66,6 +81,8 @@ def write_shade_layer(
     (spec/product.md, "Per-particle colours").
     """
     stage = Usd.Stage.CreateInMemory()
+    if sublayer is not None:
+        stage.GetRootLayer().subLayerPaths.append(sublayer)
     for cloud in scene.clouds:
         n = len(cloud)
         per_light = _checked(lit[cloud.path], (len(scene.lights), n, 3), f"lit[{cloud.path}]")
