@@ -1,9 +1,9 @@
 """`cloudbake` commands. Each parses its options, calls one library function, prints.
 
 Exit codes (spec/product.md): 0 success; 1 bad input or data (CloudbakeError), or a failed
-comparison; 2 usage (click's own messages, range and combination checks included); 130 and
-143 when SIGINT or SIGTERM stopped the run (nothing is left behind). With --json every
-outcome, errors included, is one JSON document on stdout.
+comparison; 2 usage (click's own messages, range and combination checks included); 3
+`compare` could not compare; 130 and 143 when SIGINT or SIGTERM stopped the run (nothing is
+left behind). With --json every outcome, errors included, is one JSON document on stdout.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from cli.options import (
     input_options,
     layer_path,
     model_options,
+    option,
     option_name,
     overrides,
     planning_options,
@@ -58,7 +59,7 @@ def _command(func):
             with signals_raise():
                 return func(*args, **kwargs)
         except CloudbakeError as exc:
-            _exit(f"error: {exc}", 1, as_json, file=exc.file, prim=exc.prim)
+            _exit(f"error: {exc}", exc.exit_code, as_json, file=exc.file, prim=exc.prim)
         except Interrupted as exc:
             _exit(f"stopped by {exc} (nothing written; a previous output is kept)",
                   exc.exit_code, as_json)
@@ -132,7 +133,7 @@ def cli() -> None:
 
 @cli.command(short_help="Shade and bake every cloud of INPUT into OUT.")
 @click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", "out", required=True, type=click.Path(file_okay=False),
+@option("-o", "--output", "out", required=True, type=click.Path(file_okay=False),
               help="Output folder (appears whole or not at all).")
 @input_options
 @planning_options
@@ -151,7 +152,7 @@ def bake(input_path, out, config_path, overwrite, as_json, quiet, verbose, timin
 
 @cli.command(short_help="The light pass only: per-particle colours as a USD layer.")
 @click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
+@option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
               callback=layer_path, help="The USD layer to write (.usda, .usdc or .usd).")
 @input_options
 @model_options
@@ -171,8 +172,8 @@ def shade(input_path, out, config_path, overwrite, as_json, quiet, verbose, **kw
 @click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
 @input_options
 @planning_options
-@click.option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
-@click.option("-v", "--verbose", count=True, help="-vv: what was chosen and why, on stderr.")
+@option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
+@option("-v", "--verbose", count=True, help="-vv: what was chosen and why, on stderr.")
 @_command
 def inspect(input_path, config_path, as_json, verbose, **kw):
     """What INPUT holds (every prim; bad ones under "skipped" with the reason) and what a bake
@@ -186,25 +187,25 @@ def inspect(input_path, config_path, as_json, verbose, **kw):
 @cli.command(short_help="Golden check of bake NEW against REF; exit 0 pass, 1 fail.")
 @click.argument("ref", type=click.Path())
 @click.argument("new", type=click.Path())
-@click.option("--fail", type=click.FloatRange(min=0), default=0.004, show_default=True,
+@option("--fail", type=click.FloatRange(min=0), default=0.004, show_default=True,
               help="A pixel fails when a channel differs by more than this (0..1).")
-@click.option("--failpercent", type=click.FloatRange(0, 100), default=0.02, show_default=True,
+@option("--failpercent", type=click.FloatRange(0, 100), default=0.02, show_default=True,
               help="The image fails when more than this percentage of pixels fail.")
-@click.option("--hardfail", type=click.FloatRange(min=0), default=0.012, show_default=True,
+@option("--hardfail", type=click.FloatRange(min=0), default=0.012, show_default=True,
               help="The image fails when any pixel differs by more than this.")
-@click.option("--warn", type=click.FloatRange(min=0), default=None, show_default="2 × --fail",
+@option("--warn", type=click.FloatRange(min=0), default=None, show_default="2 × --fail",
               help="Warn about pixels over this difference.")
-@click.option("--warnpercent", type=click.FloatRange(0, 100), default=None,
+@option("--warnpercent", type=click.FloatRange(0, 100), default=None,
               show_default="--failpercent",
               help="Warn when more than this percentage of pixels warn.")
-@click.option("--diff", "diff_dir", type=click.Path(file_okay=False),
+@option("--diff", "diff_dir", type=click.Path(file_okay=False),
               help="Write amplified difference images (colour and alpha) here.")
-@click.option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
+@option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
 @_command
 def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, as_json):
-    """Golden check: compare bake folder (or image) NEW against REF. Exit 0 pass, 1 fail,
-    2 usage; a REF, NEW or --diff folder that cannot be read or made is an error (exit 1)
-    that says so, not a failed comparison."""
+    """Golden check: compare bake folder (or image) NEW against REF. Exit 0 pass, 1 fail
+    (a missing REF included), 2 usage, 3 could not compare (e.g. a --diff folder that
+    cannot be made): never mistaken for a failed comparison."""
     document, table = api.compare(ref, new, fail=fail, failpercent=failpercent,
                                   hardfail=hardfail, warn=warn, warnpercent=warnpercent,
                                   diff_dir=diff_dir)
@@ -214,16 +215,16 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 
 @cli.command(short_help="Write a procedural cloud particle set to a USD stage.")
 @click.argument("kind", type=click.Choice(api.GENERATOR_KINDS))
-@click.option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
+@option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
               callback=layer_path, help="The USD stage to write (.usda, .usdc or .usd).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
-@click.option("--particles", type=click.IntRange(1, 10_000_000), default=2000, show_default=True,
+@option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@option("--particles", type=click.IntRange(1, 10_000_000), default=2000, show_default=True,
               help="Particles in all (a field splits them among its clouds).")
-@click.option("--lights", type=click.IntRange(0, 8), default=1, show_default=True,
+@option("--lights", type=click.IntRange(0, 8), default=1, show_default=True,
               help="DistantLights to add (0: the bake's default sun applies).")
-@click.option("--up-axis", type=click.Choice(["Y", "Z"]), default="Y", show_default=True,
+@option("--up-axis", type=click.Choice(["Y", "Z"]), default="Y", show_default=True,
               help="The stage's up axis.")
-@click.option("--meters-per-unit", type=click.FloatRange(min=0, min_open=True), default=1.0,
+@option("--meters-per-unit", type=click.FloatRange(min=0, min_open=True), default=1.0,
               show_default=True, help="The stage's metres per unit.")
 @run_options
 @_command
@@ -237,18 +238,18 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 
 
 @cli.command(short_help="Benchmarks: ratios in one run, tables, CSV and a chart.")
-@click.option("-o", "--output", "out", type=click.Path(file_okay=False),
+@option("-o", "--output", "out", type=click.Path(file_okay=False),
               help="Folder for the CSV files and the chart.")
-@click.option("--light-pass", "light_pass", is_flag=True, help="Only the light-pass benchmark.")
-@click.option("--bake", "bake_bench", is_flag=True, help="Only the bake benchmark.")
-@click.option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
-@click.option("--scale", is_flag=True,
+@option("--light-pass", "light_pass", is_flag=True, help="Only the light-pass benchmark.")
+@option("--bake", "bake_bench", is_flag=True, help="Only the bake benchmark.")
+@option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
+@option("--scale", is_flag=True,
               help="Only time and peak memory as particle and frame counts double.")
-@click.option("--quick", is_flag=True,
+@option("--quick", is_flag=True,
               help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
-@click.option("--counts", metavar="LIST", show_default="1000,10000,100000",
+@option("--counts", metavar="LIST", show_default="1000,10000,100000",
               help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
-@click.option("--references", type=click.Path(file_okay=False),
+@option("--references", type=click.Path(file_okay=False),
               show_default="the checkout's .cache/references",
               help="Cached path-traced references.")
 @_command

@@ -16,6 +16,22 @@ from cloudbake.usd.write import LAYER_SUFFIXES
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
 
 
+class Option(click.Option):
+    """A click option whose described default (`show_default="8 bounding radii"`) reads
+    `[default: 8 bounding radii]`, like a plain one, not click's `[default: (…)]`."""
+
+    def get_help_extra(self, ctx):
+        extra = super().get_help_extra(ctx)
+        if isinstance(self.show_default, str) and "default" in extra:
+            extra["default"] = self.show_default
+        return extra
+
+
+def option(*names, **attrs):
+    """click.option with the one default style of every cloudbake command."""
+    return click.option(*names, cls=Option, **attrs)
+
+
 def schema_range(section: str, key: str) -> click.IntRange | click.FloatRange:
     """The click range type of a numeric config key (the number branch of a oneOf)."""
     spec = load_schema("config")["properties"][section]["properties"][key]
@@ -85,14 +101,14 @@ def _apply(func, options):
 def input_options(func):
     """What to read: `bake`, `shade` and `inspect`."""
     return _apply(func, [
-        click.option("--config", "config_path", type=click.Path(dir_okay=False),
+        option("--config", "config_path", type=click.Path(dir_okay=False),
                      help="A bake.toml: every option can live there; the command line wins."),
-        click.option("--prim", "prims", multiple=True, metavar="PATH",
+        option("--prim", "prims", multiple=True, metavar="PATH",
                      help="Only the clouds under this prim path (repeatable).  "
                      "[default: all clouds]"),
-        click.option("--time", "time_code", type=float, metavar="CODE",
+        option("--time", "time_code", type=float, metavar="CODE",
                      help="Time code to read.  [default: the stage's default time]"),
-        click.option("--default-radius", type=schema_range("bake", "default_radius"),
+        option("--default-radius", type=schema_range("bake", "default_radius"),
                      metavar="M", show_default=str(BakeOptions.default_radius),
                      help="Particle radius in metres where a prim has no widths."),
     ])
@@ -101,36 +117,36 @@ def input_options(func):
 def planning_options(func):
     """What a bake renders for each cloud: `bake` and `inspect` plan alike."""
     return _apply(func, [
-        click.option("--layout", type=click.Choice(LAYOUTS), show_default=BakeOptions.layout,
+        option("--layout", type=click.Choice(LAYOUTS), show_default=BakeOptions.layout,
                      help="Frame layout (explicit: the directions in the config)."),
-        click.option("--convention", type=click.Choice(CONVENTIONS),
+        option("--convention", type=click.Choice(CONVENTIONS),
                      show_default=BakeOptions.convention,
                      help="Axis convention of the octahedral maps (see README)."),
-        click.option("--frames", callback=_frames, metavar="N|COLSxROWS|auto",
+        option("--frames", callback=_frames, metavar="N|COLSxROWS|auto",
                      show_default="auto",
                      help="N×N frames, COLSxROWS (latlong), or the smallest grid within "
                      "--angle-tolerance."),
-        click.option("--tile", callback=_auto_or("bake", "tile"), metavar="PX|auto",
+        option("--tile", callback=_auto_or("bake", "tile"), metavar="PX|auto",
                      show_default="auto",
                      help="Tile size in pixels (a power of two), or Harris's zoom rule."),
-        click.option("--angle-tolerance", type=schema_range("bake", "angle_tolerance"),
+        option("--angle-tolerance", type=schema_range("bake", "angle_tolerance"),
                      metavar="DEG", show_default=str(BakeOptions.angle_tolerance),
                      help="Largest angle from any view to its nearest frame (--frames auto)."),
-        click.option("--max-atlas", type=schema_range("bake", "max_atlas"), metavar="PX",
+        option("--max-atlas", type=schema_range("bake", "max_atlas"), metavar="PX",
                      show_default=str(BakeOptions.max_atlas), help="Atlas size limit."),
-        click.option("--supersample", type=schema_range("bake", "supersample"), metavar="K",
+        option("--supersample", type=schema_range("bake", "supersample"), metavar="K",
                      show_default=str(BakeOptions.supersample),
                      help="Render at K× and box-filter down."),
-        click.option("--near-distance", type=schema_range("view", "near_distance"),
+        option("--near-distance", type=schema_range("view", "near_distance"),
                      metavar="M", show_default="8 bounding radii",
                      help="Nearest viewing distance (sizes tiles with --tile auto)."),
-        click.option("--screen-height", type=schema_range("view", "screen_height"),
+        option("--screen-height", type=schema_range("view", "screen_height"),
                      metavar="PX", show_default="1080",
                      help="Screen height (sizes tiles with --tile auto)."),
-        click.option("--fov", type=schema_range("view", "fov"), metavar="DEG",
+        option("--fov", type=schema_range("view", "fov"), metavar="DEG",
                      show_default="60", help="Vertical field of view (sizes tiles with "
                      "--tile auto)."),
-        click.option("--pack", is_flag=True,
+        option("--pack", is_flag=True,
                      help="All clouds' frames in one atlas and one manifest."),
     ])
 
@@ -139,22 +155,22 @@ def model_options(func):
     """The light pass and the shading model: `bake` and `shade`."""
     defaults = ModelParams()
     return _apply(func, [
-        click.option("--method", type=click.Choice(["exact", "readback", "slices"]),
+        option("--method", type=click.Choice(["exact", "readback", "slices"]),
                      show_default=BakeOptions.method, help="Light-pass method."),
-        click.option("--model", "model_name", type=click.Choice(["harris", "calibrated"]),
+        option("--model", "model_name", type=click.Choice(["harris", "calibrated"]),
                      show_default=defaults.model,
                      help="harris: the paper; calibrated: fitted to the path tracer."),
-        click.option("--phase", type=click.Choice(PHASES), show_default=defaults.phase,
+        option("--phase", type=click.Choice(PHASES), show_default=defaults.phase,
                      help="Phase function of the eye pass."),
-        click.option("--g", "hg_g", type=schema_range("model", "g"),
+        option("--g", "hg_g", type=schema_range("model", "g"),
                      show_default=f"{defaults.g} (0.8 with --model calibrated)",
                      help="Henyey–Greenstein asymmetry (needs --phase henyey-greenstein)."),
-        click.option("--attenuation/--no-attenuation", default=None,
+        option("--attenuation/--no-attenuation", default=None,
                      show_default="--attenuation", help="Self-shadowing in the light pass."),
-        click.option("--light-buffer", type=schema_range("model", "light_buffer"),
+        option("--light-buffer", type=schema_range("model", "light_buffer"),
                      metavar="PX", show_default=str(defaults.light_buffer),
                      help="Light-buffer size L (L×L texels)."),
-        click.option("--skip-invalid", is_flag=True,
+        option("--skip-invalid", is_flag=True,
                      help="Bake the valid clouds; report the invalid ones as skipped."),
     ])
 
@@ -162,12 +178,12 @@ def model_options(func):
 def run_options(func):
     """Replacing the output and what is printed: every command that writes."""
     return _apply(func, [
-        click.option("--overwrite", is_flag=True,
+        option("--overwrite", is_flag=True,
                      help="Replace an output cloudbake wrote before (never other files)."),
-        click.option("--json", "as_json", is_flag=True,
+        option("--json", "as_json", is_flag=True,
                      help="One JSON document on stdout (the report, or the error)."),
-        click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors."),
-        click.option("-v", "--verbose", count=True,
+        option("-q", "--quiet", is_flag=True, help="Print nothing but errors."),
+        option("-v", "--verbose", count=True,
                      help="-v: each stage and its time on stderr; -vv: what was chosen and "
                      "why."),
     ])
@@ -176,16 +192,16 @@ def run_options(func):
 def bake_output_options(func):
     """What `bake` writes."""
     return _apply(func, [
-        click.option("--format", "formats", callback=_formats, metavar="LIST",
+        option("--format", "formats", callback=_formats, metavar="LIST",
                      show_default="png,exr", help="Atlas image formats."),
-        click.option("--alpha", type=click.Choice(["straight", "premultiplied"]),
+        option("--alpha", type=click.Choice(["straight", "premultiplied"]),
                      show_default=BakeOptions.alpha,
                      help="Alpha of atlas.png (the EXR is always premultiplied)."),
-        click.option("--exposure", callback=_auto_or("bake", "exposure"), metavar="auto|X",
+        option("--exposure", callback=_auto_or("bake", "exposure"), metavar="auto|X",
                      show_default="auto",
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
-        click.option("--timings", is_flag=True,
+        option("--timings", is_flag=True,
                      help="Record wall-clock timings in report.json (then it differs run to "
                      "run)."),
     ])

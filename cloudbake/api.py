@@ -55,10 +55,18 @@ def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.0
     Returns the verdict as a JSON-able document (`passed` says it all) and as a table.
     """
     from cloudbake.compare import Thresholds, compare_paths, format_table, verdict_to_dict
+    from cloudbake.errors import CannotCompare
+    from cloudbake.output import check_writable_folder
 
     thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn,
                             warnpercent=warnpercent)
-    verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
+    if diff_dir is not None:
+        check_writable_folder(diff_dir, CannotCompare)
+    try:
+        verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
+    except OSError as exc:
+        raise CannotCompare(f"cannot compare ({exc.strerror or exc}); nothing was judged",
+                            file=exc.filename) from None
     return verdict_to_dict(verdict, thresholds), format_table(verdict, thresholds)
 
 

@@ -105,7 +105,8 @@ def _check_keys(document: dict, source: str) -> None:
 
 
 def _did_you_mean(word: str, known) -> str:
-    close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+    close = difflib.get_close_matches(word, list(known), n=3, cutoff=0.6)
+    close.sort(key=lambda k: sorted(k) != sorted(word))  # a transposition first (tiel: tile)
     return f"; did you mean {close[0]!r}?" if close else f" (known: {', '.join(known)})"
 
 
@@ -160,8 +161,9 @@ def _warn_ignored(bake: dict, view: dict, layout: str) -> None:
         log.warning("warning: --alpha has no effect without png in --format (the EXR is "
                     "always premultiplied)")
     if view and bake.get("tile", "auto") != "auto":
-        log.warning("warning: --near-distance, --screen-height and --fov have no effect: "
-                    "--tile is given (they size tiles only with --tile auto)")
+        given = " and ".join("--" + key.replace("_", "-") for key in sorted(view))
+        log.warning("warning: %s: no effect, --tile is given (the view sizes tiles only with "
+                    "--tile auto)", given)
 
 
 def resolve_options(config: dict | None = None, overrides: dict | None = None) -> BakeOptions:

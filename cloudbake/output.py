@@ -183,6 +183,18 @@ def check_output_file(out: str | Path, *, overwrite: bool = False,
     _check_file_target(target, overwrite)
 
 
+def check_writable_folder(folder: str | Path, error: type[CloudbakeError] = CloudbakeError
+                          ) -> None:
+    """Raise `error` unless `folder` exists as a writable folder or could be made."""
+    path = Path(os.path.abspath(folder))
+    existing = next(p for p in (path, *path.parents) if p.exists())
+    if not existing.is_dir():
+        raise error(f"cannot make this folder: {existing} is a file", file=str(folder))
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise error(f"cannot make or write this folder: {existing} is not writable",
+                    file=str(folder))
+
+
 def relative_path(path: str | Path, start: str | Path) -> str:
     """`path` relative to the folder `start` with forward slashes (a USD asset path)."""
     return Path(os.path.relpath(os.path.abspath(path), os.path.abspath(start))).as_posix()

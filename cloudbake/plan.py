@@ -111,13 +111,14 @@ def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
               ) -> tuple[list[CloudPlan], Packing]:
     """--pack: every cloud's block in one atlas within --max-atlas (atlas/pack.py).
 
-    Like the single-cloud path: with `--tile auto` the largest cell (ties: first prim path) is
-    halved until the blocks fit, and the plans record the zoom error accepted; a tile the user
-    gave is never changed, so then it is an error that names the clouds.
+    Like the single-cloud path: with `--tile auto` the cell with the most texels per metre of
+    cloud (the smaller cloud's, when cells are equal) is halved until the blocks fit, and the
+    plans record the zoom error accepted; a tile the user gave is never changed, so then it
+    is an error that names the clouds.
     """
     auto = options.tile == "auto"
-    blocks, packing = pack_within([Block(c.path, p.atlas) for c, p in zip(clouds, plans,
-                                                                          strict=True)],
+    blocks, packing = pack_within([Block(c.path, p.atlas, c.bounding_sphere()[1])
+                                   for c, p in zip(clouds, plans, strict=True)],
                                   options.max_atlas, shrink=auto)
     if not fits(packing, options.max_atlas):
         sizes = ", ".join(f"{c.path} ({b.width}×{b.height})"

@@ -7,12 +7,16 @@ def _vec(v) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
 
+def _particles(count: int) -> str:
+    return f"{count:>8} particle" + ("" if count == 1 else "s")
+
+
 def format_bake_report(report: dict) -> str:
     lines = [f"baked {len(report['clouds'])} cloud(s) from {report['input']['file']} "
              f"into {report['output']}"]
     for cloud in report["clouds"]:
         lines.append(
-            f"  {cloud['name']:<16} {cloud['particles']:>8} particles  "
+            f"  {cloud['name']:<16} {_particles(cloud['particles'])}  "
             f"{cloud['layout']} {cloud['cols']}×{cloud['rows']} frames of {cloud['tile']} px  "
             f"atlas {cloud['atlas']['w']}×{cloud['atlas']['h']}  "
             f"max gap {cloud['angular_coverage_deg']:.2f}°"
@@ -22,6 +26,10 @@ def format_bake_report(report: dict) -> str:
     if packing:
         lines.append(f"  packed into one {packing['atlas']['w']}×{packing['atlas']['h']} atlas "
                      f"({packing['manifest']}; each cloud's block is a region of it)")
+        halved = [f"{c['name']} (tile {c['tile']} px)" for c in report["clouds"] if c["clamped"]]
+        if halved:
+            lines.append("  halved to fit the pack (the largest clouds keep their tiles): "
+                         + ", ".join(halved))
     lines += [f"  note: {n}" for n in report.get("notes", [])]
     lines += [f"  skipped {s['prim']}: {s['reason']}" for s in report.get("skipped", [])]
     return "\n".join(lines)
@@ -30,7 +38,7 @@ def format_bake_report(report: dict) -> str:
 def format_shade_report(report: dict) -> str:
     lines = [f"wrote {report['output']}: per-particle colours for "
              f"{len(report['clouds'])} cloud(s), {len(report['lights'])} light(s)"]
-    lines += [f"  {c['prim']}: {c['particles']} particles, light-pass round trips "
+    lines += [f"  {c['prim']}: {_particles(c['particles']).strip()}, light-pass round trips "
               f"{c['round_trips']}" for c in report["clouds"]]
     lines += [f"  note: {n}" for n in report.get("notes", [])]
     return "\n".join(lines)
@@ -47,7 +55,8 @@ def format_inspect_report(report: dict) -> str:
                      f"direction {_vec(light['direction'])}  colour {_vec(light['color'])}")
     lines.append(f"clouds ({len(stage['clouds'])}):")
     for cloud, plan in zip(stage["clouds"], report["plans"], strict=True):
-        lines.append(f"  {cloud['name']:<16} {cloud['path']}  {cloud['count']} particles  "
+        count = _particles(cloud["count"]).strip()
+        lines.append(f"  {cloud['name']:<16} {cloud['path']}  {count}  "
                      f"particle radius {cloud['radius']['min']:.4g}–{cloud['radius']['max']:.4g} m"
                      + (f"  primvars: {', '.join(cloud['primvars'])}" if cloud["primvars"] else ""))
         lines.append(f"    bounds: centre {_vec(plan['bounds']['centre'])} "
@@ -76,5 +85,5 @@ def format_inspect_report(report: dict) -> str:
 
 def format_generate_report(report: dict) -> str:
     return (f"wrote {report['output']}: {report['kind']} (seed {report['seed']}), "
-            f"{report['particles']} particles in {report['clouds']} cloud(s), "
+            f"{_particles(report['particles']).strip()} in {report['clouds']} cloud(s), "
             f"{report['lights']} light(s)")

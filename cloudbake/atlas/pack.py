@@ -29,6 +29,7 @@ class Block:
 
     key: str
     atlas: AtlasLayout
+    radius: float = 0.0  #: the cloud's bounding radius (m): larger clouds keep their tiles
 
     @property
     def width(self) -> int:
@@ -115,18 +116,27 @@ def fits(packing: Packing, max_atlas: int) -> bool:
 
 def pack_within(blocks: Sequence[Block], max_atlas: int, *, shrink: bool
                 ) -> tuple[list[Block], Packing]:
-    """Shelf-pack `blocks`; with `shrink`, while the atlas is over `max_atlas`, halve the
-    largest cell (ties: the first key) that keeps content inside its gutter, and repack —
-    what metrics.choose_tile does for one cloud. Check `fits`: nothing may be left to halve."""
+    """Shelf-pack `blocks`; with `shrink`, while the atlas is over `max_atlas`, halve the cell
+    with the most texels per metre of cloud (cell / radius: ties, the smaller cloud, then the
+    first key) that keeps content inside its gutter, and repack — what metrics.choose_tile
+    does for one cloud. So the largest clouds keep their tiles longest (clouds seen from the
+    same distances look larger the larger they are). Without radii, the largest cell goes
+    first. Check `fits`: nothing may be left to halve."""
     current = list(blocks)
     packing = shelf_pack(current)
     while shrink and not fits(packing, max_atlas):
-        halvable = [(-b.atlas.cell, b.key, i) for i, b in enumerate(current)
+        halvable = [(-_density(b), b.radius, b.key, i) for i, b in enumerate(current)
                     if b.atlas.cell // 2 - 2 * b.atlas.gutter >= 1]
         if not halvable:
             break
-        i = min(halvable)[2]
+        i = min(halvable)[-1]
         a = current[i].atlas
-        current[i] = Block(current[i].key, AtlasLayout(a.cols, a.rows, a.cell // 2, a.gutter))
+        current[i] = Block(current[i].key, AtlasLayout(a.cols, a.rows, a.cell // 2, a.gutter),
+                           current[i].radius)
         packing = shelf_pack(current)
     return current, packing
+
+
+def _density(block: Block) -> float:
+    """Texels of one frame per metre of the cloud (the cell alone without a radius)."""
+    return block.atlas.cell / block.radius if block.radius > 0 else float(block.atlas.cell)

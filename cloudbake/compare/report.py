@@ -89,7 +89,7 @@ def format_table(verdict: ImageVerdict | BakeVerdict, thresholds: Thresholds | N
     rows = [_HEADER] + [_row(image) for image in _images(verdict)]
     widths = [max(len(row[column]) for row in rows) for column in range(len(_HEADER) - 1)]
     lines = []
-    for row in rows:
+    for row in rows if len(rows) > 1 else []:  # no images compared: no empty table
         cells = [row[0].ljust(widths[0])]
         cells += [cell.rjust(width) for cell, width in zip(row[1:-1], widths[1:], strict=True)]
         lines.append("  ".join(cells + [row[-1]]).rstrip())
