@@ -93,6 +93,9 @@ MANIFEST_CHANGES = {
     "cloudbake.model.albedo": _set("cloudbake", "model", "albedo", 0.8),
     "cloudbake.model.phase": _set("cloudbake", "model", "phase", "isotropic"),
     "cloudbake.images": lambda d: d["cloudbake"]["images"].pop("atlas.exr"),
+    "cloudbake.images.atlas.png.alpha":
+        lambda d: d["cloudbake"]["images"]["atlas.png"].update(alpha="premultiplied"),
+    "cloudbake.exposure.factor": lambda d: d["cloudbake"].update(exposure={"factor": 0.5}),
 }
 
 

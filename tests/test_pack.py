@@ -388,3 +388,21 @@ def test_inspect_pack_flag_and_the_bake_summary_name_the_packed_atlas(bakes):
 
     report = dict(_json(bakes[0] / "report.json"), output=str(bakes[0]))
     assert f"packed into one {size} atlas" in format_bake_report(report)
+
+
+def test_the_largest_clouds_keep_their_tiles_longest():
+    """Equal cells: the smaller cloud (fewer metres per texel needed) is halved first."""
+    big, small = (Block("/a_big", AtlasLayout(2, 2, 256, 8), radius=275.0),
+                  Block("/b_small", AtlasLayout(2, 2, 256, 8), radius=100.0))
+    shrunk, packing = pack_within([big, small], 768, shrink=True)
+    assert fits(packing, 768)
+    assert [b.atlas.cell for b in shrunk] == [256, 128]
+
+
+def test_the_bake_summary_says_which_clouds_were_halved(tmp_path):
+    result = CliRunner().invoke(cli, ["bake", str(TWO_LIGHTS), "-o", str(tmp_path / "o"),
+                                      "--pack", "--frames", "3", "--max-atlas", "384",
+                                      "--near-distance", "4000", "--screen-height", "216"])
+    assert result.exit_code == 0, result.output
+    assert "halved to fit the pack (the largest clouds keep their tiles): cumulus_west " \
+           "(tile 64 px)" in result.stdout

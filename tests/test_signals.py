@@ -1,0 +1,56 @@
+"""SIGINT and SIGTERM sent to a real `cloudbake bake` mid-bake: nothing is left behind, the
+previous output is kept, and the exit codes are 130 and 143 (128 + the signal)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CUMULUS = ROOT / "examples" / "cumulus.usda"
+
+
+def _bake(out: Path, *options: str) -> subprocess.Popen:
+    environment = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.Popen([sys.executable, "-m", "cli.main", "bake", str(CUMULUS), "-o",
+                             str(out), *options], cwd=ROOT, env=environment,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _staging(parent: Path) -> list[Path]:
+    return [p for p in parent.iterdir() if p.name.startswith(".out.cloudbake-")]
+
+
+def _wait_for_staging(process: subprocess.Popen, parent: Path) -> None:
+    """Until the bake has made its staging folder (a wait, not a timed assertion)."""
+    deadline = time.monotonic() + 120
+    while not _staging(parent):
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "the bake never started writing"
+        time.sleep(0.02)
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)],
+                         ids=["SIGTERM", "SIGINT"])
+def test_a_signal_mid_bake_leaves_nothing_and_keeps_the_previous_output(tmp_path, signum,
+                                                                         code):
+    out = tmp_path / "out"
+    first = _bake(out, "--frames", "2", "--tile", "32", "-q")
+    assert first.wait() == 0, first.communicate()
+    previous = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    # The default bake (16×16 frames of 256 px) runs for seconds: long enough to interrupt.
+    process = _bake(out, "--overwrite", "-q")
+    _wait_for_staging(process, tmp_path)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == code, stderr
+    assert "Traceback" not in stderr and "nothing written" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging, no .old
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == previous
