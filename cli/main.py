@@ -22,6 +22,7 @@ from cli.options import (
     model_options,
     option,
     option_name,
+    output_path,
     overrides,
     planning_options,
     run_options,
@@ -115,6 +116,14 @@ def _options(config_path: str | None, kw: dict):
             raise click.BadParameter(exc.message,
                                      param_hint=f"'{option_name(exc.key)}'") from None
         raise
+    except CloudbakeError as exc:
+        if exc.file != "options":  # the config file's own errors: bad input, exit 1
+            raise
+        # What the config file allows but this command line broke (the file was checked
+        # alone first): a usage error, named by its option.
+        where, _, why = exc.message.partition(": ")
+        key = ".".join(where.split(".")[:2])
+        raise click.BadParameter(why, param_hint=f"'{option_name(key)}'") from None
 
 
 def _emit(report: dict, as_json: bool, quiet: bool, human) -> None:
@@ -134,7 +143,7 @@ def cli() -> None:
 @cli.command(short_help="Shade and bake every cloud of INPUT into OUT.")
 @click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
 @option("-o", "--output", "out", required=True, type=click.Path(file_okay=False),
-              help="Output folder (appears whole or not at all).")
+        callback=output_path, help="Output folder (appears whole or not at all).")
 @input_options
 @planning_options
 @model_options
@@ -208,7 +217,7 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
     cannot be made): never mistaken for a failed comparison."""
     document, table = api.compare(ref, new, fail=fail, failpercent=failpercent,
                                   hardfail=hardfail, warn=warn, warnpercent=warnpercent,
-                                  diff_dir=diff_dir)
+                                  diff_dir=diff_dir, show_progress=not as_json)
     click.echo(json.dumps(document, indent=2, sort_keys=True) if as_json else table)
     sys.exit(0 if document["passed"] else FAILED)
 

@@ -83,8 +83,23 @@ def _formats(ctx, param, value):
     return formats
 
 
+def prim_paths(ctx, param, value):
+    bad = [v for v in value if not v.startswith("/")]
+    if bad:
+        raise click.BadParameter(f"{bad[0]!r}: a prim path is absolute, e.g. /World/cumulus",
+                                 ctx, param)
+    return value
+
+
+def output_path(ctx, param, value):
+    if value is not None and not value.strip():
+        raise click.BadParameter("an empty path; name the output", ctx, param)
+    return value
+
+
 def layer_path(ctx, param, value):
     """-o of shade and generate: a path USD can write (it picks the format by the suffix)."""
+    output_path(ctx, param, value)
     if value is not None and not value.lower().endswith(LAYER_SUFFIXES):
         raise click.BadParameter(
             f"{value!r}: a USD layer ends in {', '.join(LAYER_SUFFIXES)} (USD picks the "
@@ -103,7 +118,7 @@ def input_options(func):
     return _apply(func, [
         option("--config", "config_path", type=click.Path(dir_okay=False),
                      help="A bake.toml: every option can live there; the command line wins."),
-        option("--prim", "prims", multiple=True, metavar="PATH",
+        option("--prim", "prims", multiple=True, metavar="PATH", callback=prim_paths,
                      help="Only the clouds under this prim path (repeatable).  "
                      "[default: all clouds]"),
         option("--time", "time_code", type=float, metavar="CODE",

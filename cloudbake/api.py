@@ -49,7 +49,7 @@ def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
 
 def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.02,
             hardfail: float = 0.012, warn: float | None = None, warnpercent: float | None = None,
-            diff_dir: str | None = None) -> tuple[dict, str]:
+            diff_dir: str | None = None, show_progress: bool = False) -> tuple[dict, str]:
     """Golden check of a bake folder (or one image) against a reference.
 
     Returns the verdict as a JSON-able document (`passed` says it all) and as a table.
@@ -57,16 +57,27 @@ def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.0
     from cloudbake.compare import Thresholds, compare_paths, format_table, verdict_to_dict
     from cloudbake.errors import CannotCompare
     from cloudbake.output import check_writable_folder
+    from cloudbake.progress import ProgressBar
 
     thresholds = Thresholds(fail=fail, failpercent=failpercent, hardfail=hardfail, warn=warn,
                             warnpercent=warnpercent)
     if diff_dir is not None:
         check_writable_folder(diff_dir, CannotCompare)
+    bars: list[ProgressBar] = []
+
+    def progress_for(total: int) -> ProgressBar:
+        bars.append(ProgressBar(total, "comparing", show_progress))
+        return bars[-1]
+
     try:
-        verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
+        verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir,
+                                progress_for=progress_for)
     except OSError as exc:
         raise CannotCompare(f"cannot compare ({exc.strerror or exc}); nothing was judged",
                             file=exc.filename) from None
+    finally:
+        for bar in bars:
+            bar.close()
     return verdict_to_dict(verdict, thresholds), format_table(verdict, thresholds)
 
 

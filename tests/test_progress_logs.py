@@ -73,3 +73,10 @@ def test_a_progress_bar_on_a_terminal(tmp_path, command, label):
                                   *(SMALL if command == "bake" else []))
     assert code == 0, stderr
     assert label in stderr and "100%" in stderr, stderr
+
+
+def test_compare_shows_a_progress_bar_on_a_terminal(tmp_path):
+    out = tmp_path / "o"
+    assert bake(tmp_path, "-q").exit_code == 0
+    code, stderr = _on_a_terminal("compare", str(out), str(out))
+    assert code == 0 and "comparing" in stderr and "100%" in stderr, stderr

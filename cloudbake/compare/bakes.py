@@ -9,12 +9,17 @@ never passes. report.json is not compared (it holds timings).
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from cloudbake.compare.images import ImageVerdict, Thresholds, compare_images
 from cloudbake.compare.manifest import manifest_difference, manifest_image_names
 from cloudbake.errors import CloudbakeError
+from cloudbake.progress import Progress, no_progress
+
+#: progress_for(total) → a Progress advanced once per compared cloud (a bar on a terminal).
+ProgressFor = Callable[[int], Progress]
 
 MANIFEST = "atlas.json"
 #: Compared in every cloud beside the images the manifest lists.
@@ -129,6 +134,7 @@ def compare_bakes(
     new_dir: str | Path,
     thresholds: Thresholds | None = None,
     diff_dir: str | Path | None = None,
+    progress_for: ProgressFor | None = None,
 ) -> BakeVerdict:
     """Every cloud in either bake compared; with diff_dir, diff images go to diff_dir/<cloud>/."""
     ref_dir, new_dir = Path(ref_dir), Path(new_dir)
@@ -140,12 +146,15 @@ def compare_bakes(
             problems.append(f"{side} bake directory missing: {root}")
         elif not _cloud_names(root):
             problems.append(f"{side} holds no cloud (no {MANIFEST} or */{MANIFEST}): {root}")
-    clouds = tuple(
-        _compare_cloud(name, ref_dir, new_dir, thresholds, diff_root)
-        for name in sorted(_cloud_names(ref_dir) | _cloud_names(new_dir))
-    )
+    names = sorted(_cloud_names(ref_dir) | _cloud_names(new_dir))
+    advance = progress_for(len(names)) if progress_for else no_progress
+    clouds = []
+    for name in names:
+        clouds.append(_compare_cloud(name, ref_dir, new_dir, thresholds, diff_root))
+        advance(1)
     passed = not problems and all(cloud.passed for cloud in clouds)
-    return BakeVerdict(str(ref_dir), str(new_dir), passed, thresholds, tuple(problems), clouds)
+    return BakeVerdict(str(ref_dir), str(new_dir), passed, thresholds, tuple(problems),
+                       tuple(clouds))
 
 
 def compare_paths(
@@ -153,6 +162,7 @@ def compare_paths(
     new: str | Path,
     thresholds: Thresholds | None = None,
     diff_dir: str | Path | None = None,
+    progress_for: ProgressFor | None = None,
 ) -> ImageVerdict | BakeVerdict:
     """Two bake directories or two images; a directory against a file is a usage error."""
     ref, new = Path(ref), Path(new)
@@ -168,5 +178,5 @@ def compare_paths(
             file=str(new),
         )
     if kinds == {"directory"}:
-        return compare_bakes(ref, new, thresholds, diff_dir)
+        return compare_bakes(ref, new, thresholds, diff_dir, progress_for)
     return compare_images(ref, new, thresholds, diff_dir=diff_dir)
