@@ -62,8 +62,8 @@ def _command(func):
         except CloudbakeError as exc:
             _exit(f"error: {exc}", exc.exit_code, as_json, file=exc.file, prim=exc.prim)
         except Interrupted as exc:
-            _exit(f"stopped by {exc} (nothing written; a previous output is kept)",
-                  exc.exit_code, as_json)
+            _exit(f"stopped by {exc}: nothing half-written is left; a previous output is "
+                  "kept", exc.exit_code, as_json)
         except OSError as exc:  # a path the user gave that the system refuses
             where = f"{exc.filename}: " if exc.filename else ""
             _exit(f"error: {where}{exc.strerror or exc}", 1, as_json)

@@ -291,12 +291,16 @@ def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
     it sublayers, by its path relative to the layer)."""
     check_layer_path(out_layer)
     check_output_file(out_layer, overwrite=overwrite, inputs=[input_path])
+    stages, started = StageLog(log), time.perf_counter()  # -v: each stage and its time
     scene = _read(input_path, options)
+    stages["read"] = time.perf_counter() - started
     ctx = shared_context()
     lit, colours, opacities, clouds = {}, {}, {}, []
     bar = ProgressBar(len(scene.clouds), "light pass", show_progress)
     for cloud in scene.clouds:
+        t0 = time.perf_counter()
         shaded = shade(ctx, cloud, scene.lights, options.model, options.method)
+        stages[f"{cloud.name}.light_pass"] = time.perf_counter() - t0
         lit[cloud.path] = shaded.lit
         colours[cloud.path], opacities[cloud.path] = _particle_colours(cloud, shaded, options)
         clouds.append({"name": cloud.name, "prim": cloud.path, "particles": len(cloud),
@@ -304,8 +308,10 @@ def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
         bar(1)
     bar.close()
     sublayer = relative_path(input_path, Path(out_layer).parent)
+    t0 = time.perf_counter()
     with staged_file(out_layer, overwrite=overwrite, inputs=[input_path]) as staging:
         write_shade_layer(staging, scene, lit, colours, opacities, sublayer=sublayer)
+    stages["write"] = time.perf_counter() - t0
     return {"output": str(out_layer), "input": {"file": Path(input_path).name},
             "method": options.method, "lights": _light_entries(scene), "clouds": clouds,
             "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],

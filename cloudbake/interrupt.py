@@ -3,16 +3,23 @@
 Python's default SIGTERM kills the process where it stands (no `finally` runs), which left
 killed bakes' staging folders behind; raised as `Interrupted`, the signal unwinds through
 output.staged_directory like any failure. The CLI turns it into exit 128 + signal number.
+
+The signals never interrupt native code: every thread blocks them and one watcher thread
+takes them with sigwait and hands them to the main thread (Mesa's shader compiler crashed
+when a signal landed in it). Within `held()` (the swap of an old output for the new one) a
+signal waits until the block is done.
 """
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import signal
 import threading
 from collections.abc import Iterator
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_state = {"held": 0, "pending": None, "raised": False}
 
 
 class Interrupted(BaseException):
@@ -24,23 +31,56 @@ class Interrupted(BaseException):
         super().__init__(signal.Signals(signum).name)
 
 
-@contextlib.contextmanager
-def signals_raise() -> Iterator[None]:
-    """Within the block, SIGINT and SIGTERM raise Interrupted (once: a second signal during
-    the clean-up is ignored, so the clean-up finishes)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
+def _handler(signum, _frame):
+    if _state["raised"]:  # a second signal during the clean-up: let the clean-up finish
         return
-    raised = []
+    if _state["held"]:
+        _state["pending"] = signum
+        return
+    _state["raised"] = True
+    raise Interrupted(signum)
 
-    def handler(signum, _frame):
-        if not raised:
-            raised.append(signum)
-            raise Interrupted(signum)
 
-    previous = {s: signal.signal(s, handler) for s in SIGNALS}
+@contextlib.contextmanager
+def held() -> Iterator[None]:
+    """A signal arriving within the block is raised when the block is done."""
+    _state["held"] += 1
     try:
         yield
     finally:
+        _state["held"] -= 1
+    if not _state["held"] and _state["pending"] is not None:
+        signum, _state["pending"] = _state["pending"], None
+        _handler(signum, None)
+
+
+def _watch(stop: threading.Event) -> None:
+    while True:
+        signum = signal.sigwait(SIGNALS)
+        if stop.is_set():
+            return
+        _thread.interrupt_main(signum)
+
+
+@contextlib.contextmanager
+def signals_raise() -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM raise Interrupted in the main thread (once)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)  # threads made later inherit it
+    stop = threading.Event()
+    watcher = threading.Thread(target=_watch, args=(stop,), name="cloudbake-signals",
+                               daemon=True)
+    watcher.start()
+    _state.update(raised=False, pending=None)
+    try:
+        yield
+    finally:
+        stop.set()
+        signal.pthread_kill(watcher.ident, signal.SIGTERM)  # wakes sigwait; it sees `stop`
+        watcher.join()
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for s, old in previous.items():
             signal.signal(s, old)

@@ -13,12 +13,12 @@ import contextlib
 import json
 import os
 import shutil
-import signal
 import tempfile
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 from cloudbake.errors import CloudbakeError
+from cloudbake.interrupt import held
 
 #: A file a writer of cloudbake folders may leave to mark the folder as its own (bake-many).
 MARKER = ".cloudbake"
@@ -293,21 +293,6 @@ def _umask() -> int:
     return umask
 
 
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM wait until the block is done (the swap of old and new output)."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    try:
-        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, OSError, ValueError):  # no pthread_sigmask on this platform
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
 def _replace(staging: Path, target: Path) -> None:
     os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it 0700
     if not target.exists():
@@ -315,7 +300,7 @@ def _replace(staging: Path, target: Path) -> None:
         return
     old = Path(tempfile.mkdtemp(prefix=_staging_name(target, _OLD)[0], suffix=_OLD,
                                 dir=target.parent))
-    with _signals_held():
+    with held():  # a signal now would leave neither the old output nor the new one in place
         os.replace(target, old)  # over the empty folder mkdtemp made
         os.replace(staging, target)
     shutil.rmtree(old, ignore_errors=True)

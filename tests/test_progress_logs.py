@@ -38,6 +38,14 @@ def test_v_gives_one_line_per_stage_with_its_time(tmp_path):
         assert any(re.fullmatch(f"cloudbake: {stage}: {SECONDS}", line) for line in lines), stage
 
 
+def test_shade_v_gives_its_stages(tmp_path):
+    result = CliRunner().invoke(cli, ["shade", str(CUMULUS), "-o", str(tmp_path / "s.usda"),
+                                      "-v"])
+    lines = result.stderr.splitlines()
+    for stage in ("read", "cumulus: light pass", "write"):
+        assert any(re.fullmatch(f"cloudbake: {stage}: {SECONDS}", line) for line in lines), stage
+
+
 def test_vv_says_what_was_chosen_and_why(tmp_path):
     text = bake(tmp_path, "-vv").stderr
     assert "/World/cumulus: hemi-octahedral 2×2 frames (grid given by --frames" in text

@@ -50,7 +50,23 @@ def test_a_signal_mid_bake_leaves_nothing_and_keeps_the_previous_output(tmp_path
     process.send_signal(signum)
     _, stderr = process.communicate(timeout=300)
     assert process.returncode == code, stderr
-    assert "Traceback" not in stderr and "nothing written" in stderr
+    assert "Traceback" not in stderr and "nothing half-written is left" in stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging, no .old
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == previous
+
+
+def test_a_signal_during_the_swap_waits_until_the_swap_is_done():
+    from cloudbake.interrupt import Interrupted, _state, held, signals_raise
+
+    finished = []
+    with pytest.raises(Interrupted) as caught, signals_raise():
+        with held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            deadline = time.monotonic() + 60
+            while _state["pending"] is None and time.monotonic() < deadline:
+                time.sleep(0.01)  # the watcher thread hands the signal over
+            finished.append("swap")
+        finished.append("after")  # never reached: the signal is raised as the block ends
+    assert finished == ["swap"] and caught.value.exit_code == 143
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handlers restored
