@@ -115,7 +115,7 @@ def _options(config_path: str | None, kw: dict):
         if given.get(section, {}).get(key) is not None:
             raise click.BadParameter(exc.message,
                                      param_hint=f"'{option_name(exc.key)}'") from None
-        raise
+        raise CloudbakeError(f"{exc.key}: {exc.message}", file=config_path) from None
     except CloudbakeError as exc:
         if exc.file != "options":  # the config file's own errors: bad input, exit 1
             raise
@@ -242,7 +242,8 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
     """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage."""
     _logging(verbose, quiet or as_json)
     report = api.generate(kind, out, seed=seed, particles=particles, lights=lights,
-                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
+                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite,
+                          show_progress=not (quiet or as_json))
     _emit(report, as_json, quiet, api.format_generate_report)
 
 

@@ -82,12 +82,14 @@ def compare(ref: str, new: str, *, fail: float = 0.004, failpercent: float = 0.0
 
 
 def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, lights: int = 1,
-             up_axis: str = "Y", meters_per_unit: float = 1.0, overwrite: bool = False) -> dict:
+             up_axis: str = "Y", meters_per_unit: float = 1.0, overwrite: bool = False,
+             show_progress: bool = False) -> dict:
     """Write a procedural cloud stage; a summary of what was written."""
     from cloudbake.bake import generate_stage
 
     return generate_stage(kind, out, seed=seed, particles=particles, lights=lights,
-                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
+                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite,
+                          show_progress=show_progress)
 
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,

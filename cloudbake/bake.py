@@ -364,7 +364,7 @@ EXTRA_LIGHTS = (
 
 def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
                    lights: int = 1, up_axis: str = "Y", meters_per_unit: float = 1.0,
-                   overwrite: bool = False) -> dict:
+                   overwrite: bool = False, show_progress: bool = False) -> dict:
     """A procedural cloud stage (cloudbake.generate) written as UsdGeom.Points."""
     from cloudbake.generate import generate
     from cloudbake.scene import Light
@@ -372,7 +372,9 @@ def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
 
     check_layer_path(out)
     check_output_file(out, overwrite=overwrite)
+    bar = ProgressBar(2, "generating", show_progress)  # millions of particles take seconds
     clouds, base = generate(kind, seed, particles)
+    bar(1)
     chosen = list(base[:lights])
     for i in range(max(0, lights - len(chosen))):
         direction, colour = EXTRA_LIGHTS[i % len(EXTRA_LIGHTS)]
@@ -381,5 +383,7 @@ def generate_stage(kind: str, out: str, *, seed: int = 0, particles: int = 2000,
                             direction=d, color=np.asarray(colour, dtype=np.float64)))
     with staged_file(out, overwrite=overwrite) as staging:
         write_points_stage(staging, clouds, chosen, up_axis, meters_per_unit)
+    bar(1)
+    bar.close()
     return {"output": str(out), "kind": kind, "seed": seed, "clouds": len(clouds),
             "particles": int(sum(len(c) for c in clouds)), "lights": len(chosen)}

@@ -154,6 +154,10 @@ def _check_folder_target(target: Path, overwrite: bool,
     if not target.is_dir():
         raise CloudbakeError("the output exists and is not a folder; name a folder",
                              file=str(target))
+    here = _resolved(os.getcwd())
+    if _resolved(target) in (here, *here.parents):  # it is replaced by a rename: cwd would go
+        raise CloudbakeError("the output is the folder you are in (or holds it); name a "
+                             "folder inside it, e.g. -o out", file=str(target))
     contents = sorted(p.name for p in target.iterdir())
     if not contents:
         return

@@ -79,6 +79,15 @@ def test_bake_into_the_current_folder_is_refused_before_baking(tmp_path, monkeyp
     no_traceback(result)
 
 
+def test_bake_into_the_folder_you_are_in_is_refused(tmp_path, monkeypatch):
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    result = invoke("bake", EXAMPLES / "cumulus.usda", "-o", ".", *SMALL)
+    assert result.exit_code == 1 and "the folder you are in" in result.stderr
+    assert here.is_dir() and sorted(p.name for p in tmp_path.iterdir()) == ["here"]
+
+
 # --- 3. no tracebacks, and exit codes that say what happened -------------------------------
 
 def test_compare_diff_into_an_uncreatable_folder_is_not_a_failed_comparison(tmp_path):

@@ -74,10 +74,12 @@ def _on_a_terminal(*args: str) -> tuple[int, str]:
     return process.wait(timeout=300), b"".join(chunks).decode("utf-8", "replace")
 
 
-@pytest.mark.parametrize(("command", "label"), [("bake", "baking"), ("shade", "light pass")])
+@pytest.mark.parametrize(("command", "label"), [("bake", "baking"), ("shade", "light pass"),
+                                              ("generate", "generating")])
 def test_a_progress_bar_on_a_terminal(tmp_path, command, label):
     out = tmp_path / ("o" if command == "bake" else "o.usda")
-    code, stderr = _on_a_terminal(command, str(CUMULUS), "-o", str(out),
+    source = "cumulus" if command == "generate" else str(CUMULUS)
+    code, stderr = _on_a_terminal(command, source, "-o", str(out),
                                   *(SMALL if command == "bake" else []))
     assert code == 0, stderr
     assert label in stderr and "100%" in stderr, stderr
