@@ -6,6 +6,7 @@ the library (compare_paths, format_table) with the exit codes the CLI will have.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -114,3 +115,48 @@ def test_workflow_runs_the_script_and_keeps_the_diffs():
     workflow = (REPO / "examples" / "ci" / "cloudbake-goldens.yml").read_text(encoding="utf-8")
     assert "ci/bake_and_compare.sh" in workflow
     assert "actions/upload-artifact" in workflow and "cloudbake-ci/diffs" in workflow
+
+
+def _real_project(tmp_path: Path) -> Path:
+    (tmp_path / "clouds").mkdir()
+    shutil.copy(REPO / "examples" / "cumulus.usda", tmp_path / "clouds" / "cumulus.usda")
+    return tmp_path
+
+
+def _run_real(project: Path, **env: str) -> subprocess.CompletedProcess:
+    environment = dict(os.environ, **env)
+    environment["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{environment['PATH']}"
+    return subprocess.run(["bash", str(SCRIPT)], cwd=project, env=environment,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_the_real_cli_makes_goldens_of_kib_that_then_pass(tmp_path):
+    project = _real_project(tmp_path)
+    update = _run_real(project, CLOUDBAKE_UPDATE_GOLDENS="1")
+    assert update.returncode == 0, update.stderr
+    files = sorted(p for p in (project / "golden").rglob("*") if p.is_file())
+    assert {p.name for p in files} == {"atlas.json", "atlas.png", "atlas.exr", "preview.png"}
+    assert sum(p.stat().st_size for p in files) < 300 * 1024  # the README says about 235 KiB
+    check = _run_real(project)
+    assert check.returncode == 0, check.stdout + check.stderr
+
+
+def test_bake_options_pass_through(tmp_path):
+    project = _real_project(tmp_path)
+    result = _run_real(project, CLOUDBAKE_UPDATE_GOLDENS="1",
+                       CLOUDBAKE_BAKE_OPTIONS="--frames 3 --tile 32 --format png")
+    assert result.returncode == 0, result.stderr
+    manifest = json.loads((project / "golden" / "cumulus" / "cumulus" / "atlas.json")
+                          .read_text(encoding="utf-8"))
+    assert manifest["cloudbake"]["layout"]["cols"] == 3
+    assert manifest["cloudbake"]["tile"]["cell"] == 32
+    assert not (project / "golden" / "cumulus" / "cumulus" / "atlas.exr").exists()
+
+
+def test_the_ci_example_cites_only_files_in_the_checkout():
+    import re
+
+    for doc in (REPO / "examples" / "ci").iterdir():
+        text = doc.read_text(encoding="utf-8")
+        for cited in re.findall(r"\b((?:spec|schemas|examples|docs)/[\w./-]+\.\w+)", text):
+            assert (REPO / cited).exists(), f"{doc.name} cites {cited}, not in the checkout"

@@ -119,3 +119,20 @@ def test_auto_also_keeps_the_gltf_colours_in_range():
     colours = np.linspace(0.0, 2.0, 300).reshape(100, 3)
     factor = choose_exposure(image, colours).factor
     assert np.mean(colours * factor > 1.0) <= 0.01 and factor < 0.51
+
+
+def test_a_generated_two_light_stratus_no_longer_clips(tmp_path):
+    stage = tmp_path / "stratus.usda"
+    result = CliRunner().invoke(cli, ["generate", "stratus", "-o", str(stage), "--lights", "2",
+                                      "--particles", "1500"])
+    assert result.exit_code == 0, result.output
+    out = tmp_path / "o"
+    assert CliRunner().invoke(cli, ["bake", str(stage), "-o", str(out), "-q",
+                                    *SMALL]).exit_code == 0
+    report = json.loads((out / "report.json").read_text())
+    for cloud in report["clouds"]:
+        assert clipped_share(out / cloud["name"] / "atlas.png") <= 0.01
+        assert cloud["exposure"]["factor"] < 1.0
+    plain = CliRunner().invoke(cli, ["bake", str(stage), "-o", str(tmp_path / "p"), *SMALL,
+                                     "--exposure", "1"])
+    assert "warning" in plain.stderr  # as it was: most of it clips, and now it says so

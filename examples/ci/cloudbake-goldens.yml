@@ -40,6 +40,8 @@ jobs:
       - name: Bake and compare against golden/
         if: ${{ !inputs.update_goldens }}
         env:
+          # Small goldens (KiB): a few frames at a small tile; "" bakes at the full defaults.
+          CLOUDBAKE_BAKE_OPTIONS: "--frames 4 --tile 64"
           # The policy's defaults (fail 0.004, failpercent 0.02 %, hardfail 0.012); loosen here.
           CLOUDBAKE_COMPARE_OPTIONS: ""
         run: bash ci/bake_and_compare.sh clouds golden cloudbake-ci
@@ -60,6 +62,7 @@ jobs:
         if: ${{ inputs.update_goldens }}
         env:
           CLOUDBAKE_UPDATE_GOLDENS: "1"
+          CLOUDBAKE_BAKE_OPTIONS: "--frames 4 --tile 64"  # the same options as the check
         run: bash ci/bake_and_compare.sh clouds golden cloudbake-ci
 
       - name: Offer the new goldens for review (commit them yourself)
