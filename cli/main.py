@@ -152,7 +152,7 @@ def cli() -> None:
 @_command
 def bake(input_path, out, config_path, overwrite, as_json, quiet, verbose, timings, **kw):
     """Read INPUT, shade and bake every cloud, write atlases, manifests and colours to OUT."""
-    _logging(verbose, quiet or as_json)
+    _logging(verbose, quiet)  # with --json too: warnings and logs go to stderr
     options = _options(config_path, kw)
     report = api.bake(input_path, out, options, overwrite=overwrite, record_timings=timings,
                       show_progress=not (quiet or as_json))
@@ -170,7 +170,7 @@ def bake(input_path, out, config_path, overwrite, as_json, quiet, verbose, timin
 def shade(input_path, out, config_path, overwrite, as_json, quiet, verbose, **kw):
     """The light pass only: per-particle colours as a USD layer over INPUT (which it
     sublayers, so the layer opens on its own)."""
-    _logging(verbose, quiet or as_json)
+    _logging(verbose, quiet)  # with --json too: warnings and logs go to stderr
     options = _options(config_path, kw)
     report = api.shade(input_path, out, options, overwrite=overwrite,
                        show_progress=not (quiet or as_json))
@@ -187,7 +187,7 @@ def shade(input_path, out, config_path, overwrite, as_json, quiet, verbose, **kw
 def inspect(input_path, config_path, as_json, verbose, **kw):
     """What INPUT holds (every prim; bad ones under "skipped" with the reason) and what a bake
     would choose (frames, tile) and why."""
-    _logging(verbose, as_json)
+    _logging(verbose, False)
     options = _options(config_path, kw)
     report = api.inspect(input_path, options)
     _emit(report, as_json, False, api.format_inspect_report)
@@ -240,7 +240,7 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overwrite, as_json,
              quiet, verbose):
     """Write a procedural cloud particle set (UsdGeom.Points) to a USD stage."""
-    _logging(verbose, quiet or as_json)
+    _logging(verbose, quiet)  # with --json too: warnings and logs go to stderr
     report = api.generate(kind, out, seed=seed, particles=particles, lights=lights,
                           up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite,
                           show_progress=not (quiet or as_json))

@@ -269,3 +269,11 @@ def test_one_particle_is_one_particle(tmp_path):
     result = invoke("generate", "cumulus", "-o", tmp_path / "one.usda", "--particles", "1")
     assert result.exit_code == 0, result.output
     assert "1 particle in" in result.stdout and "1 particles" not in result.stdout
+
+
+def test_json_keeps_warnings_on_stderr(tmp_path):
+    result = invoke("bake", EXAMPLES / "two_lights.usda", "-o", tmp_path / "o", *SMALL,
+                    "--exposure", "1", "--json")
+    assert result.exit_code == 0
+    assert json.loads(result.stdout)["clouds"]  # stdout: the one document
+    assert "warning" in result.stderr and "clip at exposure 1" in result.stderr
