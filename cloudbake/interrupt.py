@@ -54,9 +54,9 @@ def held() -> Iterator[None]:
         _handler(signum, None)
 
 
-def _watch(stop: threading.Event) -> None:
+def _watch(stop: threading.Event, signals: tuple[int, ...]) -> None:
     while True:
-        signum = signal.sigwait(SIGNALS)
+        signum = signal.sigwait(signals)
         if stop.is_set():
             return
         _thread.interrupt_main(signum)
@@ -68,10 +68,15 @@ def signals_raise() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)  # threads made later inherit it
+    # A signal the caller ignores (nohup, a background job's SIGINT) stays ignored.
+    signals = tuple(s for s in SIGNALS if signal.getsignal(s) is not signal.SIG_IGN)
+    if not signals:
+        yield
+        return
+    previous = {s: signal.signal(s, _handler) for s in signals}
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, signals)  # threads made later inherit it
     stop = threading.Event()
-    watcher = threading.Thread(target=_watch, args=(stop,), name="cloudbake-signals",
+    watcher = threading.Thread(target=_watch, args=(stop, signals), name="cloudbake-signals",
                                daemon=True)
     watcher.start()
     _state.update(raised=False, pending=None)
@@ -79,7 +84,7 @@ def signals_raise() -> Iterator[None]:
         yield
     finally:
         stop.set()
-        signal.pthread_kill(watcher.ident, signal.SIGTERM)  # wakes sigwait; it sees `stop`
+        signal.pthread_kill(watcher.ident, signals[0])  # wakes sigwait; it sees `stop`
         watcher.join()
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         for s, old in previous.items():

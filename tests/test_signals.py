@@ -16,11 +16,13 @@ ROOT = Path(__file__).resolve().parent.parent
 CUMULUS = ROOT / "examples" / "cumulus.usda"
 
 
-def _bake(out: Path, *options: str) -> subprocess.Popen:
+def _bake(out: Path, *options: str, ignore_sigint: bool = False) -> subprocess.Popen:
     environment = dict(os.environ, PYTHONPATH=str(ROOT))
+    ignore = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None
     return subprocess.Popen([sys.executable, "-m", "cli.main", "bake", str(CUMULUS), "-o",
                              str(out), *options], cwd=ROOT, env=environment,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=ignore)
 
 
 def _staging(parent: Path) -> list[Path]:
@@ -70,3 +72,14 @@ def test_a_signal_during_the_swap_waits_until_the_swap_is_done():
         finished.append("after")  # never reached: the signal is raised as the block ends
     assert finished == ["swap"] and caught.value.exit_code == 143
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handlers restored
+
+
+def test_an_ignored_sigint_stays_ignored(tmp_path):
+    """A job started with SIGINT ignored (a shell's background job) is not stopped by it."""
+    out = tmp_path / "out"
+    process = _bake(out, "-q", "--frames", "8", ignore_sigint=True)
+    _wait_for_staging(process, tmp_path)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    assert (out / "report.json").is_file()
