@@ -1,6 +1,6 @@
 """`cloudbake` commands. Each parses its options, calls one library function, prints.
 
-Exit codes (spec/product.md): 0 success; 1 bad input or data (CloudbakeError), or a failed
+Exit codes (README, "Commands"): 0 success; 1 bad input or data (CloudbakeError), or a failed
 comparison; 2 usage (click's own messages, range and combination checks included); 3
 `compare` could not compare; 130 and 143 when SIGINT or SIGTERM stopped the run (nothing is
 left behind). With --json every outcome, errors included, is one JSON document on stdout.
@@ -14,8 +14,7 @@ import logging
 import sys
 
 import click
-
-from cli.options import (
+from cloudbake.cli.options import (
     bake_output_options,
     input_options,
     layer_path,
@@ -27,13 +26,17 @@ from cli.options import (
     planning_options,
     run_options,
 )
+
 from cloudbake import __version__, api
+from cloudbake.compare import Thresholds
 from cloudbake.config import OptionError
 from cloudbake.errors import CloudbakeError
 from cloudbake.interrupt import Interrupted, signals_raise
 
-#: Exit code of a comparison that ran and failed (the same as bad data: README, spec).
+#: Exit code of a comparison that ran and failed (the same as bad data: README, Commands).
 FAILED = 1
+#: compare's defaults, written once (compare.Thresholds); None on the command line takes them.
+THRESHOLDS = Thresholds()
 
 
 def _error_document(message: str, exit_code: int, **where) -> str:
@@ -196,12 +199,13 @@ def inspect(input_path, config_path, as_json, verbose, **kw):
 @cli.command(short_help="Golden check of bake NEW against REF; exit 0 pass, 1 fail.")
 @click.argument("ref", type=click.Path())
 @click.argument("new", type=click.Path())
-@option("--fail", type=click.FloatRange(min=0), default=0.004, show_default=True,
-              help="A pixel fails when a channel differs by more than this (0..1).")
-@option("--failpercent", type=click.FloatRange(0, 100), default=0.02, show_default=True,
-              help="The image fails when more than this percentage of pixels fail.")
-@option("--hardfail", type=click.FloatRange(min=0), default=0.012, show_default=True,
-              help="The image fails when any pixel differs by more than this.")
+@option("--fail", type=click.FloatRange(min=0), show_default=str(THRESHOLDS.fail),
+        help="A pixel fails when a channel differs by more than this (0..1).")
+@option("--failpercent", type=click.FloatRange(0, 100),
+        show_default=str(THRESHOLDS.failpercent),
+        help="The image fails when more than this percentage of pixels fail.")
+@option("--hardfail", type=click.FloatRange(min=0), show_default=str(THRESHOLDS.hardfail),
+        help="The image fails when any pixel differs by more than this.")
 @option("--warn", type=click.FloatRange(min=0), default=None, show_default="2 × --fail",
               help="Warn about pixels over this difference.")
 @option("--warnpercent", type=click.FloatRange(0, 100), default=None,

@@ -10,9 +10,8 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from pxr import Usd, UsdGeom
-
-from cli.main import cli
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 SMALL = ["--frames", "2", "--tile", "32"]

@@ -11,8 +11,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.atlas.exposure import choose_exposure, expose
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

@@ -12,8 +12,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-
-from cli.main import cli
+from cloudbake.cli.main import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 CUMULUS = ROOT / "examples" / "cumulus.usda"
@@ -58,7 +57,7 @@ def _on_a_terminal(*args: str) -> tuple[int, str]:
     """Run `cloudbake ARGS` with stderr on a pseudo-terminal; its exit code and stderr."""
     leader, follower = pty.openpty()
     environment = dict(os.environ, PYTHONPATH=str(ROOT))
-    process = subprocess.Popen([sys.executable, "-m", "cli.main", *args], cwd=ROOT,
+    process = subprocess.Popen([sys.executable, "-m", "cloudbake.cli.main", *args], cwd=ROOT,
                                env=environment, stdout=subprocess.DEVNULL, stderr=follower)
     os.close(follower)
     chunks = []

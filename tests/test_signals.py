@@ -19,7 +19,7 @@ CUMULUS = ROOT / "examples" / "cumulus.usda"
 def _bake(out: Path, *options: str, ignore_sigint: bool = False) -> subprocess.Popen:
     environment = dict(os.environ, PYTHONPATH=str(ROOT))
     ignore = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None
-    return subprocess.Popen([sys.executable, "-m", "cli.main", "bake", str(CUMULUS), "-o",
+    return subprocess.Popen([sys.executable, "-m", "cloudbake.cli.main", "bake", str(CUMULUS), "-o",
                              str(out), *options], cwd=ROOT, env=environment,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=ignore)

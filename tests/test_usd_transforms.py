@@ -8,7 +8,9 @@ import math
 import numpy as np
 import pytest
 from pxr import Gf, Usd, UsdGeom, UsdLux
+from stages import new_stage
 
+from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage
 
 LOCAL = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 20.0, 0.0], [3.0, -4.0, 50.0]])
@@ -98,9 +100,7 @@ def build_nested(stage: Usd.Stage) -> dict[str, np.ndarray]:
 @pytest.fixture
 def zup_cm(tmp_path):
     path = tmp_path / "zup_cm.usda"
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
-    UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    stage = new_stage(path, "Z", 0.01)
     expected = build_nested(stage)
     stage.Save()
     return path, expected
@@ -114,7 +114,8 @@ def test_nested_transforms_in_a_z_up_centimetre_stage(zup_cm):
     for name in ("cloud", "reset"):
         world = apply(expected[name], LOCAL)
         baked = world @ Z_TO_Y.T * 0.01
-        np.testing.assert_allclose(clouds[name].positions, baked, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(clouds[name].positions, baked, rtol=TOL.float64_far,
+                                   atol=TOL.float64_far)
 
 
 def test_radii_follow_the_world_scale_and_units(zup_cm):
@@ -122,7 +123,7 @@ def test_radii_follow_the_world_scale_and_units(zup_cm):
     scene = read_stage(path)
     cloud = next(c for c in scene.clouds if c.name == "cloud")
     scale_factor = abs(np.linalg.det(expected["cloud"][:3, :3])) ** (1 / 3)
-    np.testing.assert_allclose(cloud.radii, 1.0 * scale_factor * 0.01, rtol=1e-9)
+    np.testing.assert_allclose(cloud.radii, 1.0 * scale_factor * 0.01, rtol=TOL.float64_far)
     # MATRIX shears, so the scale is not uniform and the reader says what it did.
     assert any("non-uniform scale" in note and "/World/group/cloud" in note for note in scene.notes)
 
@@ -133,7 +134,7 @@ def test_light_direction_is_local_minus_z_in_world_then_y_up(zup_cm):
     (light,) = scene.lights
     d = expected["sun"][:3, :3] @ np.array([0.0, 0.0, -1.0])
     d = Z_TO_Y @ (d / np.linalg.norm(d))
-    np.testing.assert_allclose(light.direction, d, atol=1e-12)
+    np.testing.assert_allclose(light.direction, d, atol=TOL.float64)
     assert light.path == "/World/group/sun" and not scene.default_light
 
 
@@ -142,15 +143,13 @@ def test_up_axis_conversion_keeps_handedness(zup_cm):
     cloud = next(c for c in read_stage(path).clouds if c.name == "reset")
     # Source +Z (up) must come out as baked +Y, source +Y as baked −Z.
     origin, x_axis, y_axis = cloud.positions[0], cloud.positions[1], cloud.positions[2]
-    np.testing.assert_allclose(x_axis - origin, [0.1, 0.0, 0.0], atol=1e-12)
-    np.testing.assert_allclose(y_axis - origin, [0.0, 0.0, -0.2], atol=1e-12)
-    np.testing.assert_allclose(cloud.positions[3] - origin, [0.03, 0.5, 0.04], atol=1e-12)
+    np.testing.assert_allclose(x_axis - origin, [0.1, 0.0, 0.0], atol=TOL.float64)
+    np.testing.assert_allclose(y_axis - origin, [0.0, 0.0, -0.2], atol=TOL.float64)
+    np.testing.assert_allclose(cloud.positions[3] - origin, [0.03, 0.5, 0.04], atol=TOL.float64)
 
 
 def timed_stage(path, with_default: bool) -> None:
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    stage = new_stage(path, "Y", 1.0)
     xform = UsdGeom.Xform.Define(stage, "/World")
     op = xform.AddTranslateOp()
     op.Set(Gf.Vec3d(0.0, 0.0, 0.0), 2.0)
@@ -195,14 +194,13 @@ def test_no_time_reads_authored_default_values(tmp_path):
 
 def test_far_from_origin_keeps_float64_precision(tmp_path):
     path = tmp_path / "far.usda"
-    stage = Usd.Stage.CreateNew(str(path))
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    stage = new_stage(path, meters_per_unit=1.0)
     points = UsdGeom.Points.Define(stage, "/far")
     points.AddTranslateOp().Set(Gf.Vec3d(123456.789, 0.0, -98765.4321))
     points.GetPointsAttr().Set([(0.0, 0.0, 0.0), (0.001, 0.0, 0.0)])
     stage.Save()
     cloud = read_stage(path).clouds[0]
     np.testing.assert_allclose(
-        cloud.positions[1] - cloud.positions[0], [0.001, 0.0, 0.0], rtol=1e-6
+        cloud.positions[1] - cloud.positions[0], [0.001, 0.0, 0.0], rtol=TOL.float32
     )
     assert cloud.positions[0, 0] == 123456.789

@@ -1,6 +1,6 @@
 """Scale benchmark: time and peak memory as the particle count and the frame count double.
 
-spec/quality.md, "Benchmarks": each bake runs in a Python process of its own that reports its
+README, "Benchmarks": each bake runs in a Python process of its own that reports its
 own peak resident set, so a figure belongs to one bake and not to whatever ran before it.
 """
 
@@ -20,7 +20,7 @@ from cloudbake.errors import CloudbakeError
 # reports at least 1 GiB).
 _CHILD = """
 import json, sys
-from cli.main import cli
+from cloudbake.cli.main import cli
 try:
     cli(sys.argv[1:], standalone_mode=False)
 finally:
