@@ -12,7 +12,6 @@ import click
 from cloudbake.config import BakeOptions
 from cloudbake.schemas import load_schema
 from cloudbake.shading.model import PHASES, ModelParams
-from cloudbake.usd.write import LAYER_SUFFIXES
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
 
 
@@ -99,6 +98,8 @@ def output_path(ctx, param, value):
 
 def layer_path(ctx, param, value):
     """-o of shade and generate: a path USD can write (it picks the format by the suffix)."""
+    from cloudbake.usd.write import LAYER_SUFFIXES  # here: USD loads only when it is needed
+
     output_path(ctx, param, value)
     if value is not None and not value.lower().endswith(LAYER_SUFFIXES):
         raise click.BadParameter(
