@@ -165,7 +165,7 @@ def bake(input_path, out, config_path, overwrite, as_json, quiet, verbose, timin
 @cli.command(short_help="The light pass only: per-particle colours as a USD layer.")
 @click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False))
 @option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
-              callback=layer_path, help="The USD layer to write (.usda, .usdc or .usd).")
+        callback=layer_path, help="The USD layer to write (.usda, .usdc or .usd).")
 @input_options
 @model_options
 @run_options
@@ -207,12 +207,12 @@ def inspect(input_path, config_path, as_json, verbose, **kw):
 @option("--hardfail", type=click.FloatRange(min=0), show_default=str(THRESHOLDS.hardfail),
         help="The image fails when any pixel differs by more than this.")
 @option("--warn", type=click.FloatRange(min=0), default=None, show_default="2 × --fail",
-              help="Warn about pixels over this difference.")
+        help="Warn about pixels over this difference.")
 @option("--warnpercent", type=click.FloatRange(0, 100), default=None,
-              show_default="--failpercent",
-              help="Warn when more than this percentage of pixels warn.")
+        show_default="--failpercent",
+        help="Warn when more than this percentage of pixels warn.")
 @option("--diff", "diff_dir", type=click.Path(file_okay=False),
-              help="Write amplified difference images (colour and alpha) here.")
+        help="Write amplified difference images (colour and alpha) here.")
 @option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
 @_command
 def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, as_json):
@@ -229,16 +229,16 @@ def compare(ref, new, fail, failpercent, hardfail, warn, warnpercent, diff_dir, 
 @cli.command(short_help="Write a procedural cloud particle set to a USD stage.")
 @click.argument("kind", type=click.Choice(api.GENERATOR_KINDS))
 @option("-o", "--output", "out", required=True, type=click.Path(dir_okay=False),
-              callback=layer_path, help="The USD stage to write (.usda, .usdc or .usd).")
+        callback=layer_path, help="The USD stage to write (.usda, .usdc or .usd).")
 @option("--seed", type=int, default=0, show_default=True, help="Random seed.")
 @option("--particles", type=click.IntRange(1, 10_000_000), default=2000, show_default=True,
-              help="Particles in all (a field splits them among its clouds).")
+        help="Particles in all (a field splits them among its clouds).")
 @option("--lights", type=click.IntRange(0, 8), default=1, show_default=True,
-              help="DistantLights to add (0: the bake's default sun applies).")
+        help="DistantLights to add (0: the bake's default sun applies).")
 @option("--up-axis", type=click.Choice(["Y", "Z"]), default="Y", show_default=True,
-              help="The stage's up axis.")
+        help="The stage's up axis.")
 @option("--meters-per-unit", type=click.FloatRange(min=0, min_open=True), default=1.0,
-              show_default=True, help="The stage's metres per unit.")
+        show_default=True, help="The stage's metres per unit.")
 @run_options
 @_command
 def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overwrite, as_json,
@@ -253,19 +253,19 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 
 @cli.command(short_help="Benchmarks: ratios in one run, tables, CSV and a chart.")
 @option("-o", "--output", "out", type=click.Path(file_okay=False),
-              help="Folder for the CSV files and the chart.")
+        help="Folder for the CSV files and the chart.")
 @option("--light-pass", "light_pass", is_flag=True, help="Only the light-pass benchmark.")
 @option("--bake", "bake_bench", is_flag=True, help="Only the bake benchmark.")
 @option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
 @option("--scale", is_flag=True,
-              help="Only time and peak memory as particle and frame counts double.")
+        help="Only time and peak memory as particle and frame counts double.")
 @option("--quick", is_flag=True,
-              help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
+        help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @option("--counts", metavar="LIST", show_default="1000,10000,100000",
-              help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
+        help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
 @option("--references", type=click.Path(file_okay=False),
-              show_default="the checkout's .cache/references",
-              help="Cached path-traced references.")
+        show_default="the checkout's .cache/references",
+        help="Cached path-traced references.")
 @_command
 def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
