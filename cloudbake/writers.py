@@ -3,13 +3,17 @@
 A writer is an independent job: it takes what it needs (a CloudResult and the options), writes
 its files into the staging folder and returns the facts the report records (possibly none).
 Writers share no state, so they can run in any order or at once; a new output (six-way maps,
-say) is one more writer in CLOUD_WRITERS, not an edit of the bake.
+say) is one more writer in CLOUD_WRITERS, not an edit of the bake. The bake runs them as jobs of
+a WriteQueue (submit_cloud): a cloud's PNG, EXR and preview side by side, beside the next
+cloud's frames.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from concurrent.futures import Future
+from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +28,7 @@ from cloudbake.export.gltf import write_glb
 from cloudbake.output import write_json
 from cloudbake.scene import Cloud, Scene
 from cloudbake.usd.write import write_shade_layer
+from cloudbake.write_queue import WriteQueue
 
 
 @dataclass(frozen=True)
@@ -39,35 +44,61 @@ class CloudResult:
     opacity: np.ndarray  #: (n,) display opacity of each particle
     packed: bool = False  #: its atlas is a region of the packed one (written there)
     exposure: Exposure | None = None  #: of atlas.png, preview.png and the glTF colours
+    display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
 
     @property
     def factor(self) -> float:
         return 1.0 if self.exposure is None else self.exposure.factor
 
+    @property
+    def shown(self) -> np.ndarray | None:
+        """What the 8-bit outputs show: the atlas at its exposure (the EXR gets `image`)."""
+        return self.image if self.display is None else self.display
+
+
+def with_exposure(result: CloudResult, exposure: Exposure) -> CloudResult:
+    """`result` with its exposure, and the atlas at it (computed once for every writer)."""
+    shown = expose(result.image, exposure.factor)
+    return replace(result, exposure=exposure,
+                   display=None if shown is result.image else shown)
+
 
 Writer = Callable[[CloudResult, BakeOptions], dict]
 
 
-def write_atlas_files(folder: Path, image: np.ndarray, manifest: dict,
-                      options: BakeOptions, display: np.ndarray | None = None) -> None:
-    """atlas.json and the atlas images of one manifest into `folder`: the EXR the exact
-    linear bake, the PNG `display` (the bake at its exposure; default the bake itself)."""
-    write_manifest(folder / "atlas.json", manifest)
-    if "exr" in options.format:
-        write_exr(folder / "atlas.exr", image)
+def atlas_jobs(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions,
+               display: np.ndarray | None = None) -> list[Callable[[], None]]:
+    """atlas.json and the atlas images of one manifest into `folder`, as independent jobs
+    (the PNG first: it is the longest). The EXR is `image`, the exact linear bake; the PNG
+    `display`, the bake at its exposure (default: `image`)."""
+    jobs = [partial(write_manifest, folder / "atlas.json", manifest)]
     if "png" in options.format:
-        write_png(folder / "atlas.png", image if display is None else display,
-                  alpha=options.alpha)
+        shown = image if display is None else display
+        jobs.insert(0, partial(write_png, folder / "atlas.png", shown, alpha=options.alpha))
+    if "exr" in options.format:
+        jobs.append(partial(write_exr, folder / "atlas.exr", image))
+    return jobs
 
 
-def write_cloud_atlas(result: CloudResult, options: BakeOptions) -> dict:
-    if not result.packed:
-        write_atlas_files(result.folder, result.image, result.manifest, options,
-                          expose(result.image, result.factor))
+def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed:  # a packed atlas is written once, at the top of the bake
+        write_manifest(result.folder / "atlas.json", result.manifest)
     if result.exposure is None:
         return {}
     return {"exposure": {"factor": result.factor, "rule": result.exposure.rule,
                          "clipped_share": round(result.exposure.clipped_texels, 6)}}
+
+
+def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed and "png" in options.format:
+        write_png(result.folder / "atlas.png", result.shown, alpha=options.alpha)
+    return {}
+
+
+def write_cloud_exr(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.packed and "exr" in options.format:
+        write_exr(result.folder / "atlas.exr", result.image)
+    return {}
 
 
 def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
@@ -80,21 +111,27 @@ def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
 
 
 def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
-    write_rgba8(result.folder / "preview.png",
-                compose_preview(expose(result.image, result.factor), result.manifest))
+    write_rgba8(result.folder / "preview.png", compose_preview(result.shown, result.manifest))
     return {}
 
 
-#: The writers of each cloud's folder.
-CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_atlas, write_cloud_glb, write_cloud_preview)
+#: The writers of each cloud's folder, longest first: its atlas files one by one (so that the
+#: PNG and the EXR encode side by side), the preview, the manifest and the glb.
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_exr, write_cloud_preview,
+                                     write_cloud_atlas_json, write_cloud_glb)
 
 
-def write_cloud(result: CloudResult, options: BakeOptions,
-                writers: Sequence[Writer] = CLOUD_WRITERS) -> dict:
-    """Run every writer of one cloud; the facts they report, merged."""
+def submit_cloud(result: CloudResult, options: BakeOptions, writes: WriteQueue,
+                 writers: Sequence[Writer] = CLOUD_WRITERS) -> list[Future]:
+    """Every writer of one cloud as a job of `writes`; merged_facts of them once done."""
+    return [writes.submit(writer, result, options) for writer in writers]
+
+
+def merged_facts(jobs: Sequence[Future]) -> dict:
+    """The facts of finished writer jobs, merged in their order (as write_cloud merges)."""
     facts: dict = {}
-    for writer in writers:
-        facts.update(writer(result, options))
+    for job in jobs:
+        facts.update(job.result())
     return facts
 
 
@@ -126,17 +163,26 @@ class PackedAtlas:
         self.factors.append(result.factor)
         return {"x": x, "y": y, "w": w, "h": h}
 
-    def write(self, staging: Path, options: BakeOptions) -> None:
-        """atlas.json and the atlas images at the top of the bake."""
+    def _display(self) -> np.ndarray:
+        """The packed atlas for atlas.png: each region at its own cloud's exposure."""
+        if all(f == 1.0 for f in self.factors):
+            return self.image
+        display = self.image.copy()
+        for (x, y, w, h), factor in zip(self.regions, self.factors, strict=True):
+            display[y : y + h, x : x + w] = expose(self.image[y : y + h, x : x + w], factor)
+        return display
+
+    def write(self, staging: Path, options: BakeOptions, writes: WriteQueue | None = None
+              ) -> None:
+        """atlas.json and the atlas images at the top of the bake (as jobs of `writes`)."""
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        display = self.image
-        if any(f != 1.0 for f in self.factors):  # each region at its own cloud's exposure
-            display = self.image.copy()
-            for (x, y, w, h), factor in zip(self.regions, self.factors, strict=True):
-                display[y : y + h, x : x + w] = expose(self.image[y : y + h, x : x + w], factor)
-        write_atlas_files(staging, self.image, manifest, options, display)
+        for job in atlas_jobs(staging, self.image, manifest, options, self._display()):
+            if writes is None:
+                job()
+            else:
+                writes.submit(job)
 
 
 def write_report(staging: Path, report: dict) -> dict:
