@@ -266,8 +266,9 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @option("--references", type=click.Path(file_okay=False),
         show_default="the checkout's .cache/references",
         help="Cached path-traced references.")
+@option("--flight", is_flag=True, help="Only the runtime's flight benchmark (cloudbake fly).")
 @_command
-def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references):
+def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references, flight):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     try:
         parsed = [int(c) for c in counts.split(",")] if counts else None
@@ -277,8 +278,14 @@ def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, reference
     if parsed is not None and min(parsed) < 1:
         raise click.BadParameter(f"{counts!r}: counts must be ≥ 1", param_hint="'--counts'")
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, counts=parsed, references=references, echo=click.echo)
+              quick=quick, counts=parsed, references=references, echo=click.echo, flight=flight)
 
 
-if __name__ == "__main__":
-    cli()
+if __name__ == "__main__":  # python -m cloudbake.cli.main: run the importable copy, which
+    from cloudbake.cli.main import cli as importable  # fly's module can import in turn
+
+    importable()
+else:
+    from cloudbake.cli.fly import fly  # registers `fly` (its module needs the above)
+
+    cli.add_command(fly)
