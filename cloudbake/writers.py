@@ -12,12 +12,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from cloudbake.atlas.exposure import Exposure, expose
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
@@ -42,18 +43,38 @@ class CloudResult:
     colour: np.ndarray  #: (n, 3) linear display colour of each particle
     opacity: np.ndarray  #: (n,) display opacity of each particle
     packed: bool = False  #: its atlas is a region of the packed one (written there)
+    exposure: Exposure | None = None  #: of atlas.png, preview.png and the glTF colours
+    display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
+
+    @property
+    def factor(self) -> float:
+        return 1.0 if self.exposure is None else self.exposure.factor
+
+    @property
+    def shown(self) -> np.ndarray | None:
+        """What the 8-bit outputs show: the atlas at its exposure (the EXR gets `image`)."""
+        return self.image if self.display is None else self.display
+
+
+def with_exposure(result: CloudResult, exposure: Exposure) -> CloudResult:
+    """`result` with its exposure, and the atlas at it (computed once for every writer)."""
+    shown = expose(result.image, exposure.factor)
+    return replace(result, exposure=exposure,
+                   display=None if shown is result.image else shown)
 
 
 Writer = Callable[[CloudResult, BakeOptions], dict]
 
 
-def atlas_jobs(folder: Path, image: np.ndarray, manifest: dict,
-               options: BakeOptions) -> list[Callable[[], None]]:
+def atlas_jobs(folder: Path, image: np.ndarray, manifest: dict, options: BakeOptions,
+               display: np.ndarray | None = None) -> list[Callable[[], None]]:
     """atlas.json and the atlas images of one manifest into `folder`, as independent jobs
-    (the PNG first: it is the longest)."""
+    (the PNG first: it is the longest). The EXR is `image`, the exact linear bake; the PNG
+    `display`, the bake at its exposure (default: `image`)."""
     jobs = [partial(write_manifest, folder / "atlas.json", manifest)]
     if "png" in options.format:
-        jobs.insert(0, partial(write_png, folder / "atlas.png", image, alpha=options.alpha))
+        shown = image if display is None else display
+        jobs.insert(0, partial(write_png, folder / "atlas.png", shown, alpha=options.alpha))
     if "exr" in options.format:
         jobs.append(partial(write_exr, folder / "atlas.exr", image))
     return jobs
@@ -62,12 +83,15 @@ def atlas_jobs(folder: Path, image: np.ndarray, manifest: dict,
 def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
     if not result.packed:  # a packed atlas is written once, at the top of the bake
         write_manifest(result.folder / "atlas.json", result.manifest)
-    return {}
+    if result.exposure is None:
+        return {}
+    return {"exposure": {"factor": result.factor, "rule": result.exposure.rule,
+                         "clipped_share": round(result.exposure.clipped_texels, 6)}}
 
 
 def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
     if not result.packed and "png" in options.format:
-        write_png(result.folder / "atlas.png", result.image, alpha=options.alpha)
+        write_png(result.folder / "atlas.png", result.shown, alpha=options.alpha)
     return {}
 
 
@@ -79,14 +103,15 @@ def write_cloud_exr(result: CloudResult, options: BakeOptions) -> dict:
 
 def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
     cloud = result.cloud
+    colour = result.colour * result.factor  # the glTF colours at the 8-bit outputs' exposure
     clipped = write_glb(result.folder / "particles.glb", cloud.positions,
-                        np.concatenate([result.colour, result.opacity[:, None]], axis=1),
+                        np.concatenate([colour, result.opacity[:, None]], axis=1),
                         cloud.radii, name=cloud.name)
     return {"glb_clipped_components": int(clipped)}
 
 
 def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
-    write_rgba8(result.folder / "preview.png", compose_preview(result.image, result.manifest))
+    write_rgba8(result.folder / "preview.png", compose_preview(result.shown, result.manifest))
     return {}
 
 
@@ -127,6 +152,7 @@ class PackedAtlas:
         self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
         self.manifests: list[dict] = []
         self.regions: list[tuple[int, int, int, int]] = []
+        self.factors: list[float] = []
 
     def add(self, result: CloudResult) -> dict:
         """Copy one cloud's atlas in; its region as a report entry."""
@@ -134,7 +160,17 @@ class PackedAtlas:
         self.image[y : y + h, x : x + w] = result.image
         self.manifests.append(result.manifest)
         self.regions.append((x, y, w, h))
+        self.factors.append(result.factor)
         return {"x": x, "y": y, "w": w, "h": h}
+
+    def _display(self) -> np.ndarray:
+        """The packed atlas for atlas.png: each region at its own cloud's exposure."""
+        if all(f == 1.0 for f in self.factors):
+            return self.image
+        display = self.image.copy()
+        for (x, y, w, h), factor in zip(self.regions, self.factors, strict=True):
+            display[y : y + h, x : x + w] = expose(self.image[y : y + h, x : x + w], factor)
+        return display
 
     def write(self, staging: Path, options: BakeOptions, writes: WriteQueue | None = None
               ) -> None:
@@ -142,7 +178,7 @@ class PackedAtlas:
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        for job in atlas_jobs(staging, self.image, manifest, options):
+        for job in atlas_jobs(staging, self.image, manifest, options, self._display()):
             if writes is None:
                 job()
             else:
