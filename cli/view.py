@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 import click
+from cloudbake.cli.options import option
 
 from cloudbake.errors import CloudbakeError
 
@@ -31,19 +32,19 @@ def _size(value: str):
     return w, h
 
 
-@click.command()
+@click.command(short_help="The bake in a three.js page in the browser (or one headless view).")
 @click.argument("out", type=click.Path())
-@click.option("--port", type=click.IntRange(0, 65535), default=0,
-              help="Port on 127.0.0.1 (default: a free one).")
-@click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
-@click.option("--skybox", type=click.Path(), help="Folder of faces px nx py ny pz nz.")
-@click.option("--screenshot", type=click.Path(dir_okay=False),
+@option("--port", type=click.IntRange(0, 65535), default=0, show_default="a free one",
+        help="Port on 127.0.0.1.")
+@option("--no-browser", is_flag=True, help="Do not open the default browser.")
+@option("--skybox", type=click.Path(), help="Folder of faces px nx py ny pz nz.")
+@option("--screenshot", type=click.Path(dir_okay=False),
               help="Render one view in headless Chromium to this file, then exit.")
-@click.option("--overwrite", is_flag=True, help="Replace an existing screenshot file.")
-@click.option("--eye", help="X,Y,Z of the camera (needed with --screenshot).")
-@click.option("--target", help="X,Y,Z the camera looks at (needed with --screenshot).")
-@click.option("--size", default="1280x720", show_default=True, help="WxH of the screenshot.")
-@click.option("--fov", type=click.FloatRange(1, 179), default=60.0, show_default=True,
+@option("--overwrite", is_flag=True, help="Replace an existing screenshot file.")
+@option("--eye", help="X,Y,Z of the camera (needed with --screenshot).")
+@option("--target", help="X,Y,Z the camera looks at (needed with --screenshot).")
+@option("--size", default="1280x720", show_default=True, help="WxH of the screenshot.")
+@option("--fov", type=click.FloatRange(1, 179), default=60.0, show_default=True,
               help="Vertical field of view in degrees.")
 def view(out, port, no_browser, skybox, screenshot, overwrite, eye, target, size, fov):
     """Fly through the clouds of bake folder OUT (one cloud, several, or --pack) in a browser."""
