@@ -32,11 +32,12 @@ def bake(input_path: str, out: str, options: BakeOptions | None = None, *,
 
 
 def shade(input_path: str, out_layer: str, options: BakeOptions | None = None, *,
-          overwrite: bool = False) -> dict:
+          overwrite: bool = False, show_progress: bool = False) -> dict:
     """The light pass only: write per-particle colours as a USD layer over `input_path`."""
     from cloudbake.bake import shade_stage
 
-    return shade_stage(input_path, out_layer, options or BakeOptions(), overwrite=overwrite)
+    return shade_stage(input_path, out_layer, options or BakeOptions(), overwrite=overwrite,
+                       show_progress=show_progress)
 
 
 def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
@@ -48,28 +49,50 @@ def inspect(input_path: str, options: BakeOptions | None = None) -> dict:
 
 def compare(ref: str, new: str, *, fail: float | None = None, failpercent: float | None = None,
             hardfail: float | None = None, warn: float | None = None,
-            warnpercent: float | None = None, diff_dir: str | None = None) -> tuple[dict, str]:
+            warnpercent: float | None = None, diff_dir: str | None = None,
+            show_progress: bool = False) -> tuple[dict, str]:
     """Golden check of a bake folder (or one image) against a reference.
 
     A threshold left None takes compare.Thresholds' default (the one place they are written).
     Returns the verdict as a JSON-able document (`passed` says it all) and as a table.
     """
     from cloudbake.compare import Thresholds, compare_paths, format_table, verdict_to_dict
+    from cloudbake.errors import CannotCompare
+    from cloudbake.output import check_writable_folder
+    from cloudbake.progress import ProgressBar
 
     given = {"fail": fail, "failpercent": failpercent, "hardfail": hardfail, "warn": warn,
              "warnpercent": warnpercent}
     thresholds = Thresholds(**{k: v for k, v in given.items() if v is not None})
-    verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir)
+    if diff_dir is not None:
+        check_writable_folder(diff_dir, CannotCompare)
+    bars: list[ProgressBar] = []
+
+    def progress_for(total: int) -> ProgressBar:
+        bars.append(ProgressBar(total, "comparing", show_progress))
+        return bars[-1]
+
+    try:
+        verdict = compare_paths(ref, new, thresholds, diff_dir=diff_dir,
+                                progress_for=progress_for)
+    except OSError as exc:
+        raise CannotCompare(f"cannot compare ({exc.strerror or exc}); nothing was judged",
+                            file=exc.filename) from None
+    finally:
+        for bar in bars:
+            bar.close()
     return verdict_to_dict(verdict, thresholds), format_table(verdict, thresholds)
 
 
 def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, lights: int = 1,
-             up_axis: str = "Y", meters_per_unit: float = 1.0, overwrite: bool = False) -> dict:
+             up_axis: str = "Y", meters_per_unit: float = 1.0, overwrite: bool = False,
+             show_progress: bool = False) -> dict:
     """Write a procedural cloud stage; a summary of what was written."""
     from cloudbake.generate import generate_stage
 
     return generate_stage(kind, out, seed=seed, particles=particles, lights=lights,
-                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite)
+                          up_axis=up_axis, meters_per_unit=meters_per_unit, overwrite=overwrite,
+                          show_progress=show_progress)
 
 
 def generate_skybox(out: str, *, overwrite: bool = False) -> dict:

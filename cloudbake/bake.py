@@ -13,11 +13,12 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from cloudbake.atlas.exposure import choose_exposure, warn_clipping
 from cloudbake.config import BakeOptions
 from cloudbake.gl.context import shared_context
-from cloudbake.output import staged_directory, staged_file
-from cloudbake.plan import CloudPlan, plan_cloud, plan_pack
-from cloudbake.progress import ProgressBar
+from cloudbake.output import check_output_file, relative_path, staged_directory, staged_file
+from cloudbake.plan import CloudPlan, describe_plan, plan_cloud, plan_pack
+from cloudbake.progress import ProgressBar, StageLog
 from cloudbake.records import (
     bake_report,
     cloud_entry,
@@ -33,13 +34,14 @@ from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
 from cloudbake.shading.sixway.render import render_sixway
 from cloudbake.usd.read import read_stage
-from cloudbake.usd.write import write_shade_layer
+from cloudbake.usd.write import check_layer_path, write_shade_layer
 from cloudbake.write_queue import WriteQueue
 from cloudbake.writers import (
     CloudResult,
     PackedAtlas,
     merged_facts,
     submit_cloud,
+    with_exposure,
     write_report,
     write_shading,
 )
@@ -54,7 +56,8 @@ def input_digest(path: str) -> str:
 def _read(input_path: str, options: BakeOptions) -> Scene:
     # The model's albedo applies where the stage authored none.
     scene = read_stage(input_path, list(options.prims) or None, options.time,
-                       options.default_radius, options.model.albedo)
+                       options.default_radius, options.model.albedo,
+                       skip_invalid=options.skip_invalid)
     for note in scene.notes:
         log.info("%s", note)
     for path, why in scene.skipped:
@@ -73,18 +76,21 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                record_timings: bool = False, show_progress: bool = False) -> dict:
     """Read → shade → bake every cloud; write the outputs of the README into `out`."""
     started = time.perf_counter()
-    timings: dict[str, float] = {}
+    timings: dict[str, float] = StageLog(log)  # -v: each stage and its time as it is done
     scene = _read(input_path, options)
     plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
     packing = None
     if options.pack:
         plans, packing = plan_pack(scene.clouds, plans, options)
+    for cloud, plan in zip(scene.clouds, plans, strict=True):
+        log.debug("%s", describe_plan(cloud, plan, options))
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
     passes = 2 if options.maps else 1  # the six-way maps draw every frame once more
     bar = ProgressBar(passes * sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
-        with staged_directory(out, overwrite=overwrite) as staging, WriteQueue() as writes:
+        with (staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging,
+              WriteQueue() as writes):
             written, results = [], []
             packed = None if packing is None else PackedAtlas(packing)
             for cloud, plan in zip(scene.clouds, plans, strict=True):
@@ -96,7 +102,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 written.append((cloud, plan, shaded, submit_cloud(result, options, writes),
                                 region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
-                results.append(replace(result, image=None, maps={}))  # its writers hold them
+                results.append(replace(result, image=None, display=None, maps={}))  # written
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -139,33 +145,52 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
         timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
     folder = staging / cloud.name
     folder.mkdir()
-    result = CloudResult(cloud=cloud, folder=folder, image=image,
-                         manifest=cloud_manifest(cloud, plan, scene, options), lit=shaded.lit,
-                         colour=colour, opacity=opacity, packed=packed, maps=maps)
-    return result, shaded
+    exposure = choose_exposure(image, colour, options.exposure)
+    warn_clipping(cloud.path, exposure, log)
+    manifest = cloud_manifest(cloud, plan, scene, options)
+    manifest["cloudbake"]["exposure"] = exposure.manifest_entry()
+    result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
+                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
+                         maps=maps)
+    return with_exposure(result, exposure), shaded
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
-                overwrite: bool = False) -> dict:
-    """The light pass only: write per-particle colours as a USD layer over the input."""
+                overwrite: bool = False, show_progress: bool = False) -> dict:
+    """The light pass only: write per-particle colours as a USD layer over the input (which
+    it sublayers, by its path relative to the layer)."""
+    check_layer_path(out_layer)
+    check_output_file(out_layer, overwrite=overwrite, inputs=[input_path])
+    stages, started = StageLog(log), time.perf_counter()  # -v: each stage and its time
     scene = _read(input_path, options)
+    stages["read"] = time.perf_counter() - started
     ctx = shared_context()
     lit, colours, opacities, clouds = {}, {}, {}, []
+    bar = ProgressBar(len(scene.clouds), "light pass", show_progress)
     for cloud in scene.clouds:
+        t0 = time.perf_counter()
         shaded, colours[cloud.path], opacities[cloud.path] = _shade(ctx, scene, cloud, options)
+        stages[f"{cloud.name}.light_pass"] = time.perf_counter() - t0
         lit[cloud.path] = shaded.lit
         clouds.append({"name": cloud.name, "prim": cloud.path, "particles": len(cloud),
                        "round_trips": [int(r) for r in shaded.round_trips]})
-    with staged_file(out_layer, overwrite=overwrite) as staging:
-        write_shade_layer(staging, scene, lit, colours, opacities)
+        bar(1)
+    bar.close()
+    sublayer = relative_path(input_path, Path(out_layer).parent)
+    t0 = time.perf_counter()
+    with staged_file(out_layer, overwrite=overwrite, inputs=[input_path]) as staging:
+        write_shade_layer(staging, scene, lit, colours, opacities, sublayer=sublayer)
+    stages["write"] = time.perf_counter() - t0
     return {"output": str(out_layer), "input": {"file": Path(input_path).name},
             "method": options.method, "lights": light_records(scene.lights), "clouds": clouds,
+            "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
             "notes": list(scene.notes)}
 
 
 def inspect_stage(input_path: str, options: BakeOptions) -> dict:
-    """What the stage holds and what a bake would choose, and why; nothing is rendered."""
-    scene = _read(input_path, options)
+    """What the stage holds and what a bake would choose, and why; nothing is rendered.
+    A bad cloud does not stop it: it is listed under `skipped` with the reason."""
+    scene = _read(input_path, replace(options, skip_invalid=True))
     chosen = [plan_cloud(cloud, options) for cloud in scene.clouds]
     packing = None
     if options.pack:  # the tiles a packed bake would use

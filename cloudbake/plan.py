@@ -111,13 +111,14 @@ def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
               ) -> tuple[list[CloudPlan], Packing]:
     """--pack: every cloud's block in one atlas within --max-atlas (atlas/pack.py).
 
-    Like the single-cloud path: with `--tile auto` the largest cell (ties: first prim path) is
-    halved until the blocks fit, and the plans record the zoom error accepted; a tile the user
-    gave is never changed, so then it is an error that names the clouds.
+    Like the single-cloud path: with `--tile auto` the cell with the most texels per metre of
+    cloud (the smaller cloud's, when cells are equal) is halved until the blocks fit, and the
+    plans record the zoom error accepted; a tile the user gave is never changed, so then it
+    is an error that names the clouds.
     """
     auto = options.tile == "auto"
-    blocks, packing = pack_within([Block(c.path, p.atlas) for c, p in zip(clouds, plans,
-                                                                          strict=True)],
+    blocks, packing = pack_within([Block(c.path, p.atlas, c.bounding_sphere()[1])
+                                   for c, p in zip(clouds, plans, strict=True)],
                                   options.max_atlas, shrink=auto)
     if not fits(packing, options.max_atlas):
         sizes = ", ".join(f"{c.path} ({b.width}×{b.height})"
@@ -129,3 +130,12 @@ def plan_pack(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
     shrunk = [_shrunk_tile(c, p, b.atlas.cell, options)
               for c, p, b in zip(clouds, plans, blocks, strict=True)]
     return shrunk, packing
+
+
+def describe_plan(cloud: Cloud, plan: CloudPlan, options: BakeOptions) -> str:
+    """-vv: what a bake of `cloud` renders and why, in one line."""
+    return (f"{cloud.path}: {plan.layout.name} {plan.layout.cols}×{plan.layout.rows} frames "
+            f"({plan.frames_reason}; largest gap {plan.coverage.nearest_deg:.2f}° against "
+            f"{plan.angle_tolerance_deg:g}°); tile {plan.tile.cell} px ({plan.tile_reason}); "
+            f"light pass {options.method}, phase {options.model.phase}, exposure "
+            f"{options.exposure}")

@@ -241,3 +241,12 @@ def test_inspect_pack_flag_and_the_bake_summary_name_the_packed_atlas(bakes):
 
     report = dict(_json(bakes[0] / "report.json"), output=str(bakes[0]))
     assert f"packed into one {size} atlas" in format_bake_report(report)
+
+
+def test_the_bake_summary_says_which_clouds_were_halved(tmp_path):
+    result = CliRunner().invoke(cli, ["bake", str(TWO_LIGHTS), "-o", str(tmp_path / "o"),
+                                      "--pack", "--frames", "3", "--max-atlas", "384",
+                                      "--near-distance", "4000", "--screen-height", "216"])
+    assert result.exit_code == 0, result.output
+    assert "halved to fit the pack (the largest clouds keep their tiles): cumulus_west " \
+           "(tile 64 px)" in result.stdout

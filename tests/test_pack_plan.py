@@ -147,3 +147,12 @@ def test_pack_within_halves_the_largest_cell_first():
     tight = [Block("/a", AtlasLayout(2, 2, 16, 4)), Block("/b", AtlasLayout(2, 2, 16, 4))]
     stuck, packing = pack_within(tight, 32, shrink=True)  # an 8 px cell has no content
     assert stuck == tight and not fits(packing, 32)
+
+
+def test_the_largest_clouds_keep_their_tiles_longest():
+    """Equal cells: the smaller cloud (more texels per metre of it) is halved first."""
+    big, small = (Block("/a_big", AtlasLayout(2, 2, 256, 8), radius=275.0),
+                  Block("/b_small", AtlasLayout(2, 2, 256, 8), radius=100.0))
+    shrunk, packing = pack_within([big, small], 768, shrink=True)
+    assert fits(packing, 768)
+    assert [b.atlas.cell for b in shrunk] == [256, 128]

@@ -41,9 +41,10 @@ def sun_directions(view_azimuth: float) -> np.ndarray:
     return np.array([-_direction(view_azimuth + da, el) for da, el in SUNS])
 
 
-def compose_sixway_preview(positive: np.ndarray, negative: np.ndarray,
-                           manifest: dict) -> np.ndarray:
-    """(H, W, 4) uint8 sRGB: the view relit under SUNS (2 × 2) and the positive map's sheet."""
+def compose_sixway_preview(positive: np.ndarray, negative: np.ndarray, manifest: dict,
+                           exposure: float = 1.0) -> np.ndarray:
+    """(H, W, 4) uint8 sRGB: the view relit under SUNS (2 × 2) and the positive map's sheet;
+    the relit views at `exposure` (the bake's factor on its 8-bit outputs)."""
     layout = layout_from_manifest(manifest)
     azimuth, elevation = preview_view(manifest)
     view = _direction(azimuth, elevation)
@@ -57,6 +58,7 @@ def compose_sixway_preview(positive: np.ndarray, negative: np.ndarray,
     canvas = np.broadcast_to(_BACKGROUND, (height, width, 3)).copy()
     for k, sun in enumerate(sun_directions(azimuth)):
         lit = relight(positive, negative, manifest, sun, view=view)
+        lit[..., :3] *= exposure
         y = GAP + (k // 2) * (VIEW_SIZE + GAP)
         x = GAP + (k % 2) * (VIEW_SIZE + GAP)
         canvas[y : y + VIEW_SIZE, x : x + VIEW_SIZE] = _over(resample_linear(lit, VIEW_SIZE),

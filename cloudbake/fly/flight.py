@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cloudbake import __version__
 from cloudbake.atlas.images import srgb8, write_png
 from cloudbake.errors import CloudbakeError
 from cloudbake.fly.atlas import AtlasDrawer
@@ -86,7 +87,7 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
     ctx = shared_context()
     faces = read_faces(options.skybox) if options.skybox else procedural_faces()
     lits = [shade(ctx, cloud, scene.lights, options.model).lit for cloud in scene.clouds]
-    with staged_directory(out, overwrite=overwrite) as staging:
+    with staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging:
         atlas = _atlas(ctx, input_path, scene, options, staging)
         renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model,
                                *options.size, options.tolerance, read_objects(input_path), atlas)
@@ -178,6 +179,7 @@ def _report(input_path: str, options: FlyOptions, camera: str, rows: list[dict],
     totals = {k: int(sum(r[k] for r in rows)) for k in COLUMNS[3:]}
     means = {k: float(np.mean([r[k] for r in rows])) for k in COLUMNS[2:]}
     report = {
+        "cloudbake": {"version": __version__},  # marks the folder as ours (--overwrite)
         "input": str(input_path), "mode": options.mode, "camera": camera,
         "tolerance_deg": options.tolerance, "frames": len(rows),
         "size": list(options.size), "totals": totals, "means": means,
