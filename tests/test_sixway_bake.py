@@ -123,5 +123,10 @@ def test_config_file_and_bad_value(tmp_path):
     assert not {"sixway_positive.png", "sixway_negative.png"} & files
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",
                                       str(tmp_path / "bad"), "--maps", "five-way"])
+    assert result.exit_code == 2 and "--maps" in result.stderr  # a usage error
+    assert not (tmp_path / "bad").exists()
+    config.write_text('[bake]\nmaps = ["five-way"]\n')  # in the file: bad input, one line
+    result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o",
+                                      str(tmp_path / "bad"), "--config", str(config)])
     assert result.exit_code == 1 and "maps" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad").exists()
