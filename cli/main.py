@@ -281,5 +281,9 @@ def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, reference
               quick=quick, counts=parsed, references=references, echo=click.echo)
 
 
+from . import many  # noqa: E402  (bake-many copies the bake command's options)
+
+cli.add_command(many.command(bake))
+
 if __name__ == "__main__":
     cli()

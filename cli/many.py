@@ -1,0 +1,105 @@
+"""`cloudbake bake-many`: its own options plus a copy of every `bake` option but INPUT and -o.
+
+Built from the `bake` command's params, so an option added to `bake` applies here too.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import sys
+
+import click
+
+#: `bake` params that bake-many replaces: the input, the output, --json (here: the summary)
+#: and --overwrite (an output is re-baked whenever its key differs; --force re-bakes all).
+_REPLACED = {"input_path", "out", "as_json", "overwrite"}
+
+
+class _CountsBar:
+    """A progress bar over assets on stderr (a terminal only), with the counts so far."""
+
+    def __init__(self, enabled: bool):
+        self.counts = {"baked": 0, "skipped": 0, "failed": 0}
+        self._bar = None
+        self._enabled = enabled and sys.stderr.isatty()
+
+    def start(self, total: int) -> None:
+        if self._enabled and total:
+            self._bar = click.progressbar(length=total, label="bake-many", file=sys.stderr,
+                                          item_show_func=lambda _item: self._text())
+            self._bar.__enter__()
+
+    def _text(self) -> str:
+        return ", ".join(f"{n} {status}" for status, n in self.counts.items())
+
+    def __call__(self, record: dict) -> None:
+        self.counts[record["status"]] += 1
+        if self._bar is not None:
+            self._bar.update(1, current_item=record)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+
+
+def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,
+         verbose, timings, **kw):
+    from cloudbake.many import bake_many, format_summary
+
+    from .main import _logging, _overrides
+
+    if not inputs and not jobs:
+        raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
+    _logging(verbose, quiet or as_json)
+    with contextlib.suppress(ImportError):  # importing it sets its loggers' levels: ours win
+        import distributed  # noqa: F401
+    # Dask's own INFO lines (cluster start, nannies) only with -vv; its errors always
+    logging.getLogger("distributed").setLevel(logging.INFO if verbose > 1 else logging.ERROR)
+    bar = _CountsBar(enabled=not (quiet or as_json))
+    try:
+        summary = bake_many(list(inputs), out, jobs=jobs, config_path=config_path,
+                            overrides=_overrides(kw), workers=workers, scheduler=scheduler,
+                            retries=retries, force=force, record_timings=timings,
+                            on_start=bar.start, on_record=bar)
+    finally:
+        bar.close()
+    if as_json:
+        click.echo(json.dumps(summary, indent=2, sort_keys=True))
+    elif not quiet:
+        click.echo(format_summary(summary))
+    if summary["error"]:
+        click.echo(f"cloudbake: error: {summary['error']}", err=True)
+    sys.exit(1 if summary["totals"]["failed"] else 0)
+
+
+def command(bake: click.Command) -> click.Command:
+    """The bake-many command, its bake options copied from `bake`."""
+    from .main import _fail_cleanly
+
+    own = [
+        click.Argument(["inputs"], nargs=-1, metavar="INPUT...",
+                       type=click.Path(exists=False)),
+        click.Option(["-o", "--output", "out"], required=True, type=click.Path(file_okay=False),
+                     help="OUTROOT: each asset bakes into OUTROOT/<name>/; summary.json, logs/."),
+        click.Option(["--jobs"], type=click.Path(dir_okay=False), metavar="JOBS.toml",
+                     help="Assets with their own option overrides (schemas/jobs.schema.json)."),
+        click.Option(["--workers"], type=click.IntRange(min=1), metavar="N",
+                     help="Worker processes of the embedded cluster (default: one per core)."),
+        click.Option(["--scheduler"], metavar="tcp://HOST:PORT",
+                     help="Bake on an existing Dask cluster instead of an embedded one."),
+        click.Option(["--retries"], type=click.IntRange(min=0), default=2, show_default=True,
+                     help="Tries after the first for an asset that crashes (bad input: none)."),
+        click.Option(["--force"], is_flag=True, help="Re-bake assets that are up to date."),
+        click.Option(["--json", "as_json"], is_flag=True,
+                     help="Print the summary (summary.json) on stdout; logs go to stderr."),
+    ]
+    copied = [p for p in bake.params if p.name not in _REPLACED]
+    return click.Command(
+        "bake-many", callback=_fail_cleanly(_run), params=own + copied,
+        help="Bake many USD assets on Dask distributed, one task per asset, each into "
+             "OUTROOT/<name>/ exactly as `bake` would; up-to-date outputs are skipped. "
+             "INPUT: files, or folders (every .usd/.usda/.usdc/.usdz inside). "
+             "Exit 0 when none failed, 1 otherwise.",
+        short_help="Bake many USD assets on Dask distributed.")
