@@ -55,8 +55,9 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
     _logging(verbose, quiet or as_json)
     with contextlib.suppress(ImportError):  # importing it sets its loggers' levels: ours win
         import distributed  # noqa: F401
-    # Dask's own INFO lines (cluster start, nannies) only with -vv; its errors always
-    logging.getLogger("distributed").setLevel(logging.INFO if verbose > 1 else logging.ERROR)
+    # Dask's own lines (its errors are in the summary already): warnings with -v, all with -vv
+    logging.getLogger("distributed").setLevel(
+        logging.INFO if verbose > 1 else logging.WARNING if verbose else logging.CRITICAL)
     bar = _CountsBar(enabled=not (quiet or as_json))
     try:
         summary = bake_many(list(inputs), out, jobs=jobs, config_path=config_path,

@@ -32,8 +32,8 @@ done
 [ -n "$python" ] || { echo "setup: cloudbake needs Python >= 3.11" >&2; exit 1; }
 
 [ -x .venv/bin/python ] || "$python" -m venv .venv
-extras="chart"
-[ "$want_tests" = 1 ] && extras="test,chart"
+extras="chart,many"
+[ "$want_tests" = 1 ] && extras="test,chart,many"
 stamp=".venv/.cloudbake-$(sha256sum pyproject.toml | cut -c1-16)-$extras"
 if [ ! -f "$stamp" ]; then
   echo "setup: installing cloudbake and its dependencies into .venv" >&2

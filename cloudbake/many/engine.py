@@ -96,4 +96,5 @@ def run_jobs(client, jobs: list[BakeJob], retries: int, on_outcome: OnOutcome) -
         else:
             on_outcome(job, future.result())
     if lost:
-        raise SchedulerUnavailable("lost the connection to the Dask scheduler")
+        raise SchedulerUnavailable(f"lost the connection to the Dask scheduler at "
+                                   f"{client.scheduler.address}")
