@@ -5,9 +5,9 @@ Built from the `bake` command's params, so an option added to `bake` applies her
 
 from __future__ import annotations
 
-import contextlib
 import json
 import logging
+import os
 import sys
 
 import click
@@ -44,6 +44,21 @@ class _CountsBar:
             self._bar.__exit__(None, None, None)
 
 
+def _quiet_dask(verbose: int) -> None:
+    """Dask's own log lines (cluster start, nannies, tracebacks as a client closes after the
+    scheduler went away) only with -v/-vv: its errors are in the summary already."""
+    try:
+        import distributed  # importing it sets its loggers' levels: ours are set after
+    except ImportError:
+        return
+    logging.getLogger("distributed").setLevel(
+        logging.INFO if verbose > 1 else logging.WARNING if verbose else logging.CRITICAL)
+    if not verbose:
+        here = os.path.dirname(distributed.__file__)
+        for handler in logging.getLogger().handlers:  # also what it logs under other names
+            handler.addFilter(lambda record: not record.pathname.startswith(here))
+
+
 def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,
          verbose, timings, **kw):
     from cloudbake.many import bake_many, format_summary
@@ -53,11 +68,7 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
     if not inputs and not jobs:
         raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
     _logging(verbose, quiet or as_json)
-    with contextlib.suppress(ImportError):  # importing it sets its loggers' levels: ours win
-        import distributed  # noqa: F401
-    # Dask's own lines (its errors are in the summary already): warnings with -v, all with -vv
-    logging.getLogger("distributed").setLevel(
-        logging.INFO if verbose > 1 else logging.WARNING if verbose else logging.CRITICAL)
+    _quiet_dask(verbose)
     bar = _CountsBar(enabled=not (quiet or as_json))
     try:
         summary = bake_many(list(inputs), out, jobs=jobs, config_path=config_path,

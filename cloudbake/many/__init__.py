@@ -23,7 +23,7 @@ from cloudbake.many.summary import (
     summary_document,
     write_summary,
 )
-from cloudbake.many.task import BakeJob, read_attempts
+from cloudbake.many.task import BakeJob, died_every_try, read_attempts
 
 __all__ = ["bake_many", "format_summary", "MISSING_DASK"]
 
@@ -42,7 +42,7 @@ def _check_dask() -> None:
 
 
 def _prepare(asset: Asset, config: dict, overrides: dict, outroot: Path, force: bool,
-             record_timings: bool) -> tuple[dict, BakeJob | None]:
+             record_timings: bool, tries: int) -> tuple[dict, BakeJob | None]:
     """The asset's record, and the job to run unless it is already final (skipped, failed)."""
     record = new_record(asset)
     try:
@@ -67,23 +67,24 @@ def _prepare(asset: Asset, config: dict, overrides: dict, outroot: Path, force: 
     log = outroot / record["log"]
     log.unlink(missing_ok=True)  # the log tells this run's tries
     return record, BakeJob(name=asset.name, input=asset.input, output=str(out), log=str(log),
-                           options=options, record_timings=record_timings)
+                           options=options, record_timings=record_timings, tries=tries)
 
 
-def _finished(record: dict, outcome, log: Path) -> dict:
+def _finished(record: dict, outcome, job: BakeJob) -> dict:
     """The record once the task is done: its result, its exception, or None (scheduler lost)."""
     from distributed import KilledWorker
 
-    tries = read_attempts(log)
+    tries = read_attempts(job.log)
     last = {"attempts": len(tries), "worker": tries[-1] if tries else None}
     if isinstance(outcome, dict):
         return dict(record, **{k: outcome[k] for k in ("status", "error", "seconds", "worker",
                                                        "attempts")})
+    if outcome is None and output_key(job.output) == record["key"]:
+        return dict(record, **last, status="baked")  # it finished; its result was lost
     if outcome is None:
         return failed(record, "not finished: the Dask scheduler went away", **last)
     if isinstance(outcome, KilledWorker):
-        return failed(record, f"the worker process died on each of {len(tries)} tries "
-                      f"(killed, out of memory or crashed); see {record['log']}", **last)
+        return failed(record, died_every_try(len(tries), job.log), **last)
     message = str(outcome).strip().splitlines()[0] if str(outcome).strip() else ""
     return failed(record, f"crashed on each of {len(tries)} tries: "
                   f"{type(outcome).__name__}: {message}; see {record['log']}", **last)
@@ -117,7 +118,7 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     records, todo = {}, {}
     for asset in assets:
         records[asset.name], job = _prepare(asset, config, overrides or {}, root, force,
-                                            record_timings)
+                                            record_timings, retries + 1)
         if job is None:
             on_record(records[asset.name])
         else:
@@ -126,13 +127,15 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     error = None
 
     def collect(job: BakeJob, outcome) -> None:
-        records[job.name] = _finished(records[job.name], outcome, Path(job.log))
+        records[job.name] = _finished(records[job.name], outcome, job)
         on_record(records[job.name])
 
     try:
         if todo:
             count = workers or min(len(todo), os.cpu_count() or 1)
-            with dask_client(scheduler, count, retries) as client:
+            # deaths Dask may blame on one task before failing it (see engine.py)
+            allowed_failures = (retries + 1) * len(todo)
+            with dask_client(scheduler, count, allowed_failures) as client:
                 engine["scheduler"] = str(client.scheduler.address)
                 engine["workers"] = worker_count(client)
                 run_jobs(client, list(todo.values()), retries, collect)

@@ -36,6 +36,7 @@ class BakeJob:
     log: str
     options: BakeOptions
     record_timings: bool = False
+    tries: int = 3  #: the first try and --retries
 
 
 def worker_address() -> str:
@@ -56,6 +57,11 @@ def read_attempts(log_path: str | Path) -> list[str]:
         return []
     return [line.split(" on worker ", 1)[-1].split(" ", 1)[0]
             for line in lines if line.startswith(ATTEMPT_HEADER)]
+
+
+def died_every_try(tries: int, log_path: str | Path) -> str:
+    return (f"the worker process died during each of its {tries} tries (killed, out of "
+            f"memory or crashed); see {Path(log_path).parent.name}/{Path(log_path).name}")
 
 
 @contextlib.contextmanager
@@ -82,12 +88,17 @@ def bake_asset(job: BakeJob) -> dict:
     """Bake `job.input` into `job.output` (replaced whole); a record of how it went.
 
     Raises whatever a crash raises (Dask then retries); returns status "failed" with the
-    one-line error for bad input.
+    one-line error for bad input, and without trying again once `job.tries` tries have
+    started and each died with its worker process.
     """
     from cloudbake import api
 
     worker = worker_address()
     started = time.perf_counter()
+    earlier = read_attempts(job.log)
+    if len(earlier) >= job.tries:  # every try so far died with its worker (see engine.py)
+        return {"name": job.name, "worker": worker, "attempts": len(earlier), "seconds": 0.0,
+                "status": "failed", "error": died_every_try(len(earlier), job.log)}
     with _asset_log(Path(job.log), worker) as attempt:
         record = {"name": job.name, "worker": worker, "attempts": attempt}
         try:
