@@ -1,0 +1,79 @@
+"""A bake-many run SIGKILLed halfway (its whole process tree), then run again: the rerun bakes
+only what is missing, every output is what `cloudbake bake` writes, no staging is left."""
+
+from __future__ import annotations
+
+import subprocess
+
+import psutil
+import pytest
+from click.testing import CliRunner
+from many_support import (
+    BIN,
+    folder_bytes,
+    kill_tree,
+    make_assets,
+    read_summary,
+    staging_left,
+    statuses,
+    wait_for,
+)
+
+from cli.main import cli
+
+pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
+
+OPTIONS = ["--frames", "4", "--tile", "64"]
+
+
+def _finished(out) -> list[str]:
+    return sorted(p.name for p in out.glob("c*") if (p / "report.json").is_file())
+
+
+@pytest.fixture(scope="module")
+def killed_then_rerun(tmp_path_factory):
+    root = tmp_path_factory.mktemp("resume")
+    stages = make_assets(root / "in", 6, particles=3000)
+    out = root / "out"
+    run = subprocess.Popen([str(BIN / "cloudbake"), "bake-many", str(root / "in"), "-o", str(out),
+                            "--workers", "2", "-q", *OPTIONS],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           start_new_session=True)
+    try:  # kill once some bakes are done and others are being written
+        wait_for(lambda: _finished(out) and staging_left(out), "a finished and a staged bake")
+        tree = [run.pid] + [p.pid for p in psutil.Process(run.pid).children(recursive=True)]
+    finally:
+        kill_tree(run)
+    wait_for(lambda: not any(psutil.pid_exists(p) and psutil.Process(p).status() !=
+                             psutil.STATUS_ZOMBIE for p in tree), "the killed tree to be gone")
+    done_before = _finished(out)
+    staged_before = staging_left(out)
+    rerun = CliRunner().invoke(cli, ["bake-many", str(root / "in"), "-o", str(out), *OPTIONS])
+    return {"root": root, "stages": stages, "out": out, "tree": tree, "done": done_before,
+            "staged": staged_before, "rerun": rerun}
+
+
+def test_the_kill_was_halfway(killed_then_rerun):
+    assert len(killed_then_rerun["tree"]) >= 3  # the client and its two worker processes
+    assert 1 <= len(killed_then_rerun["done"]) < 6
+    assert killed_then_rerun["staged"]  # an unfinished bake's staging folder was left
+
+
+def test_rerun_bakes_only_what_is_missing(killed_then_rerun, tmp_path):
+    rerun, out = killed_then_rerun["rerun"], killed_then_rerun["out"]
+    assert rerun.exit_code == 0, rerun.output
+    expected = {f"c{i}": ("skipped" if f"c{i}" in killed_then_rerun["done"] else "baked")
+                for i in range(1, 7)}
+    assert statuses(read_summary(out)) == expected
+    for stage in killed_then_rerun["stages"]:
+        alone = tmp_path / stage.stem
+        assert CliRunner().invoke(cli, ["bake", str(stage), "-o", str(alone), *OPTIONS]
+                                  ).exit_code == 0
+        assert folder_bytes(out / stage.stem) == folder_bytes(alone)
+
+
+@pytest.mark.xfail(strict=True, reason="needs issue17's remove_stale_staging")
+def test_rerun_leaves_no_stale_staging(killed_then_rerun):
+    assert killed_then_rerun["rerun"].exit_code == 0
+    assert staging_left(killed_then_rerun["out"]) == []
+
