@@ -268,17 +268,19 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
 @click.option("--accuracy", is_flag=True, help="Only the speed–accuracy sweep.")
 @click.option("--scale", is_flag=True,
               help="Only time and peak memory as particle and frame counts double.")
+@click.option("--many", is_flag=True,
+              help="Only bake-many: 8 assets on 1 and 2 Dask workers vs 8 `bake` processes.")
 @click.option("--quick", is_flag=True,
               help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @click.option("--counts", help="Particle counts for the light-pass benchmark, e.g. 1000,10000.")
 @click.option("--references", type=click.Path(file_okay=False),
               help="Cached path-traced references (default: the checkout's .cache/references).")
 @_fail_cleanly
-def bench(out, light_pass, bake_bench, accuracy, scale, quick, counts, references):
+def bench(out, light_pass, bake_bench, accuracy, scale, many, quick, counts, references):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     parsed = [int(c) for c in counts.split(",")] if counts else None
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, counts=parsed, references=references, echo=click.echo)
+              many=many, quick=quick, counts=parsed, references=references, echo=click.echo)
 
 
 from . import many  # noqa: E402  (bake-many copies the bake command's options)

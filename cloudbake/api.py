@@ -71,19 +71,21 @@ def generate(kind: str, out: str, *, seed: int = 0, particles: int = 2000, light
 
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
-          accuracy: bool = False, scale: bool = False, quick: bool = False,
+          accuracy: bool = False, scale: bool = False, many: bool = False, quick: bool = False,
           counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
     `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
-    memory as the particle and frame counts double (scale.csv); `quick` the reduced
+    memory as the particle and frame counts double (scale.csv); `many` bake-many against
+    sequential `cloudbake bake` processes (many.csv; only when named); `quick` the reduced
     set; `references` the folder of cached path-traced references for its radiance column.
     """
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, quick=quick, counts=counts, references=references, echo=echo)
+                          scale=scale, many=many, quick=quick, counts=counts,
+                          references=references, echo=echo)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

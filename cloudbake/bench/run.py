@@ -53,7 +53,8 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
 
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
-                   accuracy: bool = False, scale: bool = False, quick: bool = False,
+                   accuracy: bool = False, scale: bool = False, many: bool = False,
+                   quick: bool = False,
                    counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print) -> dict:
@@ -62,7 +63,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
     cached path-traced references (default: the source checkout's .cache/references).
     """
-    everything = not (light_pass or bake or accuracy or scale)
+    everything = not (light_pass or bake or accuracy or scale or many)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -93,6 +94,14 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+    if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
+        from cloudbake.bench.many import bench_many, format_many_table
+
+        row = bench_many(quick=quick)
+        echo(format_many_table(row))
+        results["many"] = row
+        if folder:
+            _write_csv(folder / "many.csv", [row])
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,

@@ -1,0 +1,158 @@
+"""bake-many benchmark: 8 generated assets baked by Dask with 1 and 2 workers, by 8 sequential
+`cloudbake bake` processes and in this process, all in one run (spec/scale.md targets).
+
+- speed-up: 8 sequential processes / 2 workers (target ≥ 1.3× on 2 cores);
+- overhead per asset of going through Dask: (1 worker − in-process) / 8, the embedded
+  cluster's start and close included (target ≤ 0.5 s), and without them (the start and close
+  of a 1-worker cluster that runs one trivial task, timed on its own);
+- a rerun with nothing to do (target < 5 s for 8 assets);
+- 2 workers with one worker process SIGKILLed mid-bake: the wall time and the tries it took.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from cloudbake import api
+
+ASSETS = 8
+#: Each asset: a generated cumulus of this many particles, baked with these options.
+PARTICLES, QUICK_PARTICLES = 20_000, 5_000
+OPTIONS = {"frames": 8, "tile": 64}
+
+
+def _assets(folder: Path, particles: int) -> list[str]:
+    paths = []
+    for seed in range(1, ASSETS + 1):
+        path = folder / f"cloud{seed}.usda"
+        api.generate("cumulus", str(path), seed=seed, particles=particles)
+        paths.append(str(path))
+    return paths
+
+
+def _cli_options() -> list[str]:
+    return [arg for key, value in OPTIONS.items() for arg in (f"--{key}", str(value))]
+
+
+def _timed(run) -> tuple[float, object]:
+    started = time.perf_counter()
+    result = run()
+    return time.perf_counter() - started, result
+
+
+def _processes(inputs: list[str], out: Path) -> None:
+    """One `cloudbake bake` process per asset, one after another (as a shell loop would)."""
+    exe = Path(sys.executable).parent / "cloudbake"
+    for path in inputs:
+        subprocess.run([str(exe), "bake", path, "-o", str(out / Path(path).stem), "-q",
+                        *_cli_options()], check=True)
+
+
+def _in_process(inputs: list[str], out: Path) -> None:
+    options = api.options_from(None, {"bake": OPTIONS})
+    for path in inputs:
+        api.bake(path, str(out / Path(path).stem), options)
+
+
+def _many(inputs: list[str], out: Path, workers: int) -> dict:
+    from cloudbake.many import bake_many
+
+    summary = bake_many(inputs, out, overrides={"bake": OPTIONS}, workers=workers)
+    if summary["totals"]["failed"]:
+        raise RuntimeError(f"bench: bake-many failed: {summary['assets']}")
+    return summary
+
+
+def _many_with_a_kill(inputs: list[str], out: Path) -> tuple[dict, float]:
+    """2 workers; the worker running the first bake is SIGKILLed as that bake starts.
+    Returns the summary and how long after the start the kill came."""
+    from cloudbake.many import bake_many
+    from cloudbake.many.task import ATTEMPT_HEADER
+
+    done: dict = {}
+    started = time.perf_counter()
+    thread = threading.Thread(target=lambda: done.update(
+        bake_many(inputs, out, overrides={"bake": OPTIONS}, workers=2)), daemon=True)
+    thread.start()
+    log = out / "logs" / f"{Path(inputs[0]).stem}.log"
+    killed_at = None
+    while thread.is_alive() and killed_at is None:
+        lines = log.read_text().splitlines() if log.exists() else []
+        header = next((line for line in lines if line.startswith(ATTEMPT_HEADER)), None)
+        if header:  # "attempt 1 on worker ADDRESS (pid P)"
+            os.kill(int(header.rsplit("pid ", 1)[1].rstrip(")")), signal.SIGKILL)
+            killed_at = time.perf_counter() - started
+        time.sleep(0.005)
+    thread.join()
+    return done, killed_at or 0.0
+
+
+def _cluster_start_and_close() -> None:
+    from cloudbake.many.engine import dask_client
+
+    with dask_client(None, 1, 1) as client:
+        client.submit(sum, [1, 2], pure=False).result()  # a worker is up and answering
+
+
+def bench_many(quick: bool = False) -> dict:
+    """Every figure of the module docstring, measured in one run (seconds and ratios)."""
+    particles = QUICK_PARTICLES if quick else PARTICLES
+    with tempfile.TemporaryDirectory(prefix="cloudbake-bench-many-") as tmp:
+        root = Path(tmp)
+        inputs = _assets(root / "in", particles)
+        processes, _ = _timed(lambda: _processes(inputs, root / "processes"))
+        in_process, _ = _timed(lambda: _in_process(inputs, root / "in_process"))
+        start, _ = _timed(_cluster_start_and_close)
+        one, _ = _timed(lambda: _many(inputs, root / "one", 1))
+        two, _ = _timed(lambda: _many(inputs, root / "two", 2))
+        rerun, summary = _timed(lambda: _many(inputs, root / "two", 2))
+        killed, (kill_summary, killed_at) = _timed(
+            lambda: _many_with_a_kill(inputs, root / "killed"))
+    skipped = summary["totals"]["skipped"]
+    victim = kill_summary["assets"][0]
+    return {
+        "assets": ASSETS, "particles": particles,
+        "frames": OPTIONS["frames"], "tile": OPTIONS["tile"],
+        "processes_s": processes, "in_process_s": in_process, "dask_1_worker_s": one,
+        "dask_2_workers_s": two, "rerun_nothing_to_do_s": rerun, "rerun_skipped": skipped,
+        "speedup_2_workers_vs_processes": processes / two,
+        "speedup_1_worker_vs_processes": processes / one,
+        "speedup_2_vs_1_worker": one / two,
+        "overhead_per_asset_s": (one - in_process) / ASSETS,
+        "cluster_start_and_close_s": start,
+        "overhead_per_asset_after_start_s": (one - in_process - start) / ASSETS,
+        "killed_run_s": killed, "killed_after_s": killed_at,
+        "killed_asset_attempts": victim["attempts"], "killed_asset_status": victim["status"],
+        "killed_run_failed": kill_summary["totals"]["failed"],
+        "killed_run_vs_2_workers": killed / two,
+    }
+
+
+def format_many_table(row: dict) -> str:
+    return "\n".join([
+        f"bake-many: {row['assets']} generated assets of {row['particles']} particles, "
+        f"{row['frames']}×{row['frames']} frames of {row['tile']} px (one run; wall seconds)",
+        f"  8 sequential `cloudbake bake` processes   {row['processes_s']:8.2f} s",
+        f"  in this process, one after another        {row['in_process_s']:8.2f} s",
+        f"  bake-many, 1 worker                       {row['dask_1_worker_s']:8.2f} s",
+        f"  bake-many, 2 workers                      {row['dask_2_workers_s']:8.2f} s   "
+        f"{row['speedup_2_workers_vs_processes']:.2f}× the processes (target ≥ 1.3×), "
+        f"{row['speedup_2_vs_1_worker']:.2f}× 1 worker",
+        f"  overhead per asset through Dask (1 worker − in process, cluster start included) "
+        f"{row['overhead_per_asset_s']:.3f} s (target ≤ 0.5 s)",
+        f"    the cluster's start and close alone {row['cluster_start_and_close_s']:.2f} s; "
+        f"per asset without them {row['overhead_per_asset_after_start_s']:.3f} s",
+        f"  rerun with nothing to do                  {row['rerun_nothing_to_do_s']:8.2f} s   "
+        f"({row['rerun_skipped']} skipped; target < 5 s)",
+        f"  2 workers, one SIGKILLed {row['killed_after_s']:.2f} s in     "
+        f"{row['killed_run_s']:8.2f} s   ({row['killed_run_vs_2_workers']:.2f}× the run "
+        f"without; the killed bake {row['killed_asset_status']} after "
+        f"{row['killed_asset_attempts']} tries, {row['killed_run_failed']} failed)",
+    ])
