@@ -136,3 +136,19 @@ def test_jobs_and_summary_schemas_are_valid_schemas():
     for name in ("jobs", "summary"):
         jsonschema.Draft202012Validator.check_schema(load_schema(name))
     assert validation_errors({"asset": [{"input": "a.usda", "color": 1}]}, "jobs")
+
+
+def test_without_dask_bake_many_is_one_line_and_exit_1(tmp_path):
+    import subprocess
+    import sys
+
+    _touch(tmp_path / "a.usda")
+    # importing a module whose sys.modules entry is None raises ImportError: Dask "missing"
+    code = ("import sys; sys.modules['distributed'] = None; from cli.main import cli; "
+            f"cli(['bake-many', {str(tmp_path / 'a.usda')!r}, '-o', {str(tmp_path / 'out')!r}])")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, cwd=Path(__file__).parent.parent)
+    assert run.returncode == 1
+    assert run.stderr.strip() == ("cloudbake: error: bake-many needs Dask distributed: "
+                                  "pip install 'cloudbake[many]' (or run: bash tools/setup.sh)")
+    assert not (tmp_path / "out").exists()
