@@ -8,10 +8,10 @@ command line or on which other files happen to be in the run.
 from __future__ import annotations
 
 import hashlib
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from cloudbake.config import load_toml
 from cloudbake.errors import CloudbakeError
 from cloudbake.schemas import validate
 
@@ -57,15 +57,7 @@ def read_jobs(path: str | Path) -> list[tuple[Path, str | None, dict]]:
     """A jobs file's assets as (input, name or None, option overrides), inputs made absolute
     against the jobs file's folder. The file and each asset's options are checked here."""
     source = str(path)
-    try:
-        document = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CloudbakeError("jobs file not found", file=source) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CloudbakeError(f"cannot read the jobs file ({exc})", file=source) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise CloudbakeError(f"not valid TOML ({exc})", file=source) from None
-    validate(document, "jobs", source=source)
+    document = load_toml(path, "jobs", "jobs file")
     base = Path(path).parent
     jobs = []
     for number, entry in enumerate(document["asset"], start=1):
