@@ -67,6 +67,9 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
 
     if not inputs and not jobs:
         raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
+    if workers and scheduler:
+        raise click.UsageError("--workers sizes the embedded cluster; a --scheduler's cluster "
+                               "has its own workers")
     _logging(verbose, quiet or as_json)
     _quiet_dask(verbose)
     bar = _CountsBar(enabled=not (quiet or as_json))

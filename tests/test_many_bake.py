@@ -151,3 +151,15 @@ def test_usage_errors_exit_2():
     assert run("bake-many", "-o", "x").exit_code == 2  # no INPUT, no --jobs
     assert run("bake-many", "a.usda", "-o", "x", "--retries", "-1").exit_code == 2
     assert run("bake-many", "a.usda", "-o", "x", "--overwrite").exit_code == 2  # not copied
+    assert run("bake-many", "a.usda", "-o", "x", "--workers", 2, "--scheduler",
+               "tcp://127.0.0.1:1").exit_code == 2
+
+
+def test_each_record_is_reported_as_it_is_known(first_run):
+    from cloudbake.many import bake_many
+
+    seen, total = [], []
+    summary = bake_many([str(p) for p in first_run["good"]], first_run["out"],
+                        overrides={"bake": {"frames": 2, "tile": 32}}, on_start=total.append,
+                        on_record=seen.append)
+    assert total == [3] and sorted(seen, key=lambda r: r["name"]) == summary["assets"]

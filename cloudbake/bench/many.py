@@ -101,24 +101,43 @@ def _cluster_start_and_close() -> None:
         client.submit(sum, [1, 2], pure=False).result()  # a worker is up and answering
 
 
-def bench_many(quick: bool = False) -> dict:
-    """Every figure of the module docstring, measured in one run (seconds and ratios)."""
+def _best_times(inputs: list[str], root: Path, repeats: int) -> dict[str, float]:
+    """The best wall seconds of each way to bake, the ways alternating in every repeat so
+    that load from other processes falls on all of them alike."""
+    ways = {
+        "processes": lambda out: _processes(inputs, out),
+        "in_process": lambda out: _in_process(inputs, out),
+        "start": lambda out: _cluster_start_and_close(),
+        "one": lambda out: _many(inputs, out, 1),
+        "two": lambda out: _many(inputs, out, 2),
+    }
+    best = {name: float("inf") for name in ways}
+    for repeat in range(repeats):
+        for name, way in ways.items():
+            out = root / f"{name}{repeat}"
+            seconds, _ = _timed(lambda way=way, out=out: way(out))
+            best[name] = min(best[name], seconds)
+    return best
+
+
+def bench_many(quick: bool = False, repeats: int | None = None) -> dict:
+    """Every figure of the module docstring, measured in one run (seconds and ratios; the
+    best of `repeats`, default 1 with `quick` and 2 without)."""
     particles = QUICK_PARTICLES if quick else PARTICLES
+    repeats = repeats or (1 if quick else 2)
     with tempfile.TemporaryDirectory(prefix="cloudbake-bench-many-") as tmp:
         root = Path(tmp)
         inputs = _assets(root / "in", particles)
-        processes, _ = _timed(lambda: _processes(inputs, root / "processes"))
-        in_process, _ = _timed(lambda: _in_process(inputs, root / "in_process"))
-        start, _ = _timed(_cluster_start_and_close)
-        one, _ = _timed(lambda: _many(inputs, root / "one", 1))
-        two, _ = _timed(lambda: _many(inputs, root / "two", 2))
-        rerun, summary = _timed(lambda: _many(inputs, root / "two", 2))
+        best = _best_times(inputs, root, repeats)
+        processes, in_process, start = best["processes"], best["in_process"], best["start"]
+        one, two = best["one"], best["two"]
+        rerun, summary = _timed(lambda: _many(inputs, root / "two0", 2))
         killed, (kill_summary, killed_at) = _timed(
             lambda: _many_with_a_kill(inputs, root / "killed"))
     skipped = summary["totals"]["skipped"]
     victim = kill_summary["assets"][0]
     return {
-        "assets": ASSETS, "particles": particles,
+        "assets": ASSETS, "particles": particles, "repeats": repeats,
         "frames": OPTIONS["frames"], "tile": OPTIONS["tile"],
         "processes_s": processes, "in_process_s": in_process, "dask_1_worker_s": one,
         "dask_2_workers_s": two, "rerun_nothing_to_do_s": rerun, "rerun_skipped": skipped,
@@ -138,7 +157,8 @@ def bench_many(quick: bool = False) -> dict:
 def format_many_table(row: dict) -> str:
     return "\n".join([
         f"bake-many: {row['assets']} generated assets of {row['particles']} particles, "
-        f"{row['frames']}×{row['frames']} frames of {row['tile']} px (one run; wall seconds)",
+        f"{row['frames']}×{row['frames']} frames of {row['tile']} px (one run; wall seconds, "
+        f"best of {row['repeats']})",
         f"  8 sequential `cloudbake bake` processes   {row['processes_s']:8.2f} s",
         f"  in this process, one after another        {row['in_process_s']:8.2f} s",
         f"  bake-many, 1 worker                       {row['dask_1_worker_s']:8.2f} s",
