@@ -37,8 +37,8 @@ def _assets(folder: Path, particles: int) -> list[str]:
     return paths
 
 
-def _cli_options() -> list[str]:
-    return [arg for key, value in OPTIONS.items() for arg in (f"--{key}", str(value))]
+def _cli_options(options: dict) -> list[str]:
+    return [arg for key, value in options.items() for arg in (f"--{key}", str(value))]
 
 
 def _timed(run) -> tuple[float, object]:
@@ -47,30 +47,30 @@ def _timed(run) -> tuple[float, object]:
     return time.perf_counter() - started, result
 
 
-def _processes(inputs: list[str], out: Path) -> None:
+def _processes(inputs: list[str], out: Path, options: dict) -> None:
     """One `cloudbake bake` process per asset, one after another (as a shell loop would)."""
     exe = Path(sys.executable).parent / "cloudbake"
     for path in inputs:
         subprocess.run([str(exe), "bake", path, "-o", str(out / Path(path).stem), "-q",
-                        *_cli_options()], check=True)
+                        *_cli_options(options)], check=True)
 
 
-def _in_process(inputs: list[str], out: Path) -> None:
-    options = api.options_from(None, {"bake": OPTIONS})
+def _in_process(inputs: list[str], out: Path, options: dict) -> None:
+    resolved = api.options_from(None, {"bake": options})
     for path in inputs:
-        api.bake(path, str(out / Path(path).stem), options)
+        api.bake(path, str(out / Path(path).stem), resolved)
 
 
-def _many(inputs: list[str], out: Path, workers: int) -> dict:
+def _many(inputs: list[str], out: Path, workers: int, options: dict) -> dict:
     from cloudbake.many import bake_many
 
-    summary = bake_many(inputs, out, overrides={"bake": OPTIONS}, workers=workers)
+    summary = bake_many(inputs, out, overrides={"bake": options}, workers=workers)
     if summary["totals"]["failed"]:
         raise RuntimeError(f"bench: bake-many failed: {summary['assets']}")
     return summary
 
 
-def _many_with_a_kill(inputs: list[str], out: Path) -> tuple[dict, float]:
+def _many_with_a_kill(inputs: list[str], out: Path, options: dict) -> tuple[dict, float]:
     """2 workers; the worker running the first bake is SIGKILLed as that bake starts.
     Returns the summary and how long after the start the kill came."""
     from cloudbake.many import bake_many
@@ -79,7 +79,7 @@ def _many_with_a_kill(inputs: list[str], out: Path) -> tuple[dict, float]:
     done: dict = {}
     started = time.perf_counter()
     thread = threading.Thread(target=lambda: done.update(
-        bake_many(inputs, out, overrides={"bake": OPTIONS}, workers=2)), daemon=True)
+        bake_many(inputs, out, overrides={"bake": options}, workers=2)), daemon=True)
     thread.start()
     log = out / "logs" / f"{Path(inputs[0]).stem}.log"
     killed_at = None
@@ -101,15 +101,16 @@ def _cluster_start_and_close() -> None:
         client.submit(sum, [1, 2], pure=False).result()  # a worker is up and answering
 
 
-def _best_times(inputs: list[str], root: Path, repeats: int) -> dict[str, float]:
+def _best_times(inputs: list[str], root: Path, repeats: int, options: dict
+                ) -> dict[str, float]:
     """The best wall seconds of each way to bake, the ways alternating in every repeat so
     that load from other processes falls on all of them alike."""
     ways = {
-        "processes": lambda out: _processes(inputs, out),
-        "in_process": lambda out: _in_process(inputs, out),
+        "processes": lambda out: _processes(inputs, out, options),
+        "in_process": lambda out: _in_process(inputs, out, options),
         "start": lambda out: _cluster_start_and_close(),
-        "one": lambda out: _many(inputs, out, 1),
-        "two": lambda out: _many(inputs, out, 2),
+        "one": lambda out: _many(inputs, out, 1, options),
+        "two": lambda out: _many(inputs, out, 2, options),
     }
     best = {name: float("inf") for name in ways}
     for repeat in range(repeats):
@@ -120,25 +121,28 @@ def _best_times(inputs: list[str], root: Path, repeats: int) -> dict[str, float]
     return best
 
 
-def bench_many(quick: bool = False, repeats: int | None = None) -> dict:
+def bench_many(quick: bool = False, repeats: int | None = None, particles: int | None = None,
+               options: dict | None = None) -> dict:
     """Every figure of the module docstring, measured in one run (seconds and ratios; the
-    best of `repeats`, default 1 with `quick` and 2 without)."""
-    particles = QUICK_PARTICLES if quick else PARTICLES
+    best of `repeats`, default 1 with `quick` and 2 without). `particles` per asset and the
+    bake `options` ({"frames": 8, "tile": 64}) default to the module's."""
+    particles = particles or (QUICK_PARTICLES if quick else PARTICLES)
     repeats = repeats or (1 if quick else 2)
+    options = options or OPTIONS
     with tempfile.TemporaryDirectory(prefix="cloudbake-bench-many-") as tmp:
         root = Path(tmp)
         inputs = _assets(root / "in", particles)
-        best = _best_times(inputs, root, repeats)
+        best = _best_times(inputs, root, repeats, options)
         processes, in_process, start = best["processes"], best["in_process"], best["start"]
         one, two = best["one"], best["two"]
-        rerun, summary = _timed(lambda: _many(inputs, root / "two0", 2))
+        rerun, summary = _timed(lambda: _many(inputs, root / "two0", 2, options))
         killed, (kill_summary, killed_at) = _timed(
-            lambda: _many_with_a_kill(inputs, root / "killed"))
+            lambda: _many_with_a_kill(inputs, root / "killed", options))
     skipped = summary["totals"]["skipped"]
     victim = kill_summary["assets"][0]
     return {
         "assets": ASSETS, "particles": particles, "repeats": repeats,
-        "frames": OPTIONS["frames"], "tile": OPTIONS["tile"],
+        "frames": options["frames"], "tile": options["tile"],
         "processes_s": processes, "in_process_s": in_process, "dask_1_worker_s": one,
         "dask_2_workers_s": two, "rerun_nothing_to_do_s": rerun, "rerun_skipped": skipped,
         "speedup_2_workers_vs_processes": processes / two,
