@@ -53,10 +53,11 @@ def _quiet_dask(verbose: int) -> None:
         return
     logging.getLogger("distributed").setLevel(
         logging.INFO if verbose > 1 else logging.WARNING if verbose else logging.CRITICAL)
-    if not verbose:
+    if not verbose:  # also what it logs under other loggers' names (e.g. asyncio's)
         here = os.path.dirname(distributed.__file__)
-        for handler in logging.getLogger().handlers:  # also what it logs under other names
-            handler.addFilter(lambda record: not record.pathname.startswith(here))
+        for handler in [*logging.getLogger().handlers, logging.lastResort]:
+            if handler is not None:
+                handler.addFilter(lambda record: not record.pathname.startswith(here))
 
 
 def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,

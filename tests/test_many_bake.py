@@ -145,6 +145,7 @@ def test_missing_input_and_foreign_folder_fail_alone_without_a_cluster(first_run
     assert "not a cloudbake bake" in errors["c1"]
     assert (out / "c1" / "mine.txt").read_text() == "not a bake"  # left alone
     assert all(r["attempts"] == 0 for r in summary["assets"])
+    assert errors["gone"] in (out / "logs" / "gone.log").read_text()
 
 
 def test_usage_errors_exit_2():

@@ -120,6 +120,9 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
         records[asset.name], job = _prepare(asset, config, overrides or {}, root, force,
                                             record_timings, retries + 1)
         if job is None:
+            if records[asset.name]["status"] == "failed":  # its log says why, as for the rest
+                (root / records[asset.name]["log"]).write_text(
+                    f"ERROR {records[asset.name]['error']}\n", encoding="utf-8")
             on_record(records[asset.name])
         else:
             todo[asset.name] = job
