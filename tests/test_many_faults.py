@@ -160,3 +160,19 @@ def test_unreachable_scheduler_is_one_line_and_a_summary(tmp_path):
     assert statuses(summary) == {"c1": "failed"}
     assert summary["totals"]["failed"] == 1 and summary["error"].startswith("cannot reach")
     assert summary["assets"][0]["error"] == summary["error"]
+
+
+def test_each_worker_process_keeps_one_gl_context_for_its_life(tmp_path):
+    stages = make_assets(tmp_path / "in", 3)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        summary = bake_many([str(s) for s in stages], tmp_path / "out",
+                            scheduler=cluster.scheduler_address,
+                            overrides={"bake": {"frames": 2, "tile": 32}})
+        # by value (a lambda): the worker need not import this test module
+        contexts = client.run(lambda: __import__("cloudbake.gl.context", fromlist=["x"])
+                              .shared_context.cache_info()._asdict())
+    assert statuses(summary) == {"c1": "baked", "c2": "baked", "c3": "baked"}
+    (info,) = contexts.values()
+    assert info["misses"] == 1 and info["hits"] >= 2  # made by the first bake, then reused
