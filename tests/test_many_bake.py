@@ -164,3 +164,30 @@ def test_each_record_is_reported_as_it_is_known(first_run):
                         overrides={"bake": {"frames": 2, "tile": 32}}, on_start=total.append,
                         on_record=seen.append)
     assert total == [3] and sorted(seen, key=lambda r: r["name"]) == summary["assets"]
+
+
+def test_progress_bar_on_a_terminal_shows_the_counts(first_run):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    main, terminal = os.openpty()  # stderr is a terminal: the bar shows
+    try:
+        run = subprocess.run([str(Path(sys.executable).parent / "cloudbake"), "bake-many",
+                              *map(str, first_run["good"]), "-o", str(first_run["out"]),
+                              *TINY], stderr=terminal, stdout=subprocess.PIPE, timeout=120)
+        os.close(terminal)
+        shown = b""
+        while chunk := _read(main):
+            shown += chunk
+    finally:
+        os.close(main)
+    assert run.returncode == 0
+    assert b"bake-many" in shown and b"0 baked, 3 skipped, 0 failed" in shown
+
+
+def _read(fd: int) -> bytes:
+    try:
+        return os.read(fd, 4096)
+    except OSError:  # EIO: the terminal's other end is closed
+        return b""
