@@ -64,25 +64,24 @@ class BakeOptions:
         return out
 
 
-def load_toml(path: str | Path, schema: str, what: str) -> dict:
-    """Read a TOML file and check it against schemas/<schema>.schema.json; `what` names the
-    kind of file in the errors ("config file")."""
+def read_toml(path: str | Path, what: str) -> dict:
+    """A TOML file as nested dicts; `what` names the kind of file in the errors."""
     source = str(path)
     try:
-        document = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise CloudbakeError(f"{what} not found", file=source) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise CloudbakeError(f"cannot read {what} ({exc})", file=source) from None
     except tomllib.TOMLDecodeError as exc:
         raise CloudbakeError(f"not valid TOML ({exc})", file=source) from None
-    validate(document, schema, source=source)
-    return document
 
 
 def load_config(path: str | Path) -> dict:
     """Read and validate a TOML config file; the document as nested dicts."""
-    return load_toml(path, "config", "config file")
+    document = read_toml(path, "config file")
+    validate(document, "config", source=str(path))
+    return document
 
 
 def resolve_options(config: dict | None = None, overrides: dict | None = None) -> BakeOptions:

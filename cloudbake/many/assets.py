@@ -11,7 +11,7 @@ import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from cloudbake.config import load_toml
+from cloudbake.config import read_toml
 from cloudbake.errors import CloudbakeError
 from cloudbake.schemas import validate
 
@@ -57,7 +57,8 @@ def read_jobs(path: str | Path) -> list[tuple[Path, str | None, dict]]:
     """A jobs file's assets as (input, name or None, option overrides), inputs made absolute
     against the jobs file's folder. The file and each asset's options are checked here."""
     source = str(path)
-    document = load_toml(path, "jobs", "jobs file")
+    document = read_toml(path, "jobs file")
+    validate(document, "jobs", source=source)
     base = Path(path).parent
     jobs = []
     for number, entry in enumerate(document["asset"], start=1):
