@@ -176,3 +176,28 @@ def test_each_worker_process_keeps_one_gl_context_for_its_life(tmp_path):
     assert statuses(summary) == {"c1": "baked", "c2": "baked", "c3": "baked"}
     (info,) = contexts.values()
     assert info["misses"] == 1 and info["hits"] >= 2  # made by the first bake, then reused
+
+
+def test_a_crash_on_every_try_is_retried_then_fails_alone(tmp_path):
+    """A real exception that is not bad input: the disk fills while the bake writes (a 48 KiB
+    tmpfs holds the logs and the summary, not the outputs)."""
+    (stage,) = make_assets(tmp_path / "in", 1)
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=48k", "tmpfs", str(disk)],
+                             capture_output=True)
+    if mounted.returncode:
+        pytest.skip("filling a disk needs a tmpfs mount (root with CAP_SYS_ADMIN): "
+                    f"{mounted.stderr.decode().strip()}")
+    try:
+        summary = bake_many([str(stage)], disk / "out", workers=1, retries=1,
+                            overrides={"bake": {"frames": 2, "tile": 32}})
+        on_disk = read_summary(disk / "out")
+        left = sorted(p.name for p in (disk / "out").iterdir())
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+    (record,) = summary["assets"]
+    assert record["status"] == "failed" and record["attempts"] == 2  # --retries 1: 2 tries
+    assert record["error"].startswith("crashed on each of 2 tries: ")
+    assert "No space left on device" in record["error"] and "\n" not in record["error"]
+    assert on_disk == summary and left == ["logs", "summary.json"]  # no partial output

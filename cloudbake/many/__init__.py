@@ -85,9 +85,16 @@ def _finished(record: dict, outcome, job: BakeJob) -> dict:
         return failed(record, "not finished: the Dask scheduler went away", **last)
     if isinstance(outcome, KilledWorker):
         return failed(record, died_every_try(len(tries), job.log), **last)
-    message = str(outcome).strip().splitlines()[0] if str(outcome).strip() else ""
-    return failed(record, f"crashed on each of {len(tries)} tries: "
-                  f"{type(outcome).__name__}: {message}; see {record['log']}", **last)
+    return failed(record, f"crashed on each of {len(tries)} tries: {_one_line(outcome)}; "
+                  f"see {record['log']}", **last)
+
+
+def _one_line(exc: BaseException, limit: int = 300) -> str:
+    """An exception as one line: its type and every argument (a USD error puts the cause in
+    its second), whitespace collapsed, cut at `limit` characters."""
+    text = " ".join(" ".join(str(arg).split()) for arg in exc.args) or str(exc)
+    text = f"{type(exc).__name__}: {text}"
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None,

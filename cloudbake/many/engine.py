@@ -58,7 +58,7 @@ def dask_client(scheduler: str | None, workers: int, allowed_failures: int) -> I
     with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                resources={RENDER_RESOURCE: 1}, dashboard_address=None,
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.CRITICAL)  # in the summary
         try:
             with Client(cluster) as client:
                 yield client
