@@ -14,16 +14,11 @@ from pathlib import Path
 
 from cloudbake.config import load_config
 from cloudbake.errors import CloudbakeError
-from cloudbake.many.assets import Asset, collect_assets
-from cloudbake.many.keys import bake_key, file_sha256, layered_options, output_key
-from cloudbake.many.summary import (
-    failed,
-    format_summary,
-    new_record,
-    summary_document,
-    write_summary,
-)
-from cloudbake.many.task import BakeJob, died_every_try, read_attempts
+from cloudbake.many.assets import collect_assets
+from cloudbake.many.keys import layered_options
+from cloudbake.many.plan import finished, plan_assets
+from cloudbake.many.summary import failed, format_summary, summary_document, write_summary
+from cloudbake.many.task import BakeJob
 
 __all__ = ["bake_many", "format_summary", "MISSING_DASK"]
 
@@ -39,62 +34,6 @@ def _check_dask() -> None:
         import distributed  # noqa: F401
     except ImportError:
         raise CloudbakeError(MISSING_DASK) from None
-
-
-def _prepare(asset: Asset, config: dict, overrides: dict, outroot: Path, force: bool,
-             record_timings: bool, tries: int) -> tuple[dict, BakeJob | None]:
-    """The asset's record, and the job to run unless it is already final (skipped, failed)."""
-    record = new_record(asset)
-    try:
-        options = layered_options(config, overrides, asset.overrides)
-        record["key"] = bake_key(file_sha256(asset.input), options.settings())
-    except CloudbakeError as exc:
-        return failed(record, str(exc)), None
-    except FileNotFoundError:
-        return failed(record, str(CloudbakeError("input file not found", file=asset.input))), None
-    except OSError as exc:
-        return failed(record, str(CloudbakeError(f"cannot read the input ({exc.strerror})",
-                                                 file=asset.input))), None
-    out = outroot / asset.name
-    if out.exists():
-        existing = output_key(out)
-        if existing is None and (not out.is_dir() or any(out.iterdir())):
-            return failed(record, str(CloudbakeError(
-                "exists and is not a cloudbake bake (no readable report.json); move it away",
-                file=str(out)))), None
-        if existing == record["key"] and not force:
-            return dict(record, status="skipped"), None
-    log = outroot / record["log"]
-    log.unlink(missing_ok=True)  # the log tells this run's tries
-    return record, BakeJob(name=asset.name, input=asset.input, output=str(out), log=str(log),
-                           options=options, record_timings=record_timings, tries=tries)
-
-
-def _finished(record: dict, outcome, job: BakeJob) -> dict:
-    """The record once the task is done: its result, its exception, or None (scheduler lost)."""
-    from distributed import KilledWorker
-
-    tries = read_attempts(job.log)
-    last = {"attempts": len(tries), "worker": tries[-1] if tries else None}
-    if isinstance(outcome, dict):
-        return dict(record, **{k: outcome[k] for k in ("status", "error", "seconds", "worker",
-                                                       "attempts")})
-    if outcome is None and output_key(job.output) == record["key"]:
-        return dict(record, **last, status="baked")  # it finished; its result was lost
-    if outcome is None:
-        return failed(record, "not finished: the Dask scheduler went away", **last)
-    if isinstance(outcome, KilledWorker):
-        return failed(record, died_every_try(len(tries), job.log), **last)
-    return failed(record, f"crashed on each of {len(tries)} tries: {_one_line(outcome)}; "
-                  f"see {record['log']}", **last)
-
-
-def _one_line(exc: BaseException, limit: int = 300) -> str:
-    """An exception as one line: its type and every argument (a USD error puts the cause in
-    its second), whitespace collapsed, cut at `limit` characters."""
-    text = " ".join(" ".join(str(arg).split()) for arg in exc.args) or str(exc)
-    text = f"{type(exc).__name__}: {text}"
-    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None,
@@ -122,22 +61,13 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     if on_start:
         on_start(len(assets))
     (root / "logs").mkdir(parents=True, exist_ok=True)
-    records, todo = {}, {}
-    for asset in assets:
-        records[asset.name], job = _prepare(asset, config, overrides or {}, root, force,
-                                            record_timings, retries + 1)
-        if job is None:
-            if records[asset.name]["status"] == "failed":  # its log says why, as for the rest
-                (root / records[asset.name]["log"]).write_text(
-                    f"ERROR {records[asset.name]['error']}\n", encoding="utf-8")
-            on_record(records[asset.name])
-        else:
-            todo[asset.name] = job
+    records, todo = plan_assets(assets, config, overrides or {}, root, force, record_timings,
+                                retries + 1, on_record)
     engine = {"scheduler": scheduler or "local", "workers": 0, "retries": retries}
     error = None
 
     def collect(job: BakeJob, outcome) -> None:
-        records[job.name] = _finished(records[job.name], outcome, job)
+        records[job.name] = finished(records[job.name], outcome, job)
         on_record(records[job.name])
 
     try:
