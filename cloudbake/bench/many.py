@@ -28,9 +28,9 @@ PARTICLES, QUICK_PARTICLES = 20_000, 5_000
 OPTIONS = {"frames": 8, "tile": 64}
 
 
-def _assets(folder: Path, particles: int) -> list[str]:
+def _assets(folder: Path, count: int, particles: int) -> list[str]:
     paths = []
-    for seed in range(1, ASSETS + 1):
+    for seed in range(1, count + 1):
         path = folder / f"cloud{seed}.usda"
         api.generate("cumulus", str(path), seed=seed, particles=particles)
         paths.append(str(path))
@@ -122,16 +122,16 @@ def _best_times(inputs: list[str], root: Path, repeats: int, options: dict
 
 
 def bench_many(quick: bool = False, repeats: int | None = None, particles: int | None = None,
-               options: dict | None = None) -> dict:
+               options: dict | None = None, assets: int = ASSETS) -> dict:
     """Every figure of the module docstring, measured in one run (seconds and ratios; the
     best of `repeats`, default 1 with `quick` and 2 without). `particles` per asset and the
-    bake `options` ({"frames": 8, "tile": 64}) default to the module's."""
+    bake `options` ({"frames": 8, "tile": 64}) default to the module's; `assets` is 8."""
     particles = particles or (QUICK_PARTICLES if quick else PARTICLES)
     repeats = repeats or (1 if quick else 2)
     options = options or OPTIONS
     with tempfile.TemporaryDirectory(prefix="cloudbake-bench-many-") as tmp:
         root = Path(tmp)
-        inputs = _assets(root / "in", particles)
+        inputs = _assets(root / "in", assets, particles)
         best = _best_times(inputs, root, repeats, options)
         processes, in_process, start = best["processes"], best["in_process"], best["start"]
         one, two = best["one"], best["two"]
@@ -141,16 +141,16 @@ def bench_many(quick: bool = False, repeats: int | None = None, particles: int |
     skipped = summary["totals"]["skipped"]
     victim = kill_summary["assets"][0]
     return {
-        "assets": ASSETS, "particles": particles, "repeats": repeats,
+        "assets": assets, "particles": particles, "repeats": repeats,
         "frames": options["frames"], "tile": options["tile"],
         "processes_s": processes, "in_process_s": in_process, "dask_1_worker_s": one,
         "dask_2_workers_s": two, "rerun_nothing_to_do_s": rerun, "rerun_skipped": skipped,
         "speedup_2_workers_vs_processes": processes / two,
         "speedup_1_worker_vs_processes": processes / one,
         "speedup_2_vs_1_worker": one / two,
-        "overhead_per_asset_s": (one - in_process) / ASSETS,
+        "overhead_per_asset_s": (one - in_process) / assets,
         "cluster_start_and_close_s": start,
-        "overhead_per_asset_after_start_s": (one - in_process - start) / ASSETS,
+        "overhead_per_asset_after_start_s": (one - in_process - start) / assets,
         "killed_run_s": killed, "killed_after_s": killed_at,
         "killed_asset_attempts": victim["attempts"], "killed_asset_status": victim["status"],
         "killed_run_failed": kill_summary["totals"]["failed"],
@@ -163,7 +163,7 @@ def format_many_table(row: dict) -> str:
         f"bake-many: {row['assets']} generated assets of {row['particles']} particles, "
         f"{row['frames']}×{row['frames']} frames of {row['tile']} px (one run; wall seconds, "
         f"best of {row['repeats']})",
-        f"  8 sequential `cloudbake bake` processes   {row['processes_s']:8.2f} s",
+        f"  {row['assets']} sequential `cloudbake bake` processes   {row['processes_s']:8.2f} s",
         f"  in this process, one after another        {row['in_process_s']:8.2f} s",
         f"  bake-many, 1 worker                       {row['dask_1_worker_s']:8.2f} s",
         f"  bake-many, 2 workers                      {row['dask_2_workers_s']:8.2f} s   "
