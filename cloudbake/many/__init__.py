@@ -36,6 +36,14 @@ def _check_dask() -> None:
         raise CloudbakeError(MISSING_DASK) from None
 
 
+def _cores() -> int:
+    """The cores this process may run on (a container's or a batch job's share)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None,
               config_path: str | None = None, overrides: dict | None = None,
               workers: int | None = None, scheduler: str | None = None, retries: int = 2,
@@ -72,7 +80,7 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
 
     try:
         if todo:
-            count = workers or min(len(todo), os.cpu_count() or 1)
+            count = workers or min(len(todo), _cores())
             # deaths Dask may blame on one task before failing it (see engine.py)
             allowed_failures = (retries + 1) * len(todo)
             with dask_client(scheduler, count, allowed_failures) as client:
