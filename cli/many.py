@@ -106,6 +106,7 @@ def command(bake: click.Command) -> click.Command:
         click.Option(["--scheduler"], metavar="tcp://HOST:PORT",
                      help="Bake on an existing Dask cluster instead of an embedded one."),
         click.Option(["--retries"], type=click.IntRange(min=0), default=2, show_default=True,
+                     metavar="N",
                      help="Tries after the first for an asset that crashes (bad input: none)."),
         click.Option(["--force"], is_flag=True, help="Re-bake assets that are up to date."),
         click.Option(["--json", "as_json"], is_flag=True,
