@@ -10,31 +10,31 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
-from cli.main import cli
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.bench import accuracy as acc
+from cloudbake.bench import sweep
 from cloudbake.bench.chart import DPI, FIGSIZE, write_chart
 from cloudbake.bench.errors import pareto_front, radiance_errors
 from cloudbake.bench.run import write_accuracy_csv
 from cloudbake.reference.density import resolution_for
-from cloudbake.shading.reference import EYE_PASS_ATOL
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 #: A sweep small enough for a test (~2 s on llvmpipe) that still has every kind of row.
-TINY = acc.SweepPlan(
+TINY = sweep.SweepPlan(
     "tiny",
-    light=(("light buffer", acc.LightSetting("exact", 32)),
-           ("light buffer", acc.LightSetting("exact", 64)),
-           ("slices K", acc.LightSetting("slices", 64, 4)),
-           ("method", acc.LightSetting("readback", 64))),
-    bake=(("frames", acc.BakeSetting(4, 32)), ("frames", acc.BakeSetting(16, 32)),
-          ("tile", acc.BakeSetting(4, 64))),
+    light=(("light buffer", sweep.LightSetting("exact", 32)),
+           ("light buffer", sweep.LightSetting("exact", 64)),
+           ("slices K", sweep.LightSetting("slices", 64, 4)),
+           ("method", sweep.LightSetting("readback", 64))),
+    bake=(("frames", sweep.BakeSetting(4, 32)), ("frames", sweep.BakeSetting(16, 32)),
+          ("tile", sweep.BakeSetting(4, 64))),
     particles=150, views=4, display=64, oracle_light_buffer=128, repeats=1, radiance=False,
 )
 TIME_COLUMNS = {"seconds", "time_ratio", "radiance_seconds"}
-_RESULTS: dict[str, acc.SweepResult] = {}
+_RESULTS: dict[str, sweep.SweepResult] = {}
 
 
 @pytest.fixture
@@ -45,7 +45,7 @@ def tiny(ctx):
     return _RESULTS["tiny"]
 
 
-def _by_setting(result: acc.SweepResult) -> dict[str, dict]:
+def _by_setting(result: sweep.SweepResult) -> dict[str, dict]:
     return {row["setting"]: row for row in result.rows}
 
 
@@ -64,12 +64,12 @@ def test_radiance_errors_of_scaled_references():
     same = radiance_errors([2.0 * p1, 2.0 * p2], [p1, p2])
     assert same["radiance_rel_rms"] == pytest.approx(1.0)  # 2P − P = P
     assert same["exposure_scale"] == pytest.approx(0.5)
-    assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=1e-12)
+    assert same["radiance_rel_rms_scaled"] == pytest.approx(0.0, abs=TOL.float64)
     # Views off by 2× and 4×: s = (2 + 4) / (2² + 4²) = 0.3, errors |0.6 − 1|, |1.2 − 1|.
     apart = radiance_errors([2.0 * p1, 4.0 * p2], [p1, p2])
     assert apart["exposure_scale"] == pytest.approx(0.3)
     assert apart["radiance_rel_rms_scaled"] == pytest.approx(np.sqrt((0.4**2 + 0.2**2) / 2))
-    assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=1e-12)
+    assert apart["radiance_rel_rms_view_scaled"] == pytest.approx(0.0, abs=TOL.float64)
     assert apart["radiance_rel_rms"] == pytest.approx(np.sqrt((1.0 + 9.0) / 2))
 
 
@@ -91,8 +91,8 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert stages.count("eye pass") == 2
     rows = _by_setting(tiny)
     # Exact and readback equal the recurrence at their own L; slices miss in-slice shadows.
-    assert rows["exact L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
-    assert rows["readback L64"]["light_max_rel_same_L"] < LIGHT_PASS_RTOL
+    assert rows["exact L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
+    assert rows["readback L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
     assert rows["slices K4 L64"]["light_max_rel_same_L"] > 1e-3
     # Against the finest oracle a finer buffer is closer, and slices add their own error.
     assert rows["exact L64"]["light_rel_rms"] < rows["exact L32"]["light_rel_rms"]
@@ -104,7 +104,7 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert rows["N4 t64"]["frame_rel_rms"] < rows["N4 t32"]["frame_rel_rms"]
     for row in tiny.rows:
         if row["stage"] == "eye pass":  # the direct render agrees with the numpy oracle
-            assert row["alpha_max_abs"] < EYE_PASS_ATOL, row
+            assert row["alpha_max_abs"] < TOL.eye_pass_atol, row
         assert row["seconds"] > 0 and np.isfinite(row["time_ratio"])
     assert any(n.startswith("radiance not measured") for n in tiny.notes)
 
@@ -113,7 +113,7 @@ def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
     path = write_accuracy_csv(tmp_path / "accuracy.csv", tiny)
     with path.open(newline="", encoding="utf-8") as handle:
         reader = csv.DictReader(handle)
-        assert tuple(reader.fieldnames) == acc.COLUMNS
+        assert tuple(reader.fieldnames) == sweep.COLUMNS
         rows = list(reader)
     assert [r["setting"] for r in rows] == [r["setting"] for r in tiny.rows]
     wanted = {"light pass": ["light_rel_rms", "light_max_rel_same_L"],
@@ -181,7 +181,7 @@ def test_radiance_against_the_cached_path_tracer(ctx):
     if why:
         print(f"skipped: {why}")
         pytest.skip(f"no cached path-traced references: {why}")
-    plan = acc.SweepPlan("radiance", light=(("light buffer", acc.LightSetting("exact", 64)),),
+    plan = sweep.SweepPlan("radiance", light=(("light buffer", sweep.LightSetting("exact", 64)),),
                          bake=(), particles=60, views=1, display=16,
                          oracle_light_buffer=64, repeats=1)
     result = acc.accuracy_sweep(plan, ctx=ctx)

@@ -144,7 +144,7 @@ def test_without_dask_bake_many_is_one_line_and_exit_1(tmp_path):
 
     _touch(tmp_path / "a.usda")
     # importing a module whose sys.modules entry is None raises ImportError: Dask "missing"
-    code = ("import sys; sys.modules['distributed'] = None; from cli.main import cli; "
+    code = ("import sys; sys.modules['distributed'] = None; from cloudbake.cli.main import cli; "
             f"cli(['bake-many', {str(tmp_path / 'a.usda')!r}, '-o', {str(tmp_path / 'out')!r}])")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, cwd=Path(__file__).parent.parent)

@@ -9,6 +9,7 @@ import shutil
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from many_support import (
     TINY,
     folder_bytes,
@@ -18,7 +19,6 @@ from many_support import (
     statuses,
 )
 
-from cli.main import cli
 from cloudbake import api
 from cloudbake.schemas import validation_errors
 

@@ -11,6 +11,7 @@ import threading
 
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from many_support import (
     BIN,
     TINY,
@@ -25,7 +26,6 @@ from many_support import (
     statuses,
 )
 
-from cli.main import cli
 from cloudbake.many import bake_many
 from cloudbake.many.keys import output_key
 

@@ -8,6 +8,7 @@ import subprocess
 import psutil
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
 from many_support import (
     BIN,
     folder_bytes,
@@ -18,8 +19,6 @@ from many_support import (
     statuses,
     wait_for,
 )
-
-from cli.main import cli
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
 

@@ -14,6 +14,7 @@ from cloudbake.reference.density import (
 from cloudbake.reference.transmittance import alpha_image, optical_depth_image
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 
@@ -85,7 +86,7 @@ def test_overlapping_particles_add_their_density():
     params = ModelParams()
     one = voxelize(Cloud.from_arrays("one", [[0.0, 0.0, 0.0]], [1.0]), params, 24)
     three = voxelize(Cloud.from_arrays("three", [[0.0, 0.0, 0.0]] * 3, [1.0] * 3), params, 24)
-    np.testing.assert_allclose(three.sigma_t, 3.0 * one.sigma_t, rtol=1e-6)
+    np.testing.assert_allclose(three.sigma_t, 3.0 * one.sigma_t, rtol=TOL.float32)
 
 
 def test_grid_is_non_negative_zero_on_its_faces_and_bounds_every_particle():
@@ -111,7 +112,7 @@ def test_far_from_the_origin_voxelises_the_same():
     far = voxelize(Cloud.from_arrays("f", positions + 1e5, radii), ModelParams(), 32)
     assert far.sigma_t.shape == near.sigma_t.shape
     np.testing.assert_allclose(far.sigma_t, near.sigma_t, atol=1e-5 * near.sigma_t.max())
-    np.testing.assert_allclose(far.lo - 1e5, near.lo, atol=1e-9)
+    np.testing.assert_allclose(far.lo - 1e5, near.lo, atol=TOL.float64_far)
 
 
 def test_bad_inputs_are_refused():

@@ -1,5 +1,5 @@
-"""The reference runtime against a direct particle render (spec/impostors.md, "A reference
-runtime"): the reconstruction error at random directions falls as the grid grows, and at
+"""The reference runtime against a direct particle render (README, "Output"): the
+reconstruction error at random directions falls as the grid grows, and at
 `--frames auto` the achieved angular gap is within the tolerance with the smallest grid.
 
 Metric: RMS over a frame's content texels of the premultiplied linear RGBA difference between
@@ -13,18 +13,21 @@ import math
 
 import numpy as np
 import pytest
+from clouds import random_directions
+from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
-from cloudbake.atlas.manifest import build_manifest
 from cloudbake.atlas.runtime import reconstruct
-from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
-from cloudbake.gl.context import release_framebuffer
+from cloudbake.gl.target import FloatTarget
 from cloudbake.plan import plan_cloud
+from cloudbake.records import cloud_manifest
 from cloudbake.scene import Scene
 from cloudbake.shading.eye_pass import EyePass
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 
 TILE = 64  #: cell texels; the default 8-texel gutter leaves 48 of content
@@ -36,31 +39,21 @@ def _scene() -> Scene:
     return Scene(source="generated", clouds=clouds, lights=lights)
 
 
-def _upper_hemisphere(count: int, seed: int) -> np.ndarray:
-    d = np.random.default_rng(seed).normal(size=(count, 3))
-    d[:, 1] = np.abs(d[:, 1])
-    return d / np.linalg.norm(d, axis=1, keepdims=True)
-
-
 def _direct(ctx, scene: Scene, shaded, directions: np.ndarray) -> list[np.ndarray]:
     """Each direction rendered straight from the particles, camera up = world up projected."""
     cloud, cell = scene.clouds[0], AtlasLayout(1, 1, TILE, 8)
-    colour = ctx.texture((TILE, TILE), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[colour])
+    target = FloatTarget(ctx, TILE)
     eye = EyePass(ctx, cloud, scene.lights, shaded.lit, BakeOptions().model)
     x, y, w, h = cell.content_rect(0, 0)
     images = []
     try:
         for d in directions:
-            fbo.use()
-            fbo.clear(0.0, 0.0, 0.0, 0.0)
-            eye.render(fbo, cell.gl_viewport(0, 0), d, frame_up(d))
-            pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-            image = np.flipud(pixels.reshape(TILE, TILE, 4))
-            images.append(image[y : y + h, x : x + w].astype(np.float64))
+            target.clear()
+            eye.render(target, cell.gl_viewport(0, 0), d, frame_up(d))
+            images.append(target.read()[y : y + h, x : x + w].astype(np.float64))
     finally:
         eye.release()
-        release_framebuffer(ctx, fbo, colour)
+        target.release()
     return images
 
 
@@ -68,13 +61,9 @@ def _bake(ctx, scene: Scene, shaded, n: int) -> tuple[np.ndarray, dict]:
     cloud = scene.clouds[0]
     options = BakeOptions(frames=n, tile=TILE)
     plan = plan_cloud(cloud, options)
-    image = render_atlas(ctx, cloud, scene, shaded, plan, options)
-    centre, radius = cloud.bounding_sphere()
-    manifest = build_manifest(
-        cloud_name=cloud.name, cloud_prim=cloud.path, centre=centre, radius=radius,
-        layout=plan.layout, atlas=plan.atlas, tile=plan.tile, coverage=plan.coverage,
-        angle_tolerance_deg=plan.angle_tolerance_deg, lights=scene.lights, model=options.model)
-    return image, manifest
+    image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+                         plan.atlas)
+    return image, cloud_manifest(cloud, plan, scene, options)
 
 
 def _rms(a: np.ndarray, b: np.ndarray) -> float:
@@ -84,19 +73,19 @@ def _rms(a: np.ndarray, b: np.ndarray) -> float:
 def test_reconstruction_error_falls_as_the_grid_grows(ctx):
     scene = _scene()
     shaded = shade(ctx, scene.clouds[0], scene.lights, BakeOptions().model)
-    views = _upper_hemisphere(VIEWS, seed=2)
+    views = random_directions(VIEWS, seed=2)
     direct = _direct(ctx, scene, shaded, views)
     signal = float(np.mean([np.sqrt(np.mean(image**2)) for image in direct]))
-    mean, worst = {}, {}
+    mean, worst, atlases = {}, {}, {}
     for n in (4, 8, 16):
-        atlas, manifest = _bake(ctx, scene, shaded, n)
-        errors = [_rms(reconstruct(atlas, manifest, d), image)
+        atlases[f"atlas_{n}x{n}"], manifest = _bake(ctx, scene, shaded, n)
+        errors = [_rms(reconstruct(atlases[f"atlas_{n}x{n}"], manifest, d), image)
                   for d, image in zip(views, direct, strict=True)]
         mean[n], worst[n] = float(np.mean(errors)), float(np.max(errors))
     print(f"RMS premultiplied RGBA vs direct (image RMS {signal:.4f}): mean {mean}, max {worst}")
-    assert mean[4] > mean[8] > mean[16] and worst[4] > worst[8] > worst[16]
-    assert mean[16] < 0.5 * mean[4]
-    assert mean[16] < 0.2 * signal  # under a fifth of the picture's own RMS
+    # The mean ends under half its start and under a fifth of the picture's own RMS.
+    ConvergenceCheck("mean impostor error", bound=0.2 * signal, ratio=0.5).check(mean, atlases)
+    ConvergenceCheck("worst impostor error").check(worst, atlases)
 
 
 def test_direct_render_matches_the_bake_at_frame_directions(ctx):
@@ -115,7 +104,7 @@ def test_direct_render_matches_the_bake_at_frame_directions(ctx):
 # --- `--frames auto`: the gap re-measured here by dense sampling, not by views.metrics ---
 
 def _hemi_octahedral_frames(n: int) -> np.ndarray:
-    """(n², 3) frame directions by spec/impostors.md's hemi-octahedral rule (amplify)."""
+    """(n², 3) frame directions by the hemi-octahedral rule (README, "`bake` options") (amplify)."""
     f = np.stack(np.meshgrid(np.arange(n), np.arange(n)), axis=-1).reshape(-1, 2) / (n - 1)
     p = 2.0 * f - 1.0
     o = np.stack([(p[:, 0] + p[:, 1]) / 2, (p[:, 0] - p[:, 1]) / 2], axis=-1)
@@ -127,7 +116,7 @@ def _dense_samples() -> np.ndarray:
     """Uniform over the upper hemisphere plus a dense horizon ring (its edge, where gaps peak)."""
     t = np.linspace(0.0, 2 * math.pi, 7200, endpoint=False)
     ring = np.stack([np.cos(t), np.zeros_like(t), np.sin(t)], axis=-1)
-    return np.concatenate([_upper_hemisphere(150_000, seed=9), ring])
+    return np.concatenate([random_directions(150_000, seed=9), ring])
 
 
 _SAMPLES = _dense_samples()
@@ -148,7 +137,7 @@ def test_frames_auto_meets_the_tolerance_with_the_smallest_grid(tolerance):
     n = plan.layout.cols
     assert plan.layout.rows == n and plan.layout.name == "hemi-octahedral"
     frames = _hemi_octahedral_frames(n)
-    assert np.allclose(plan.layout.frame_directions().reshape(-1, 3), frames, atol=1e-12)
+    assert np.allclose(plan.layout.frame_directions().reshape(-1, 3), frames, atol=TOL.float64)
     gap = _sampled_gap_deg(frames)
     smaller = _sampled_gap_deg(_hemi_octahedral_frames(n - 1))
     print(f"tolerance {tolerance}°: {n}×{n}, sampled gap {gap:.3f}° (manifest "

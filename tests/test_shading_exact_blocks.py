@@ -1,4 +1,4 @@
-"""The exact light pass's block sums, dispatch cuts and memory (light_blocks.py, light_exact.py)."""
+"""The exact light pass's block sums, dispatch cuts and memory (light/blocks.py, light/exact.py)."""
 
 from __future__ import annotations
 
@@ -7,20 +7,20 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cloudbake.generate import generate
+from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.light_blocks import (
+from cloudbake.shading.light.blocks import (
     BLOCK,
     initial_atlas,
     padded_size,
     patch_terms,
     tight_boxes,
 )
-from cloudbake.shading.light_exact import dispatch_bounds, exact_light_pass
-from cloudbake.shading.light_pass import light_pass
-from cloudbake.shading.light_upload import SortedParticles, sorted_particles
+from cloudbake.shading.light.dispatch import light_pass
+from cloudbake.shading.light.exact import dispatch_bounds, exact_light_pass
+from cloudbake.shading.light.upload import SortedParticles, sorted_particles
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.oracle import oracle_transmittance
-from cloudbake.tolerances import LIGHT_PASS_RTOL
+from cloudbake.tolerances import TOL
 
 
 @st.composite
@@ -68,7 +68,7 @@ def splats(draw):
 @settings(max_examples=100, deadline=None)
 @given(splats())
 def test_a_tight_box_holds_every_texel_centre_inside_its_splat(scene):
-    from cloudbake.shading.light_buffer import splat_boxes
+    from cloudbake.shading.light.buffer import splat_boxes
 
     size, xy, rho = scene
     loose = np.stack(splat_boxes(xy[:, 0], xy[:, 1], rho, size), axis=1).astype(np.int32)
@@ -97,10 +97,10 @@ def dense_cumulus(count: int) -> tuple[Cloud, object]:
 def test_exact_matches_the_oracle_on_a_dense_ten_thousand_particle_cloud(ctx):
     cloud, sun = dense_cumulus(10_000)
     params = ModelParams()  # the default 256² light buffer: patches of ~1800 texels
-    expected = oracle_transmittance(cloud, sun, params)
+    expected = light_pass_oracle(cloud, sun, params)
     assert expected.min() < 1e-3  # it really is deep
     result = light_pass(ctx, cloud, sun, params, "exact")
-    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_cutting_the_pass_into_many_dispatches_changes_no_bit(ctx):
@@ -163,13 +163,13 @@ def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size,
     direction = rng.normal(size=3)
     light = Light("l", "", direction / np.linalg.norm(direction), np.ones(3))
     params = ModelParams(light_buffer=size)
-    expected = oracle_transmittance(cloud, light, params)
+    expected = light_pass_oracle(cloud, light, params)
     result = light_pass(ctx, cloud, light, params, "exact")
-    np.testing.assert_allclose(result.transmittance, expected, rtol=LIGHT_PASS_RTOL, atol=0)
+    np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
 
 def test_every_primitive_cost_compiles_and_runs(ctx):
-    from cloudbake.shading.light_costs import OPERATIONS, primitive_costs
+    from cloudbake.bench.light_costs import OPERATIONS, primitive_costs
 
     costs = primitive_costs(ctx, dispatches=1, repeats=1)
     assert list(costs) == [op.lower() for op in OPERATIONS]

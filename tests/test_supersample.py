@@ -1,4 +1,4 @@
-"""`--supersample K` (spec/impostors.md, "Rendering a frame"): render at K× and box-filter down;
+"""`--supersample K` (README, "`bake` options"): render at K× and box-filter down;
 the manifest says what was used."""
 
 from __future__ import annotations
@@ -10,15 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from cloudbake.cli.main import cli
+from convergence import ConvergenceCheck
 
-from cli.main import cli
 from cloudbake.atlas.images import read_image
-from cloudbake.bake import render_atlas
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.plan import plan_cloud
 from cloudbake.scene import Scene
+from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -38,7 +39,8 @@ def _render(ctx, scene: Scene, options: BakeOptions, shaded=None, atlas_factor: 
     plan = plan_cloud(cloud, options)
     if atlas_factor > 1:
         plan = replace(plan, atlas=plan.atlas.scaled(atlas_factor))
-    return render_atlas(ctx, cloud, scene, shaded, plan, options), plan
+    return render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+                        plan.atlas, options.supersample), plan
 
 
 def _box_mean(image: np.ndarray, k: int) -> np.ndarray:
@@ -77,12 +79,12 @@ def test_error_against_a_fine_reference_falls_from_k1_to_k2(ctx):
     scene = _scene()
     shaded = shade(ctx, scene.clouds[0], scene.lights, SMALL.model)
     reference, _ = _render(ctx, scene, replace(SMALL, supersample=4), shaded)
-    rms = {}
+    rms, images = {}, {"reference_k4": reference}
     for k in (1, 2):
-        image, _ = _render(ctx, scene, replace(SMALL, supersample=k), shaded)
-        rms[k] = float(np.sqrt(np.mean((image.astype(np.float64) - reference) ** 2)))
+        images[f"k{k}"], _ = _render(ctx, scene, replace(SMALL, supersample=k), shaded)
+        rms[k] = float(np.sqrt(np.mean((images[f"k{k}"].astype(np.float64) - reference) ** 2)))
     print(f"RMS premultiplied RGBA against the K=4 render: K=1 {rms[1]:.5f}, K=2 {rms[2]:.5f}")
-    assert rms[2] < 0.75 * rms[1], rms
+    ConvergenceCheck("supersampling", ratio=0.75).check(rms, images)
 
 
 def test_manifest_and_report_record_k(tmp_path):

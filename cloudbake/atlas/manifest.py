@@ -1,4 +1,4 @@
-"""The atlas manifest, `atlas.json` (spec/product.md, "Output"; schemas/manifest.schema.json).
+"""The atlas manifest, `atlas.json` (README, "Output"; schemas/manifest.schema.json).
 
 Two parts: TexturePacker "JSON Hash" `frames`/`meta` that sprite loaders read as they are, and
 a `cloudbake` section with everything an impostor shader needs and nothing it must guess.
@@ -31,9 +31,13 @@ BLEND_RULE = (
 )
 
 
-def _round(value: float) -> float:
-    """A float at FLOAT_DIGITS places, with -0.0 written as 0.0."""
-    return round(float(value), FLOAT_DIGITS) + 0.0
+def rounded(value: float, digits: int = FLOAT_DIGITS) -> float:
+    """The rounding policy of every JSON record cloudbake writes (manifests and reports):
+    `digits` decimal places (FLOAT_DIGITS unless a record says otherwise), -0.0 as 0.0."""
+    return round(float(value), digits) + 0.0
+
+
+_round = rounded
 
 
 def _vector(values) -> list[float]:
@@ -198,36 +202,23 @@ def _meta(formats: Sequence[str], width: int, height: int) -> dict:
     }
 
 
-def build_manifest(
-    *,
-    cloud_name: str,
-    cloud_prim: str,
-    centre: np.ndarray,
-    radius: float,
-    layout: Layout,
-    atlas: AtlasLayout,
-    tile: TileChoice,
-    coverage: Coverage,
-    angle_tolerance_deg: float,
-    lights: Sequence[Light],
-    model: ModelParams,
-    alpha: str = "straight",
-    formats: Sequence[str] = IMAGE_FORMATS,
-    supersample: int = 1,
-    source_up_axis: str = "Y",
-    source_meters_per_unit: float = 1.0,
-) -> dict:
-    """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable)."""
-    section = cloud_section(
-        cloud_name=cloud_name, cloud_prim=cloud_prim, centre=centre, radius=radius,
-        layout=layout, atlas=atlas, tile=tile, coverage=coverage,
-        angle_tolerance_deg=angle_tolerance_deg, supersample=supersample,
-        source_up_axis=source_up_axis, source_meters_per_unit=source_meters_per_unit,
-    )
-    shared = shared_section(lights=lights, model=model, alpha=alpha, formats=formats)
+#: The keywords of build_manifest that go to shared_section; the rest go to cloud_section.
+_SHARED_ARGS = ("lights", "model", "alpha", "formats")
+
+
+def build_manifest(**keywords) -> dict:
+    """The manifest of one cloud's bake, as a JSON-ready dict (floats rounded, stable).
+
+    `keywords`: those of shared_section (lights, model, alpha, formats) and of cloud_section
+    (the cloud, its bounds, layout, atlas and errors).
+    """
+    shared_args = {k: keywords.pop(k) for k in _SHARED_ARGS if k in keywords}
+    shared = shared_section(**shared_args)
+    section = cloud_section(**keywords)
+    atlas = keywords["atlas"]
     return {
         "frames": _packer_frames(atlas),
-        "meta": _meta(formats, atlas.width, atlas.height),
+        "meta": _meta(shared_args.get("formats", IMAGE_FORMATS), atlas.width, atlas.height),
         "cloudbake": {**shared, **section},
     }
 
@@ -304,19 +295,10 @@ def write_manifest(path: str | Path, manifest: dict) -> None:
     Path(path).write_text(manifest_text(manifest), encoding="utf-8")
 
 
-def schema_path() -> Path:
-    """schemas/manifest.schema.json: packaged beside the code, or at the repository root."""
-    here = Path(__file__).resolve().parent.parent
-    for candidate in (here / "schemas", here.parent / "schemas"):
-        path = candidate / "manifest.schema.json"
-        if path.is_file():
-            return path
-    raise FileNotFoundError("manifest.schema.json not found beside cloudbake or at the root")
-
-
 def validate_manifest(manifest: dict) -> None:
     """Raise jsonschema.ValidationError unless the manifest matches the schema."""
     import jsonschema
 
-    schema = json.loads(schema_path().read_text(encoding="utf-8"))
-    jsonschema.Draft202012Validator(schema).validate(manifest)
+    from cloudbake.schemas import load_schema
+
+    jsonschema.Draft202012Validator(load_schema("manifest")).validate(manifest)

@@ -10,7 +10,7 @@ import numpy as np
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
-from cloudbake.shading.light_pass import light_pass
+from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 
 
@@ -25,7 +25,7 @@ class ShadeResult:
 
 def shade(ctx: moderngl.Context, cloud: Cloud, lights: list[Light], params: ModelParams,
           method: str = "exact") -> ShadeResult:
-    """One light pass per light (spec/shading.md, "Two lights and more")."""
+    """One light pass per light (README, "Model options")."""
     transmittance, round_trips, seconds = [], [], []
     for light in lights:
         started = time.perf_counter()
