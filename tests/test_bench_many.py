@@ -22,6 +22,9 @@ def test_many_benchmark_row():
                         row["processes_s"] / row["dask_2_workers_s"])
     assert math.isclose(row["overhead_per_asset_s"],
                         (row["dask_1_worker_s"] - row["in_process_s"]) / 3)
+    assert 0 < row["bakes_on_the_worker_s"] < row["dask_1_worker_s"]
+    assert math.isclose(row["overhead_per_asset_in_run_s"],
+                        (row["dask_1_worker_s"] - row["bakes_on_the_worker_s"]) / 3)
     assert row["rerun_skipped"] == 3  # the rerun had nothing to do
     # the SIGKILLed worker's bake was run again, whole, and nothing failed
     assert (row["killed_asset_status"], row["killed_asset_attempts"]) == ("baked", 2)

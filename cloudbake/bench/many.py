@@ -4,7 +4,8 @@
 - speed-up: 8 sequential processes / 2 workers (target ≥ 1.3× on 2 cores);
 - overhead per asset of going through Dask: (1 worker − in-process) / 8, the embedded
   cluster's start and close included (target ≤ 0.5 s), and without them (the start and close
-  of a 1-worker cluster that runs one trivial task, timed on its own);
+  of a 1-worker cluster that runs one trivial task, timed on its own); and within the one
+  1-worker run, its wall time less its bakes as the worker timed them, per asset;
 - a rerun with nothing to do (target < 5 s for 8 assets);
 - 2 workers with one worker process SIGKILLed mid-bake: the wall time and the tries it took.
 """
@@ -102,9 +103,9 @@ def _cluster_start_and_close() -> None:
 
 
 def _best_times(inputs: list[str], root: Path, repeats: int, options: dict
-                ) -> dict[str, float]:
-    """The best wall seconds of each way to bake, the ways alternating in every repeat so
-    that load from other processes falls on all of them alike."""
+                ) -> tuple[dict[str, float], dict[str, object]]:
+    """The best wall seconds of each way to bake (the ways alternating in every repeat so
+    that load from other processes falls on all of them alike), and each best run's result."""
     ways = {
         "processes": lambda out: _processes(inputs, out, options),
         "in_process": lambda out: _in_process(inputs, out, options),
@@ -112,13 +113,14 @@ def _best_times(inputs: list[str], root: Path, repeats: int, options: dict
         "one": lambda out: _many(inputs, out, 1, options),
         "two": lambda out: _many(inputs, out, 2, options),
     }
-    best = {name: float("inf") for name in ways}
+    best, results = {name: float("inf") for name in ways}, {}
     for repeat in range(repeats):
         for name, way in ways.items():
             out = root / f"{name}{repeat}"
-            seconds, _ = _timed(lambda way=way, out=out: way(out))
-            best[name] = min(best[name], seconds)
-    return best
+            seconds, result = _timed(lambda way=way, out=out: way(out))
+            if seconds < best[name]:
+                best[name], results[name] = seconds, result
+    return best, results
 
 
 def bench_many(quick: bool = False, repeats: int | None = None, particles: int | None = None,
@@ -132,13 +134,16 @@ def bench_many(quick: bool = False, repeats: int | None = None, particles: int |
     with tempfile.TemporaryDirectory(prefix="cloudbake-bench-many-") as tmp:
         root = Path(tmp)
         inputs = _assets(root / "in", assets, particles)
-        best = _best_times(inputs, root, repeats, options)
+        best, results = _best_times(inputs, root, repeats, options)
         processes, in_process, start = best["processes"], best["in_process"], best["start"]
         one, two = best["one"], best["two"]
         rerun, summary = _timed(lambda: _many(inputs, root / "two0", 2, options))
         killed, (kill_summary, killed_at) = _timed(
             lambda: _many_with_a_kill(inputs, root / "killed", options))
     skipped = summary["totals"]["skipped"]
+    # the same 1-worker run's bakes as timed on the worker: what Dask adds, free of the drift
+    # in load between separate runs
+    worker_seconds = sum(r["seconds"] for r in results["one"]["assets"])
     victim = kill_summary["assets"][0]
     return {
         "assets": assets, "particles": particles, "repeats": repeats,
@@ -151,6 +156,8 @@ def bench_many(quick: bool = False, repeats: int | None = None, particles: int |
         "overhead_per_asset_s": (one - in_process) / assets,
         "cluster_start_and_close_s": start,
         "overhead_per_asset_after_start_s": (one - in_process - start) / assets,
+        "bakes_on_the_worker_s": worker_seconds,
+        "overhead_per_asset_in_run_s": (one - worker_seconds) / assets,
         "killed_run_s": killed, "killed_after_s": killed_at,
         "killed_asset_attempts": victim["attempts"], "killed_asset_status": victim["status"],
         "killed_run_failed": kill_summary["totals"]["failed"],
@@ -173,6 +180,9 @@ def format_many_table(row: dict) -> str:
         f"{row['overhead_per_asset_s']:.3f} s (target ≤ 0.5 s)",
         f"    the cluster's start and close alone {row['cluster_start_and_close_s']:.2f} s; "
         f"per asset without them {row['overhead_per_asset_after_start_s']:.3f} s",
+        f"    within the 1-worker run: (wall − its bakes as timed on the worker "
+        f"{row['bakes_on_the_worker_s']:.2f} s) / {row['assets']} = "
+        f"{row['overhead_per_asset_in_run_s']:.3f} s per asset (cluster start included)",
         f"  rerun with nothing to do                  {row['rerun_nothing_to_do_s']:8.2f} s   "
         f"({row['rerun_skipped']} skipped; target < 5 s)",
         f"  2 workers, one SIGKILLed {row['killed_after_s']:.2f} s in     "
