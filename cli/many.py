@@ -62,9 +62,9 @@ def _quiet_dask(verbose: int) -> None:
 
 def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,
          verbose, timings, **kw):
-    from cloudbake.many import bake_many, format_summary
+    from cloudbake.cli.main import _logging, _overrides
 
-    from .main import _logging, _overrides
+    from cloudbake.many import bake_many, format_summary
 
     if not inputs and not jobs:
         raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
@@ -92,7 +92,7 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
 
 def command(bake: click.Command) -> click.Command:
     """The bake-many command, its bake options copied from `bake`."""
-    from .main import _fail_cleanly
+    from cloudbake.cli.main import _fail_cleanly
 
     own = [
         click.Argument(["inputs"], nargs=-1, metavar="INPUT...",
