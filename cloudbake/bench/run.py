@@ -53,8 +53,8 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
 
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
-                   accuracy: bool = False, scale: bool = False, quick: bool = False,
-                   view: bool = False, counts: list[int] | None = None,
+                   accuracy: bool = False, scale: bool = False, many: bool = False,
+                   quick: bool = False, view: bool = False, counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print, flight: bool = False) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
@@ -64,7 +64,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     """
     if flight:  # only on request: it renders 1280x720 frames for minutes
         return {"flight": run_flight(folder_for(out), quick=quick, echo=echo)}
-    everything = not (light_pass or bake or accuracy or scale or view)
+    everything = not (light_pass or bake or accuracy or scale or many or view)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -95,6 +95,14 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+    if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
+        from cloudbake.bench.many import bench_many, format_many_table
+
+        row = bench_many(quick=quick)
+        echo(format_many_table(row))
+        results["many"] = row
+        if folder:
+            _write_csv(folder / "many.csv", [row])
     if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
         from cloudbake.bench.view import bench_view, format_view_table
 
