@@ -103,20 +103,22 @@ def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
 
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
-          accuracy: bool = False, scale: bool = False, quick: bool = False,
+          accuracy: bool = False, scale: bool = False, many: bool = False, quick: bool = False,
           view: bool = False, sixway: bool = False, counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print,
           flight: bool = False) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
     `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
-    memory as the particle and frame counts double (scale.csv); `quick` the reduced
+    memory as the particle and frame counts double (scale.csv); `many` bake-many against
+    sequential `cloudbake bake` processes (many.csv; only when named); `quick` the reduced
     set; `references` the folder of cached path-traced references for its radiance column.
     """
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, quick=quick, view=view, sixway=sixway, counts=counts,
+                          scale=scale, many=many, quick=quick, view=view, sixway=sixway,
+                          counts=counts,
                           references=references, echo=echo, flight=flight)
 
 

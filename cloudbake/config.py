@@ -78,17 +78,23 @@ class BakeOptions:
         return out
 
 
+def read_toml(path: str | Path, what: str) -> dict:
+    """A TOML file as nested dicts; `what` names the kind of file in the errors."""
+    source = str(path)
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CloudbakeError(f"{what} not found", file=source) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CloudbakeError(f"cannot read {what} ({exc})", file=source) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CloudbakeError(f"not valid TOML ({exc})", file=source) from None
+
+
 def load_config(path: str | Path) -> dict:
     """Read and validate a TOML config file; the document as nested dicts."""
     source = str(path)
-    try:
-        document = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CloudbakeError("config file not found", file=source) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CloudbakeError(f"cannot read config file ({exc})", file=source) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise CloudbakeError(f"not valid TOML ({exc})", file=source) from None
+    document = read_toml(path, "config file")
     _check_keys(document, source)
     validate(document, "config", source=source)
     return document

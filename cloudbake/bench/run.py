@@ -79,8 +79,8 @@ def run_sixway(folder: Path | None, *, quick: bool = False,
 
 
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
-                   accuracy: bool = False, scale: bool = False, quick: bool = False,
-                   view: bool = False, sixway: bool = False,
+                   accuracy: bool = False, scale: bool = False, many: bool = False,
+                   quick: bool = False, view: bool = False, sixway: bool = False,
                    counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print, flight: bool = False) -> dict:
@@ -91,7 +91,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     """
     if flight:  # only on request: it renders 1280x720 frames for minutes
         return {"flight": run_flight(folder_for(out), quick=quick, echo=echo)}
-    everything = not (light_pass or bake or accuracy or scale or view or sixway)
+    everything = not (light_pass or bake or accuracy or scale or many or view or sixway)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
@@ -124,6 +124,14 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+    if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
+        from cloudbake.bench.many import bench_many, format_many_table
+
+        row = bench_many(quick=quick)
+        echo(format_many_table(row))
+        results["many"] = row
+        if folder:
+            _write_csv(folder / "many.csv", [row])
     if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
         from cloudbake.bench.view import bench_view, format_view_table
 
