@@ -292,7 +292,7 @@ def bench(out, light_pass, bake_bench, accuracy, scale, many, view_bench, quick,
         raise click.BadParameter(f"{counts!r}: counts must be ≥ 1", param_hint="'--counts'")
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
               many=many, quick=quick, view=view_bench, counts=parsed, references=references,
-              echo=click.echo, flight=flight)
+              echo=click.echo, flight=flight, show_progress=True)
 
 
 if __name__ == "__main__":  # python -m cloudbake.cli.main: run the importable copy, which

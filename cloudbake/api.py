@@ -106,7 +106,7 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, many: bool = False, quick: bool = False,
           view: bool = False, counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print,
-          flight: bool = False) -> dict:
+          flight: bool = False, show_progress: bool = False) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
 
     `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
@@ -118,7 +118,8 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
                           scale=scale, many=many, quick=quick, view=view, counts=counts,
-                          references=references, echo=echo, flight=flight)
+                          references=references, echo=echo, flight=flight,
+                          show_progress=show_progress)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)

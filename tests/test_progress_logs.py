@@ -89,3 +89,8 @@ def test_compare_shows_a_progress_bar_on_a_terminal(tmp_path):
     assert bake(tmp_path, "-q").exit_code == 0
     code, stderr = _on_a_terminal("compare", str(out), str(out))
     assert code == 0 and "comparing" in stderr and "100%" in stderr, stderr
+
+
+def test_bench_shows_a_progress_bar_on_a_terminal():
+    code, stderr = _on_a_terminal("bench", "--light-pass", "--counts", "200")
+    assert code == 0 and "benchmarks" in stderr and "100%" in stderr, stderr

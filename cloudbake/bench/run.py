@@ -7,6 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
+from cloudbake.progress import Progress, ProgressBar
 
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
@@ -56,7 +57,8 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
                    accuracy: bool = False, scale: bool = False, many: bool = False,
                    quick: bool = False, view: bool = False, counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
-                   echo: Callable[[str], None] = print, flight: bool = False) -> dict:
+                   echo: Callable[[str], None] = print, flight: bool = False,
+                   show_progress: bool = False) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
 
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
@@ -68,6 +70,23 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
+    chosen_stages = sum(bool(x) for x in (light_pass or everything, bake or everything,
+                                          scale or everything, many, view,
+                                          accuracy or everything))
+    bar = ProgressBar(chosen_stages, "benchmarks", show_progress)
+    try:
+        return _run_chosen(folder, everything, bar, light_pass=light_pass, bake=bake,
+                           accuracy=accuracy, scale=scale, many=many, quick=quick, view=view,
+                           counts=counts, references=references, plan=plan, echo=echo)
+    finally:
+        bar.close()
+
+
+def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, light_pass: bool,
+                bake: bool, accuracy: bool, scale: bool, many: bool, quick: bool, view: bool,
+                counts: list[int] | None, references: str | Path | None,
+                plan: SweepPlan | None, echo: Callable[[str], None]) -> dict:
+    """The benchmarks run_benchmarks chose, one after another; progress(1) after each."""
     results: dict = {}
     if light_pass or everything:
         from cloudbake.bench.light_pass import bench_light_pass, format_table
@@ -78,6 +97,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["light_pass"] = rows
         if folder:
             _write_csv(folder / "light_pass.csv", rows)
+        progress(1)
     if bake or everything:
         from cloudbake.bench.bake import bench_bake, format_bake_table
 
@@ -86,6 +106,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["bake"] = bake_rows
         if folder:
             _write_csv(folder / "bake.csv", bake_rows)
+        progress(1)
     if scale or everything:
         from cloudbake.bench.scale import bench_scale, format_scale_table
 
@@ -95,6 +116,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+        progress(1)
     if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
         from cloudbake.bench.many import bench_many, format_many_table
 
@@ -103,6 +125,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["many"] = row
         if folder:
             _write_csv(folder / "many.csv", [row])
+        progress(1)
     if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
         from cloudbake.bench.view import bench_view, format_view_table
 
@@ -111,10 +134,12 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["view"] = rows
         if folder:
             _write_csv(folder / "view.csv", rows)
+        progress(1)
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
                                            echo=echo)
+        progress(1)
     return results
 
 
