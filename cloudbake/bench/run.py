@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
+from cloudbake.progress import Progress, ProgressBar
 
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
@@ -83,7 +84,8 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
                    quick: bool = False, view: bool = False, sixway: bool = False,
                    counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
-                   echo: Callable[[str], None] = print, flight: bool = False) -> dict:
+                   echo: Callable[[str], None] = print, flight: bool = False,
+                   show_progress: bool = False) -> dict:
     """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
 
     `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
@@ -95,9 +97,28 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
+    chosen_stages = sum(bool(x) for x in (light_pass or everything, bake or everything,
+                                          scale or everything, many, view, sixway,
+                                          accuracy or everything))
+    bar = ProgressBar(chosen_stages, "benchmarks", show_progress)
+    try:
+        return _run_chosen(folder, everything, bar, light_pass=light_pass, bake=bake,
+                           accuracy=accuracy, scale=scale, many=many, quick=quick, view=view,
+                           sixway=sixway, counts=counts, references=references, plan=plan,
+                           echo=echo)
+    finally:
+        bar.close()
+
+
+def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, light_pass: bool,
+                bake: bool, accuracy: bool, scale: bool, many: bool, quick: bool, view: bool,
+                sixway: bool, counts: list[int] | None, references: str | Path | None,
+                plan: SweepPlan | None, echo: Callable[[str], None]) -> dict:
+    """The benchmarks run_benchmarks chose, one after another; progress(1) after each."""
     results: dict = {}
     if sixway:  # only when asked for: two full-size bakes and two six-way routes
         results["sixway"] = run_sixway(folder, quick=quick, echo=echo)
+        progress(1)
     if light_pass or everything:
         from cloudbake.bench.light_pass import bench_light_pass, format_table
 
@@ -107,6 +128,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["light_pass"] = rows
         if folder:
             _write_csv(folder / "light_pass.csv", rows)
+        progress(1)
     if bake or everything:
         from cloudbake.bench.bake import bench_bake, format_bake_table
 
@@ -115,6 +137,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["bake"] = bake_rows
         if folder:
             _write_csv(folder / "bake.csv", bake_rows)
+        progress(1)
     if scale or everything:
         from cloudbake.bench.scale import bench_scale, format_scale_table
 
@@ -124,6 +147,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["scale"] = rows
         if folder:
             _write_csv(folder / "scale.csv", rows)
+        progress(1)
     if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
         from cloudbake.bench.many import bench_many, format_many_table
 
@@ -132,6 +156,7 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["many"] = row
         if folder:
             _write_csv(folder / "many.csv", [row])
+        progress(1)
     if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
         from cloudbake.bench.view import bench_view, format_view_table
 
@@ -140,10 +165,12 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
         results["view"] = rows
         if folder:
             _write_csv(folder / "view.csv", rows)
+        progress(1)
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
                                            echo=echo)
+        progress(1)
     return results
 
 
