@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import os
 import sys
 
 import click
@@ -31,7 +32,7 @@ from cloudbake import __version__, api
 from cloudbake.compare import Thresholds
 from cloudbake.config import OptionError
 from cloudbake.errors import CloudbakeError
-from cloudbake.interrupt import Interrupted, signals_raise
+from cloudbake.interrupt import Interrupted, interrupted, signals_raise
 
 #: Exit code of a comparison that ran and failed (the same as bad data: README, Commands).
 FAILED = 1
@@ -295,8 +296,22 @@ def bench(out, light_pass, bake_bench, accuracy, scale, many, view_bench, quick,
               echo=click.echo, flight=flight, show_progress=True)
 
 
+def run() -> None:
+    """The `cloudbake` program. After SIGINT or SIGTERM has unwound (staged output removed,
+    the message printed), the process ends at once: tearing the interpreter down with a bake's
+    GL objects cut short in mid-render could crash it (a SIGSEGV seen twice under heavy load)."""
+    try:
+        cli()
+    except SystemExit as done:
+        if interrupted():
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(done.code if isinstance(done.code, int) else 1)
+        raise
+
+
 if __name__ == "__main__":  # python -m cloudbake.cli.main: run the importable copy, which
-    from cloudbake.cli.main import cli as importable  # fly's module can import in turn
+    from cloudbake.cli.main import run as importable  # fly's module can import in turn
 
     importable()
 else:

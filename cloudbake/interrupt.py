@@ -41,6 +41,11 @@ def _handler(signum, _frame):
     raise Interrupted(signum)
 
 
+def interrupted() -> bool:
+    """Whether a signal has been raised as Interrupted in this process."""
+    return bool(_state["raised"])
+
+
 @contextlib.contextmanager
 def held() -> Iterator[None]:
     """A signal arriving within the block is raised when the block is done."""
