@@ -116,7 +116,7 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
-    image = render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model, plan.layout,
+    image = render_atlas(ctx, cloud, scene.lights, shaded.eye_lit, options.model, plan.layout,
                          plan.atlas, options.supersample, progress)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1

@@ -186,10 +186,10 @@ def load_or_render(
     return image
 
 
-def write_rgba(path: Path, image: np.ndarray) -> None:
-    """A float32 RGBA EXR (zip), byte-identical for identical pixels."""
+def write_rgba(path: Path, image: np.ndarray, *, half: bool = False) -> None:
+    """A float32 (or, with `half`, float16) RGBA EXR (zip), byte-identical for identical pixels."""
     height, width, channels = image.shape
-    spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT)
+    spec = oiio.ImageSpec(width, height, channels, oiio.HALF if half else oiio.FLOAT)
     spec.attribute("compression", "zip")
     out = oiio.ImageOutput.create(str(path))
     if out is None or not out.open(str(path), spec):

@@ -17,7 +17,7 @@ from cloudbake.gl.shaders import load_shader, shader_source
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.phase import phase
+from cloudbake.shading.octaves import octave_count, row_phases
 from cloudbake.views.camera import Camera
 
 MAX_LIGHTS = 8
@@ -50,9 +50,11 @@ class EyePass:
 
     def __init__(self, ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
                  lit: np.ndarray, params: ModelParams, *, bare: bool = False):
-        if len(lights) > MAX_LIGHTS:
+        octaves = octave_count(params)
+        if len(lights) * octaves > MAX_LIGHTS:
+            many = f"{len(lights)}" + (f" (× {octaves} octaves)" if octaves > 1 else "")
             raise CloudbakeError(f"at most {MAX_LIGHTS} lights are supported, the stage has "
-                                 f"{len(lights)}", prim=cloud.path)
+                                 f"{many}", prim=cloud.path)
         self.ctx = ctx
         self.n = len(cloud)
         self.centre, self.radius = cloud.bounding_sphere()
@@ -65,7 +67,8 @@ class EyePass:
         # Premultiplied by the peak opacity a = v0·w: the fragment scales all four by the kernel.
         ambient = np.concatenate([params.ambient * cloud.tint * opacity[:, None],
                                   opacity[:, None]], axis=1)
-        n_lights = 0 if bare else len(lights)
+        # One row per light, K per light for --model octaves (`lit`: ShadeResult.eye_lit).
+        n_lights = 0 if bare else len(lights) * octaves
         lit4 = np.zeros((max(n_lights, 1), self.n, 4), dtype="f4")
         lit4[:n_lights, :, :3] = np.asarray(lit[:n_lights]) * opacity[None, :, None]
         self._buffers = [ctx.buffer(packed.tobytes()), ctx.buffer(ambient.astype("f4").tobytes()),
@@ -139,7 +142,8 @@ class EyePass:
         """p(θ_l), cos θ_l = l_dir · w, per light (Harris & Lastra 2001, the eye pass)."""
         unit = self._light_dirs / np.linalg.norm(self._light_dirs, axis=1, keepdims=True)
         phases = np.zeros(MAX_LIGHTS, dtype="f4")
-        phases[: len(unit)] = phase(unit @ towards_eye, self._params)
+        rows = row_phases(unit @ towards_eye, self._params)
+        phases[: len(rows)] = rows
         return phases
 
     def release(self) -> None:

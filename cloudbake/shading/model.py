@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from cloudbake.errors import CloudbakeError
 from cloudbake.scene import DEFAULT_ALBEDO
 
 PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
@@ -21,7 +22,15 @@ PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 MODELS: dict[str, dict] = {
     "harris": {},
     "calibrated": {"phase": "henyey-greenstein", "g": 0.8, "albedo": 0.09, "ambient": 0.007},
+    # Fitted by benchmarks/fit_octaves.py on the fitting clouds of tests/references (README,
+    # "Multiple scattering by octaves"); shading/octaves.py.
+    "octaves": {"phase": "henyey-greenstein", "g": 0.85, "octaves": 3,
+                "octave_contribution": 0.5, "octave_extinction": 0.5,
+                "octave_eccentricity": 0.5},
 }
+#: The octave model's fields: in a model's record (to_dict) only where the model is "octaves",
+#: so every other model's manifests and reference keys stay as they were.
+OCTAVE_FIELDS = ("octaves", "octave_contribution", "octave_extinction", "octave_eccentricity")
 
 
 @dataclass(frozen=True)
@@ -36,6 +45,14 @@ class ModelParams:
     attenuation: bool = True  #: False: every particle sees the full light (no self-shadowing)
     light_buffer: int = 256  #: L, the light buffer is L × L texels
     model: str = "harris"
+    octaves: int = 1  #: K, octaves of multiple scattering (--model octaves)
+    octave_contribution: float = 0.5  #: a: octave i contributes aⁱ
+    octave_extinction: float = 0.5  #: b: octave i's extinction is scaled by bⁱ
+    octave_eccentricity: float = 0.5  #: c: octave i's phase asymmetry is scaled by cⁱ
+
+    def __post_init__(self) -> None:
+        if self.model == "octaves":
+            check_octaves(self)
 
     @property
     def scatter(self) -> float:
@@ -43,9 +60,28 @@ class ModelParams:
         return self.albedo * self.extinction * self.solid_angle / (4.0 * math.pi)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        if self.model != "octaves":
+            for name in OCTAVE_FIELDS:
+                del out[name]
+        return out
 
     @classmethod
     def named(cls, model: str = "harris", **overrides) -> ModelParams:
         """The parameters of `model` (one of MODELS) with `overrides` on top."""
         return cls(**{**MODELS[model], **overrides, "model": model})
+
+
+def check_octaves(params: ModelParams) -> None:
+    """CloudbakeError unless K ≥ 1, 0 < a ≤ b ≤ 1 and 0 ≤ c ≤ 1 (a ≤ b keeps energy)."""
+    a, b, c = params.octave_contribution, params.octave_extinction, params.octave_eccentricity
+    if int(params.octaves) != params.octaves or params.octaves < 1:
+        raise CloudbakeError(f"octaves must be a whole number ≥ 1, got {params.octaves}")
+    if not 0.0 < b <= 1.0 or not 0.0 < a <= 1.0:
+        raise CloudbakeError(f"octave contribution a = {a} and extinction b = {b} must lie in "
+                             "(0, 1]")
+    if a > b:
+        raise CloudbakeError(f"octave contribution a = {a} exceeds the extinction scale b = {b}:"
+                             " the octaves would add energy (a ≤ b)")
+    if not 0.0 <= c <= 1.0:
+        raise CloudbakeError(f"octave eccentricity c = {c} must lie in [0, 1]")

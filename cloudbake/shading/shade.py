@@ -12,6 +12,7 @@ from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
+from cloudbake.shading.octaves import octave_count, octave_weight
 
 
 @dataclass(frozen=True)
@@ -19,13 +20,22 @@ class ShadeResult:
     transmittance: np.ndarray  #: (n_lights, n) I_k,l
     lit: np.ndarray  #: (n_lights, n, 3) L_k,l, the light each particle scatters (pre-phase)
     round_trips: list[int]  #: per light
-    seconds: list[float]  #: per light
+    seconds: list[float]  #: per light (all its octaves)
     method: str
+    #: --model octaves: (n_lights·K, n, 3) aⁱ·L_k,l,i, light-major; `lit` is their sum
+    lobes: np.ndarray | None = None
+
+    @property
+    def eye_lit(self) -> np.ndarray:
+        """The rows the eye pass sums with their phases: one per light (and octave)."""
+        return self.lit if self.lobes is None else self.lobes
 
 
 def shade(ctx: moderngl.Context, cloud: Cloud, lights: list[Light], params: ModelParams,
           method: str = "exact") -> ShadeResult:
-    """One light pass per light (README, "Model options")."""
+    """One light pass per light (README, "Model options"), K per light for --model octaves."""
+    if params.model == "octaves":
+        return _shade_octaves(ctx, cloud, lights, params, method)
     transmittance, round_trips, seconds = [], [], []
     for light in lights:
         started = time.perf_counter()
@@ -36,3 +46,27 @@ def shade(ctx: moderngl.Context, cloud: Cloud, lights: list[Light], params: Mode
     stacked = np.stack(transmittance) if transmittance else np.zeros((0, len(cloud)))
     return ShadeResult(stacked, lit_colors(cloud, lights, stacked, params), round_trips,
                        seconds, method)
+
+
+def _shade_octaves(ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
+                   params: ModelParams, method: str) -> ShadeResult:
+    """K light passes per light; `transmittance` holds octave 0's I_k (shading/octaves.py)."""
+    k = octave_count(params)
+    lobes, first, round_trips, seconds = [], [], [], []
+    for light in lights:
+        started = time.perf_counter()
+        trips = 0
+        for octave in range(k):
+            result = light_pass(ctx, cloud, light, params, method, octave=octave)
+            lit = lit_colors(cloud, [light], result.transmittance[None], params)[0]
+            lobes.append(octave_weight(params, octave) * lit)
+            trips += int(result.round_trips)
+            if octave == 0:
+                first.append(result.transmittance)
+        seconds.append(time.perf_counter() - started)
+        round_trips.append(trips)
+    n = len(cloud)
+    rows = np.stack(lobes) if lobes else np.zeros((0, n, 3))
+    lit = rows.reshape(len(lights), k, n, 3).sum(axis=1)
+    transmittance = np.stack(first) if first else np.zeros((0, n))
+    return ShadeResult(transmittance, lit, round_trips, seconds, method, lobes=rows)

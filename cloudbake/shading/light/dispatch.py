@@ -22,6 +22,7 @@ from cloudbake.shading.light.readback import readback_light_pass
 from cloudbake.shading.light.slices import sliced_light_pass
 from cloudbake.shading.light.upload import sorted_particles, unsort
 from cloudbake.shading.model import ModelParams
+from cloudbake.shading.octaves import octave_particles
 
 METHODS = ("exact", "readback", "slices")
 
@@ -48,15 +49,17 @@ def light_pass(
     method: str = "exact",
     *,
     slices: int = 16,
+    octave: int = 0,
 ) -> LightPassResult:
-    """I_k of every particle of `cloud` under `light` (Harris & Lastra 2001, the light pass)."""
+    """I_k of every particle of `cloud` under `light` (Harris & Lastra 2001, the light pass);
+    `octave` i > 0: the light pass of octave i of `--model octaves` (shading/octaves.py)."""
     if method not in METHODS:
         raise CloudbakeError(f"unknown light-pass method {method!r}; choose one of {METHODS}")
     n = len(cloud)
     if not params.attenuation or n == 0 or _all_one_point(cloud):
         # No self-shadowing (or nothing that can cast a shadow): every particle sees I0 = 1.
         return LightPassResult(np.ones(n), 0, method, None)
-    particles = sorted_particles(cloud, light, params)
+    particles = octave_particles(sorted_particles(cloud, light, params), cloud, params, octave)
     if method == "exact":
         values, round_trips, levels = exact_light_pass(ctx, particles)
     elif method == "readback":

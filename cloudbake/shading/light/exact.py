@@ -115,7 +115,12 @@ def exact_light_pass(
     n = len(particles)
     if n == 0:
         return np.zeros(0), 0, 0
+    exponent = particles.opacity_exponent != 1.0
+    if exponent:
+        extra_defines = (*extra_defines, "OPACITY_EXPONENT")
     program = exact_program(ctx, padded_size(particles.size), extra_defines)
+    if exponent:
+        program["u_opacity_exponent"] = float(particles.opacity_exponent)
     atlas = initial_atlas(particles.size)
     boxes = tight_boxes(particles)
     records = particle_records(particles, boxes)

@@ -22,6 +22,10 @@ layout(std430, binding = 1) writeonly buffer Transmittance { float transmittance
 
 uniform int u_first;  // first particle (light order) of this dispatch
 uniform int u_count;  // particles in this dispatch
+#ifdef OPACITY_EXPONENT
+// Octave i of the multiple-scattering model splats opacity 1 − (1 − s)^e, e = bⁱ (--model octaves).
+uniform float u_opacity_exponent;
+#endif
 
 ivec4 record(int k, int part) {
     int row_mask = (1 << RECORD_ROW_SHIFT) - 1;
@@ -115,6 +119,9 @@ float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
     float dst = imageLoad(u_atlas, t).r;
     if (f < 1.0 && t.x >= b.x && t.x < b.y) {
         float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
+#ifdef OPACITY_EXPONENT
+        s = 1.0 - pow(max(1.0 - s, 0.0), u_opacity_exponent);
+#endif
         dst = colour * s + (1.0 - s) * dst;
         imageStore(u_atlas, t, vec4(dst));
     }

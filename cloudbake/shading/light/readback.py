@@ -13,19 +13,21 @@ import moderngl
 import numpy as np
 
 from cloudbake.gl.context import check_error
-from cloudbake.gl.shaders import load_shader
+from cloudbake.gl.shaders import load_shader, shader_source
 from cloudbake.shading.gl_programs import cached
 from cloudbake.shading.light.upload import SortedParticles
 
 
-def light_splat_program(ctx: moderngl.Context) -> moderngl.Program:
-    """Instanced splats into the light buffer (light_splat.vert.glsl / .frag.glsl)."""
+def light_splat_program(ctx: moderngl.Context, exponent: bool = False) -> moderngl.Program:
+    """Instanced splats into the light buffer (light_splat.vert.glsl / .frag.glsl); `exponent`:
+    with the octaves' opacity exponent (uniform u_opacity_exponent)."""
+    defines = ("OPACITY_EXPONENT",) if exponent else ()
     return cached(
         ctx,
-        "light_splat",
+        "light_splat" + "".join(defines),
         lambda: ctx.program(
             vertex_shader=load_shader(__file__, "light_splat.vert.glsl"),
-            fragment_shader=load_shader(__file__, "light_splat.frag.glsl"),
+            fragment_shader=shader_source(__file__, "light_splat.frag.glsl", defines),
         ),
     )
 
@@ -52,7 +54,10 @@ class SplatDraws:
 
     def __init__(self, ctx: moderngl.Context, particles: SortedParticles) -> None:
         self.ctx, self.particles = ctx, particles
-        self.program = light_splat_program(ctx)
+        exponent = particles.opacity_exponent != 1.0
+        self.program = light_splat_program(ctx, exponent)
+        if exponent:
+            self.program["u_opacity_exponent"] = float(particles.opacity_exponent)
         self.splats = ctx.buffer(particles.splats.tobytes())
         self.colours = ctx.buffer(reserve=4 * len(particles))
         self.vao = ctx.vertex_array(self.program, [])

@@ -29,6 +29,8 @@ class SortedParticles:
     splats: np.ndarray  #: (n, 4) float32 splat x, y (texels), ρ (texels), opacity w_k·v0
     boxes: np.ndarray  #: (n, 4) int32 splat texel box i0, i1, j0, j1
     colour_factor: np.ndarray  #: (n,) float32 p(0)·scatter_k (the splat colour is this × I_k)
+    #: e: the splats' opacity is 1 − (1 − s)^e (octave i of --model octaves: e = bⁱ; 1: s)
+    opacity_exponent: float = 1.0
 
     def __len__(self) -> int:
         return int(self.order.shape[0])

@@ -1,0 +1,39 @@
+"""Fit `--model octaves` on the fitting third of tests/references (cloudbake/bench/octaves_fit.py).
+
+    PYTHONPATH=. python benchmarks/fit_octaves.py [--rounds 2]
+
+Reads only the fitting clouds' views (reference/suite.py: FITTING); prints the search, the
+error per K at the fitted constants, and the MODELS["octaves"] entry for shading/model.py.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from cloudbake.bench.octaves_fit import fit
+from cloudbake.bench.radiance import suite_groups
+from cloudbake.gl.context import shared_context
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=2)
+    args = parser.parse_args(argv)
+    ctx = shared_context()
+    groups = suite_groups(split="fitting")
+    print(f"fitting on {sum(len(g.views) for g in groups)} views of "
+          f"{sorted({g.cloud.name for g in groups})}")
+    constants, best = fit(ctx, groups, args.rounds)
+    for k, (error, a, ambient) in sorted(best["per_k"].items()):
+        print(f"  K = {k}: error {error:.4f} (a {a}, ambient {ambient:.4f})")
+    entry = {"phase": "henyey-greenstein", "g": constants["g"],
+             "albedo": constants["albedo"], "ambient": round(best["ambient"], 4),
+             "octaves": best["octaves"], "octave_contribution": best["octave_contribution"],
+             "octave_extinction": constants["octave_extinction"],
+             "octave_eccentricity": constants["octave_eccentricity"]}
+    print(f"fitting error {best['error']:.4f}")
+    print(f'MODELS["octaves"] = {entry}')
+
+
+if __name__ == "__main__":
+    main()
