@@ -74,8 +74,12 @@ def model_options(func):
                      help="Time code to read (default: the stage's default time)."),
         click.option("--method", type=click.Choice(["exact", "readback", "slices"]),
                      help="Light-pass method (default exact)."),
-        click.option("--model", "model_name", type=click.Choice(["harris", "calibrated"]),
-                     help="harris: the paper (default); calibrated: fitted to the path tracer."),
+        click.option("--model", "model_name",
+                     type=click.Choice(["harris", "calibrated", "octaves"]),
+                     help="harris: the paper (default); calibrated: fitted to the path tracer; "
+                          "octaves: multiple scattering by octaves, fitted to it."),
+        click.option("--octaves", type=click.IntRange(min=1), metavar="K",
+                     help="Octaves of --model octaves (default: the fitted K)."),
         click.option("--phase", type=click.Choice(["rayleigh", "isotropic", "henyey-greenstein"]),
                      help="Phase function of the eye pass (default rayleigh)."),
         click.option("--g", "hg_g", type=float, help="Henyey–Greenstein asymmetry g."),
@@ -125,6 +129,7 @@ def _overrides(kw: dict) -> dict:
             "g": kw.get("hg_g"),
             "attenuation": kw.get("attenuation"),
             "light_buffer": kw.get("light_buffer"),
+            "octaves": kw.get("octaves"),
         },
     }
 

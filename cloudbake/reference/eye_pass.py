@@ -15,7 +15,7 @@ from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
 from cloudbake.shading.light.buffer import splat_kernel
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.phase import phase
+from cloudbake.shading.octaves import octave_count, octave_phase
 from cloudbake.views.camera import view_basis
 
 
@@ -46,9 +46,14 @@ def eye_pass_oracle(
     rel = cloud.positions - centre
     # C_k = ambient·tint + Σ_l L_k,l · p(θ_l), cos θ_l = dot(l_dir, w).
     colour = params.ambient * cloud.tint
+    # --model octaves: K rows per light, light-major, octave i with its phase p_i.
+    octaves = octave_count(params)
     for index, light in enumerate(lights):
         l_dir = np.asarray(light.direction, dtype=np.float64)
-        colour = colour + lit[index] * phase(float(l_dir @ w / np.linalg.norm(l_dir)), params)
+        cos_theta = float(l_dir @ w / np.linalg.norm(l_dir))
+        for octave in range(octaves):
+            colour = colour + lit[index * octaves + octave] * octave_phase(cos_theta, params,
+                                                                            octave)
     peak = display_opacity(cloud, params)
     pixel = radius * ((np.arange(size) + 0.5) / size * 2.0 - 1.0)  # centres, world units
     for k in np.argsort(rel @ w, kind="stable"):  # farthest from the viewer first

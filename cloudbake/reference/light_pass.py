@@ -12,11 +12,17 @@ import numpy as np
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.light import buffer as geometry  # the only code it shares
 from cloudbake.shading.model import ModelParams
+from cloudbake.shading.octaves import octave_phase
 from cloudbake.shading.phase import phase_at_zero
 
 
-def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.ndarray:
-    """I_k for every particle, in the cloud's original order (float64)."""
+def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams,
+                      octave: int = 0) -> np.ndarray:
+    """I_k for every particle, in the cloud's original order (float64).
+
+    `octave` i > 0: the light pass of octave i of --model octaves: opacity 1 − (1 − s)^(bⁱ),
+    splat colour with that octave's p_i(0) (shading/octaves.py).
+    """
     n = len(cloud)
     if not params.attenuation or n == 0:
         return np.ones(n)
@@ -29,7 +35,9 @@ def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.nda
     x0, x1, y0, y1 = geometry.geometry_patches(geom, params)
     opacity = geometry.particle_opacity(cloud, params)
     rho, weight = geometry.splat_footprint(cloud.radii, geom.texel, opacity)
-    colour_factor = geometry.splat_colors_factor(cloud, params, phase_at_zero(params))
+    forward = phase_at_zero(params) if octave == 0 else float(octave_phase(1.0, params, octave))
+    exponent = params.octave_extinction ** octave
+    colour_factor = geometry.splat_colors_factor(cloud, params, forward)
     i0, i1, j0, j1 = geometry.splat_boxes(geom.x, geom.y, rho, size)
     centres = np.arange(size) + 0.5
     transmittance = np.empty(n)
@@ -45,6 +53,8 @@ def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams) -> np.nda
         dy = centres[j0[k]:j1[k]] - geom.y[k]
         f = np.sqrt(dy[:, None] ** 2 + dx[None, :] ** 2) / rho[k]
         s = weight[k] * params.splat_peak * geometry.splat_kernel(f)
+        if octave:
+            s = 1.0 - (1.0 - s) ** exponent  # the same puff with bⁱ times its optical depth
         window = buffer[j0[k]:j1[k], i0[k]:i1[k]]
         # dst = c·s + (1 − s)·dst: the paper's recurrence I_(k+1) = g_k + T_k·I_k.
         window[...] = colour * s + (1.0 - s) * window

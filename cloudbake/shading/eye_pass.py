@@ -69,6 +69,10 @@ class EyePass:
                                   opacity[:, None]], axis=1)
         # One row per light, K per light for --model octaves (`lit`: ShadeResult.eye_lit).
         n_lights = 0 if bare else len(lights) * octaves
+        if not bare and np.shape(lit)[0] != n_lights:
+            raise ValueError(f"the eye pass of {len(lights)} light(s) × {octaves} octave(s) "
+                             f"needs {n_lights} lit rows, got {np.shape(lit)[0]} "
+                             "(pass ShadeResult.eye_lit)")
         lit4 = np.zeros((max(n_lights, 1), self.n, 4), dtype="f4")
         lit4[:n_lights, :, :3] = np.asarray(lit[:n_lights]) * opacity[None, :, None]
         self._buffers = [ctx.buffer(packed.tobytes()), ctx.buffer(ambient.astype("f4").tobytes()),

@@ -53,6 +53,9 @@ class ModelParams:
     def __post_init__(self) -> None:
         if self.model == "octaves":
             check_octaves(self)
+        elif self.octaves != 1:
+            raise CloudbakeError(f"octaves = {self.octaves} is an option of the octaves model, "
+                                 f"not of {self.model!r}")
 
     @property
     def scatter(self) -> float:
