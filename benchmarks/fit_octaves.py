@@ -30,7 +30,8 @@ def main(argv: list[str] | None = None) -> None:
              "albedo": constants["albedo"], "ambient": round(best["ambient"], 4),
              "octaves": best["octaves"], "octave_contribution": best["octave_contribution"],
              "octave_extinction": constants["octave_extinction"],
-             "octave_eccentricity": constants["octave_eccentricity"]}
+             "octave_eccentricity": constants["octave_eccentricity"],
+             "octave_forward": constants["octave_forward"]}
     print(f"fitting error {best['error']:.4f}")
     print(f'MODELS["octaves"] = {entry}')
 

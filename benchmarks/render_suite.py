@@ -16,31 +16,19 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
-from cloudbake.reference.density import resolution_for
-from cloudbake.reference.pathtrace import path_traced_image
-from cloudbake.reference.suite import suite_cloud, suite_views, sun_light
-from cloudbake.reference.suite_render import MAX_DEPTH, PHASE, G, read_suite, render_suite
-from cloudbake.shading.model import ModelParams
+from cloudbake.bench.radiance import EVAL_DOWNSAMPLE
+from cloudbake.reference.suite import suite_views
+from cloudbake.reference.suite_render import noise_of, render_again, render_suite
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "tests" / "references"
 
 
 def noise(out: Path, label: str) -> dict:
     """Render `label` again with another seed: the relative RMS of one render's noise."""
-    index, images = read_suite(out)
-    first = next(s for s in images if s.view.label == label)
-    cloud = suite_cloud(first.view.cloud)
     started = time.perf_counter()
-    again = path_traced_image(cloud, [sun_light(first.view.sun)], ModelParams(),
-                              first.view.direction, first.view.up, index["size"],
-                              first.record["spp"],
-                              phase=PHASE, g=G, resolution=resolution_for(cloud),
-                              max_depth=MAX_DEPTH, seed=1000 + first.record["seed"])
-    a, b = first.image[..., :3].astype(np.float64), again[..., :3].astype(np.float64)
-    relative = float(np.sqrt(((a - b) ** 2).sum() / (0.5 * (a * a + b * b)).sum()) / np.sqrt(2))
-    return {"view": label, "rel_rms": round(relative, 4),
+    item, again = render_again(out, label)
+    return {"view": label, "rel_rms": round(noise_of(item.image, again), 4),
+            "rel_rms_eval": round(noise_of(item.image, again, EVAL_DOWNSAMPLE), 4),
             "seconds": round(time.perf_counter() - started, 1)}
 
 

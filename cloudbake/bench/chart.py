@@ -49,10 +49,10 @@ PANELS = (
     Panel("impostor alpha vs the numpy transmittance oracle", ("bake",),
           "seconds", "alpha_mean_abs", "seconds to render the atlas frames",
           "mean |Δ alpha| at random views"),
-    Panel("radiance vs Mitsuba 3 path tracer (voxelised kernels)", ("light pass", "model"),
-          "radiance_seconds", "radiance_rel_rms_scaled",
-          "light pass seconds (reference cloud)",
-          "relative RMS per view, one exposure per setting"),
+    Panel("radiance vs Mitsuba 3 path tracer, held-out clouds (tests/references)", ("model",),
+          "radiance_seconds", "held_out_rel_rms",
+          "light pass seconds (mean per held-out cloud and sun)",
+          "relative RMS per view (√ mean e², 20 views)"),
 )
 
 

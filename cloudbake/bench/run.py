@@ -8,6 +8,12 @@ from pathlib import Path
 
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 
+HELD_OUT_NOTE = (
+    "radiance (held out): every model's eye pass vs Mitsuba 3 volpath (HG g = 0.85, albedo 0.9, "
+    "no sky) on the held-out clouds of tests/references (field member, wisp; 2 suns, 5 views "
+    "each, 48 px); relative RMS at 24 px, no exposure fitted; the octave constants were fitted "
+    "on the other clouds only")
+
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
     with path.open("w", newline="", encoding="utf-8") as handle:
@@ -40,6 +46,12 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
     from cloudbake.gl.context import renderer_info, shared_context
 
     result = accuracy_sweep(plan, cache_dir=references)
+    if plan.radiance:  # every model on the committed references' held-out third
+        from cloudbake.bench.radiance_report import chart_rows, judged_models, measure
+
+        _, summary = measure(shared_context(), judged_models())
+        result.rows.extend(chart_rows(summary, COLUMNS))
+        result.notes.append(HELD_OUT_NOTE)
     echo(format_accuracy_table(result))
     if folder:
         from cloudbake.bench.chart import MISSING_CHART, write_chart

@@ -22,6 +22,7 @@ COLUMNS = (
     "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
     "radiance_rel_rms_view_scaled", "exposure_scale",
     "pt_alpha_mean_abs", "pt_alpha_max_abs",
+    "held_out_rel_rms", "held_out_flip",
 )
 
 

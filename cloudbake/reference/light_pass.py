@@ -35,9 +35,13 @@ def light_pass_oracle(cloud: Cloud, light: Light, params: ModelParams,
     x0, x1, y0, y1 = geometry.geometry_patches(geom, params)
     opacity = geometry.particle_opacity(cloud, params)
     rho, weight = geometry.splat_footprint(cloud.radii, geom.texel, opacity)
-    forward = phase_at_zero(params) if octave == 0 else float(octave_phase(1.0, params, octave))
     exponent = params.octave_extinction ** octave
-    colour_factor = geometry.splat_colors_factor(cloud, params, forward)
+    if params.model == "octaves" and params.octave_forward is not None:
+        colour_factor = np.full(n, params.octave_forward)  # the octave model's fitted f
+    else:
+        forward = phase_at_zero(params) if octave == 0 else float(octave_phase(1.0, params,
+                                                                               octave))
+        colour_factor = geometry.splat_colors_factor(cloud, params, forward)
     i0, i1, j0, j1 = geometry.splat_boxes(geom.x, geom.y, rho, size)
     centres = np.arange(size) + 0.5
     transmittance = np.empty(n)

@@ -50,8 +50,16 @@ def cloud_digest(cloud: Cloud) -> str:
 def render_suite(out: Path, spp: int, command: str, *, size: int = SIZE,
                  clouds: tuple[str, ...] = FITTING + HELD_OUT,
                  log: Callable[[str], None] = print) -> dict:
-    """Render every view of `clouds` into `out`; returns (and writes) the index."""
+    """Render every view of `clouds` into `out`; returns (and writes) the index.
+
+    If `out` already holds the set at `spp`, each view is rendered once more with seed
+    1000·(passes) + its number and averaged in (the committed image is the mean of the passes,
+    its spp their sum); the view's entry records every seed and, from the first two passes,
+    its noise: the relative RMS of one pass's noise at the committed and evaluation sizes.
+    """
     out.mkdir(parents=True, exist_ok=True)
+    if (out / INDEX).exists():
+        return add_pass(out, command, log)
     params = ModelParams()
     index = {"command": command, "size": size, "spp": spp, "phase": PHASE, "g": G,
              "albedo": params.albedo, "max_depth": MAX_DEPTH, "params": params.to_dict(),
@@ -78,6 +86,7 @@ def render_suite(out: Path, spp: int, command: str, *, size: int = SIZE,
                 "split": view.split, "direction": view.direction.tolist(),
                 "up": view.up.tolist(), "light_direction": light.direction.tolist(),
                 "light_color": light.color.tolist(), "spp": view_spp, "seed": number,
+                "seeds": [number],
                 "seconds": round(seconds, 2)})
             log(f"{view.label:<32} {seconds:6.1f} s  mean radiance {image[..., :3].mean():.5f}")
             _write_index(out, index)
@@ -110,3 +119,65 @@ def read_suite(folder: Path) -> tuple[dict, list[SuiteImage]]:
                          np.asarray(record["direction"]), np.asarray(record["up"]))
         images.append(SuiteImage(view, read_rgba(folder / record["file"]), record))
     return index, images
+
+
+def noise_of(a: np.ndarray, b: np.ndarray, factor: int = 1) -> float:
+    """Relative RMS of the noise of one of two independent renders of a view (RGB),
+    ‖A − B‖ / (√2·‖(A, B)‖), after a factor× box filter of both."""
+    from cloudbake.atlas.images import downsample
+
+    a, b = (np.asarray(x, np.float64)[..., :3] for x in (a, b))
+    if factor > 1:
+        a, b = downsample(a, factor), downsample(b, factor)
+    return float(np.sqrt(((a - b) ** 2).sum() / (0.5 * (a * a + b * b)).sum() / 2.0))
+
+
+def render_again(folder: Path, label: str, seed_offset: int = 1000) -> tuple[SuiteImage,
+                                                                              np.ndarray]:
+    """(the committed view `label`, the same view rendered with another seed)."""
+    index, images = read_suite(folder)
+    item = next(s for s in images if s.view.label == label)
+    cloud = suite_cloud(item.view.cloud)
+    again = path_traced_image(cloud, [sun_light(item.view.sun)], ModelParams(),
+                              item.view.direction, item.view.up, index["size"],
+                              item.record["spp"], phase=PHASE, g=G,
+                              resolution=resolution_for(cloud), max_depth=MAX_DEPTH,
+                              seed=seed_offset + item.record["seed"])
+    return item, again
+
+
+def add_pass(out: Path, command: str, log: Callable[[str], None] = print) -> dict:
+    """Render every view of the set in `out` once more with new seeds and average it in."""
+    from cloudbake.bench.radiance import EVAL_DOWNSAMPLE
+
+    index, images = read_suite(out)
+    started = time.perf_counter()
+    for item in images:
+        record = item.record
+        passes = len(record["seeds"])
+        t0 = time.perf_counter()
+        seed = 1000 * passes + record["seed"]
+        again = _render_view(item, record["spp"] // passes, seed, index)
+        first = item.image.astype(np.float64)
+        if passes == 1:
+            record["noise_rel_rms"] = round(noise_of(first, again), 4)
+            record["noise_rel_rms_eval"] = round(noise_of(first, again, EVAL_DOWNSAMPLE), 4)
+        mean = (first * passes + again) / (passes + 1)
+        write_rgba(out / record["file"], mean.astype(np.float32), half=True)
+        record["seeds"].append(seed)
+        record["spp"] = record["spp"] // passes * (passes + 1)
+        record["seconds"] = round(record["seconds"] + time.perf_counter() - t0, 2)
+        log(f"{item.view.label:<32} pass {passes + 1}: noise {record.get('noise_rel_rms')}")
+        _write_index(out, index)
+    index["commands"] = [*index.get("commands", [index["command"]]), command]
+    index["seconds"] = round(index["seconds"] + time.perf_counter() - started, 1)
+    _write_index(out, index)
+    return index
+
+
+def _render_view(item: SuiteImage, spp: int, seed: int, index: dict) -> np.ndarray:
+    cloud = suite_cloud(item.view.cloud)
+    return path_traced_image(cloud, [sun_light(item.view.sun)], ModelParams(),
+                             item.view.direction, item.view.up, index["size"], spp,
+                             phase=PHASE, g=G, resolution=index["clouds"][item.view.cloud][
+                                 "resolution"], max_depth=MAX_DEPTH, seed=seed)

@@ -30,7 +30,8 @@ MODELS: dict[str, dict] = {
 }
 #: The octave model's fields: in a model's record (to_dict) only where the model is "octaves",
 #: so every other model's manifests and reference keys stay as they were.
-OCTAVE_FIELDS = ("octaves", "octave_contribution", "octave_extinction", "octave_eccentricity")
+OCTAVE_FIELDS = ("octaves", "octave_contribution", "octave_extinction", "octave_eccentricity",
+                 "octave_forward")
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,9 @@ class ModelParams:
     octave_contribution: float = 0.5  #: a: octave i contributes aⁱ
     octave_extinction: float = 0.5  #: b: octave i's extinction is scaled by bⁱ
     octave_eccentricity: float = 0.5  #: c: octave i's phase asymmetry is scaled by cⁱ
+    #: f: the light pass's splat colour factor (forward in-scatter) for every octave, in place
+    #: of Harris's min(p_i(0)·scatter, 1); None keeps Harris's
+    octave_forward: float | None = None
 
     def __post_init__(self) -> None:
         if self.model == "octaves":
@@ -88,3 +92,6 @@ def check_octaves(params: ModelParams) -> None:
                              " the octaves would add energy (a ≤ b)")
     if not 0.0 <= c <= 1.0:
         raise CloudbakeError(f"octave eccentricity c = {c} must lie in [0, 1]")
+    forward = params.octave_forward
+    if forward is not None and not 0.0 <= forward <= 1.0:
+        raise CloudbakeError(f"octave forward factor f = {forward} must lie in [0, 1]")

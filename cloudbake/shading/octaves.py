@@ -55,13 +55,20 @@ def octave_exponent(params: ModelParams, octave: int) -> float:
     return float(params.octave_extinction ** octave) if octave else 1.0
 
 
+def octave_colour_factor(cloud: Cloud, params: ModelParams, octave: int) -> np.ndarray:
+    """(n,) octave i's light-pass splat colour factor (the splat colour is this × I_k):
+    the fitted forward factor f where the model has one, else min(p_i(0)·scatter_k, 1)."""
+    if params.model == "octaves" and params.octave_forward is not None:
+        return np.full(len(cloud), float(params.octave_forward))
+    return splat_colors_factor(cloud, params, float(octave_phase(1.0, params, octave)))
+
+
 def octave_particles(particles: SortedParticles, cloud: Cloud, params: ModelParams,
                      octave: int) -> SortedParticles:
-    """`particles` as octave i's light pass splats them: opacity exponent bⁱ, colour p_i(0)."""
-    if octave == 0:
+    """`particles` as octave i's light pass splats them: opacity exponent bⁱ, its colour."""
+    if octave == 0 and (params.model != "octaves" or params.octave_forward is None):
         return particles
-    forward = float(octave_phase(1.0, params, octave))
-    colour = splat_colors_factor(cloud, params, forward)[particles.order].astype(np.float32)
+    colour = octave_colour_factor(cloud, params, octave)[particles.order].astype(np.float32)
     return dataclasses.replace(particles, colour_factor=colour,
                                opacity_exponent=octave_exponent(params, octave))
 
