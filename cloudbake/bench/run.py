@@ -46,13 +46,15 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
     from cloudbake.gl.context import renderer_info, shared_context
 
     result = accuracy_sweep(plan, cache_dir=references)
-    if plan.radiance:  # every model on the committed references' held-out third
-        from cloudbake.bench.radiance_report import chart_rows, judged_models, measure
+    echo(format_accuracy_table(result))
+    if plan.held_out:  # every model on the committed references' held-out third
+        from cloudbake.bench.radiance_report import chart_rows, judged_models, markdown_table
+        from cloudbake.bench.radiance_report import measure as measure_models
 
-        _, summary = measure(shared_context(), judged_models())
+        _, summary = measure_models(shared_context(), judged_models())
+        echo(markdown_table(summary))
         result.rows.extend(chart_rows(summary, COLUMNS))
         result.notes.append(HELD_OUT_NOTE)
-    echo(format_accuracy_table(result))
     if folder:
         from cloudbake.bench.chart import MISSING_CHART, write_chart
 

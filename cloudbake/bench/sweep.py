@@ -68,6 +68,8 @@ class SweepPlan:
     oracle_light_buffer: int = 1024
     repeats: int = 3  #: each time is the best of this many runs
     radiance: bool = True
+    #: Every model on the committed references' held-out third (bench/radiance_report.py).
+    held_out: bool = False
     #: Model options judged by the path tracer too, at light_base(plan).
     models: tuple[tuple[str, ModelParams], ...] = (
         ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
@@ -102,6 +104,7 @@ FULL = SweepPlan(
         ("calibrated", ModelParams.named("calibrated")),
     ),
     repeats=5,  # best of 5: steadier on a shared machine
+    held_out=True,
 )
 QUICK = SweepPlan(
     "quick",
