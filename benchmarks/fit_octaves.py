@@ -3,7 +3,8 @@
     PYTHONPATH=. python benchmarks/fit_octaves.py [--rounds 2]
 
 Reads only the fitting clouds' views (reference/suite.py: FITTING); prints the search, the
-error per K at the fitted constants, and the MODELS["octaves"] entry for shading/model.py.
+error per K at the fitted constants, and the MODELS["octaves"] entry for shading/model.py
+(K: the fewest octaves within K_SLACK of the best fitting error).
 """
 
 from __future__ import annotations
@@ -13,6 +14,9 @@ import argparse
 from cloudbake.bench.octaves_fit import fit
 from cloudbake.bench.radiance import suite_groups
 from cloudbake.gl.context import shared_context
+
+#: Fitting error the default K may give up against the best K: an octave is a light pass.
+K_SLACK = 0.005
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -26,13 +30,17 @@ def main(argv: list[str] | None = None) -> None:
     constants, best = fit(ctx, groups, args.rounds)
     for k, (error, a, ambient) in sorted(best["per_k"].items()):
         print(f"  K = {k}: error {error:.4f} (a {a}, ambient {ambient:.4f})")
+    # The default K: the fewest octaves within K_SLACK of the best fit (each costs a light pass).
+    k = min(k for k, (error, _, _) in best["per_k"].items() if error <= best["error"] + K_SLACK)
+    error, a, ambient = best["per_k"][k]
+    print(f"default K = {k} (the fewest within {K_SLACK} of the best {best['error']:.4f})")
     entry = {"phase": "henyey-greenstein", "g": constants["g"],
-             "albedo": constants["albedo"], "ambient": round(best["ambient"], 4),
-             "octaves": best["octaves"], "octave_contribution": best["octave_contribution"],
+             "albedo": constants["albedo"], "ambient": round(ambient, 4),
+             "octaves": k, "octave_contribution": a,
              "octave_extinction": constants["octave_extinction"],
              "octave_eccentricity": constants["octave_eccentricity"],
              "octave_forward": constants["octave_forward"]}
-    print(f"fitting error {best['error']:.4f}")
+    print(f"fitting error {error:.4f}")
     print(f'MODELS["octaves"] = {entry}')
 
 
