@@ -51,7 +51,7 @@ def harris_image(ctx, cloud: Cloud, lights: list[Light], params: ModelParams,
     shaded = shade(ctx, cloud, lights, params)
     target = FloatTarget(ctx, big)
     target.clear()
-    eye = EyePass(ctx, cloud, lights, shaded.lit, params)
+    eye = EyePass(ctx, cloud, lights, shaded.eye_lit, params)
     try:
         eye.render(target, (0, 0, big, big), direction, frame_up(direction))
         image = target.read()
