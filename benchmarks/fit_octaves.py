@@ -1,6 +1,6 @@
 """Fit `--model octaves` on the fitting third of tests/references (cloudbake/bench/octaves_fit.py).
 
-    PYTHONPATH=. python benchmarks/fit_octaves.py [--rounds 2]
+    PYTHONPATH=. python benchmarks/fit_octaves.py [--rounds 3]
 
 Reads only the fitting clouds' views (reference/suite.py: FITTING); prints the search, the
 error per K at the fitted constants, and the MODELS["octaves"] entry for shading/model.py
@@ -21,7 +21,7 @@ K_SLACK = 0.005
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args(argv)
     ctx = shared_context()
     groups = suite_groups(split="fitting")

@@ -10,7 +10,7 @@ light pass). The basis U, O_0 … O_3 is rendered once per light-pass setting; K
 the ambient are then chosen in numpy: for each (K, a) the ambient ≥ 0 minimising
 Σ_v ‖C_v − R_v‖² / ‖R_v‖² (every view weighs alike) is one weighted least-squares step. The
 light-pass constants (albedo, g, b, c and the light pass's forward factor f) are searched by
-coordinate descent over the grids below, two rounds.
+coordinate descent over the grids below (benchmarks/fit_octaves.py: three rounds).
 """
 
 from __future__ import annotations
@@ -28,11 +28,11 @@ from cloudbake.shading.model import ModelParams
 
 K_MAX = 4
 GRIDS = {
-    "albedo": tuple(np.round(np.geomspace(0.02, 0.6, 8), 4)),
-    "g": (0.5, 0.6, 0.7, 0.8, 0.85, 0.9),
-    "octave_extinction": (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
+    "albedo": tuple(np.round(np.geomspace(0.02, 0.6, 15), 4)),
+    "g": (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.93, 0.96),
+    "octave_extinction": (0.1, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8),
     "octave_eccentricity": (0.1, 0.25, 0.4, 0.55, 0.7, 0.85),
-    "octave_forward": (0.0, 0.2, 0.4, 0.6, 0.75, 0.9),
+    "octave_forward": (0.0, 0.2, 0.4, 0.6, 0.7, 0.75, 0.8, 0.9),
 }
 START = {"albedo": 0.09, "g": 0.8, "octave_extinction": 0.5, "octave_eccentricity": 0.5,
          "octave_forward": 0.5}

@@ -132,6 +132,8 @@ def model_rows(ctx, groups: list[Group], name: str, params: ModelParams,
                flip: bool = True) -> list[dict]:
     """One row per view: model, view, split, rel_rms, flip (None unless `flip`), seconds."""
     rows = []
+    if groups:  # untimed: the first light pass of a model compiles its shaders
+        shade(ctx, with_albedo(groups[0].cloud, params.albedo), [groups[0].light], params)
     for group in groups:
         images, seconds = model_images(ctx, group, params)
         for item, image in zip(group.views, images, strict=True):

@@ -22,11 +22,12 @@ PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 MODELS: dict[str, dict] = {
     "harris": {},
     "calibrated": {"phase": "henyey-greenstein", "g": 0.8, "albedo": 0.09, "ambient": 0.007},
-    # Fitted by benchmarks/fit_octaves.py on the fitting clouds of tests/references (README,
-    # "Multiple scattering by octaves"); shading/octaves.py.
-    "octaves": {"phase": "henyey-greenstein", "g": 0.85, "octaves": 3,
-                "octave_contribution": 0.5, "octave_extinction": 0.5,
-                "octave_eccentricity": 0.5},
+    # Fitted by benchmarks/fit_octaves.py on the fitting clouds of tests/references only (README,
+    # "Multiple scattering by octaves"; shading/octaves.py): fitting error 0.327, K = 2 the
+    # fewest octaves within 0.005 of the best (K = 3: 0.330, K = 4: 0.333).
+    "octaves": {"phase": "henyey-greenstein", "g": 0.85, "albedo": 0.1095, "ambient": 0.0,
+                "octaves": 2, "octave_contribution": 0.25, "octave_extinction": 0.25,
+                "octave_eccentricity": 0.55, "octave_forward": 0.8},
 }
 #: The octave model's fields: in a model's record (to_dict) only where the model is "octaves",
 #: so every other model's manifests and reference keys stay as they were.
