@@ -24,7 +24,9 @@ from cloudbake.views.camera import frame_up
 
 SUN = default_sun()
 RIM = Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))
-OCTAVES = dict(octave_contribution=0.45, octave_extinction=0.55, octave_eccentricity=0.4)
+# Harris's forward factor (octave_forward None) unless a test sets f.
+OCTAVES = dict(octave_contribution=0.45, octave_extinction=0.55, octave_eccentricity=0.4,
+               octave_forward=None)
 
 
 def octaves(k: int, **more) -> ModelParams:
@@ -62,11 +64,28 @@ def test_each_octave_is_an_exact_light_pass_of_its_thinned_splats(ctx, octave, m
             > light_pass_oracle(cloud, SUN, isotropic).mean())
 
 
+@pytest.mark.parametrize("forward", [0.0, 0.8])
+def test_the_forward_factor_sets_every_octaves_splat_colour(ctx, forward):
+    cloud = cumulus_cloud(150, seed=4, size=40.0)
+    params = octaves(3, phase="henyey-greenstein", g=0.85, octave_forward=forward)
+    for octave in range(3):
+        expected = light_pass_oracle(cloud, SUN, params, octave=octave)
+        got = light_pass(ctx, cloud, SUN, params, octave=octave).transmittance
+        np.testing.assert_allclose(got, expected, rtol=TOL.light_pass_rtol, atol=0)
+        assert expected.min() < 0.99  # f < 1: the light pass casts shadows (capped p(0): none)
+    # f = 0 is pure extinction: darker than keeping 80 % of what each splat takes.
+    if forward == 0.0:
+        brighter = octaves(3, phase="henyey-greenstein", g=0.85, octave_forward=0.8)
+        assert (light_pass_oracle(cloud, SUN, params).mean()
+                < light_pass_oracle(cloud, SUN, brighter).mean())
+
+
 def test_one_octave_is_the_single_scattering_model(ctx):
     """K = 1 renders exactly what the Harris–Lastra model does with the same parameters."""
     cloud = cumulus_cloud(200, seed=5, size=50.0)
-    single = ModelParams(phase="henyey-greenstein", g=0.7, albedo=0.3, light_buffer=64)
-    one = octaves(1, phase="henyey-greenstein", g=0.7, albedo=0.3)
+    single = ModelParams(phase="henyey-greenstein", g=0.7, albedo=0.3, ambient=0.2,
+                         light_buffer=64)
+    one = octaves(1, phase="henyey-greenstein", g=0.7, albedo=0.3, ambient=0.2)
     for direction in ([0.3, 0.2, 0.9], [0.0, -1.0, 0.1]):
         a, shaded_a = render(ctx, cloud, [SUN, RIM], single, direction)
         b, shaded_b = render(ctx, cloud, [SUN, RIM], one, direction)
