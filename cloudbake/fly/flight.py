@@ -85,7 +85,7 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
     scene = read_stage(input_path)
     ctx = shared_context()
     faces = read_faces(options.skybox) if options.skybox else procedural_faces()
-    lits = [shade(ctx, cloud, scene.lights, options.model).lit for cloud in scene.clouds]
+    lits = [shade(ctx, cloud, scene.lights, options.model).eye_lit for cloud in scene.clouds]
     with staged_directory(out, overwrite=overwrite) as staging:
         atlas = _atlas(ctx, input_path, scene, options, staging)
         renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model,
