@@ -16,7 +16,7 @@ import pytest
 from cloudbake.bench.radiance import SUITE, relative_rms, suite_groups
 from cloudbake.bench.radiance_report import judged_models, measure, stated_figures
 from cloudbake.reference.suite import FITTING, HELD_OUT, SUNS, VIEWS
-from cloudbake.reference.suite_render import read_suite
+from cloudbake.reference.suite_render import noise_of, read_suite
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: What a re-measurement may exceed the README's figure by: the table's rounding (0.0005) plus
@@ -67,6 +67,17 @@ def test_the_error_measure_sees_a_wrong_radiance_scale():
     reference = images[0].image.astype(np.float64)
     assert relative_rms(reference, reference) == 0.0
     assert relative_rms(1.5 * reference, reference) == pytest.approx(0.5)
+
+
+def test_the_noise_estimate_of_two_renders():
+    """Two renders R + n₁, R + n₂ with independent noise of RMS σ: one render's noise is
+    σ·√N / ‖R‖ (N values); a 2× box filter of white noise halves it."""
+    rng = np.random.default_rng(3)
+    truth = np.full((48, 48, 3), 2.0)
+    a, b = (truth + rng.normal(0.0, 0.2, truth.shape) for _ in range(2))
+    assert noise_of(a, b) == pytest.approx(0.1, rel=0.03)
+    assert noise_of(a, b, 2) == pytest.approx(0.05, rel=0.06)
+    assert noise_of(truth, truth) == 0.0
 
 
 @pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,

@@ -52,7 +52,8 @@ def render_suite(out: Path, spp: int, command: str, *, size: int = SIZE,
                  log: Callable[[str], None] = print) -> dict:
     """Render every view of `clouds` into `out`; returns (and writes) the index.
 
-    If `out` already holds the set at `spp`, each view is rendered once more with seed
+    If `out` already holds a set (its index.json), each view is rendered once more, at its
+    first pass's spp (`spp` is then not used), with seed
     1000·(passes) + its number and averaged in (the committed image is the mean of the passes,
     its spp their sum); the view's entry records every seed and, from the first two passes,
     its noise: the relative RMS of one pass's noise at the committed and evaluation sizes.
