@@ -15,7 +15,7 @@ from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.reference.light_pass import light_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.eye_pass import EyePass
-from cloudbake.shading.light.dispatch import light_pass
+from cloudbake.shading.light.dispatch import SHARED_FROM, light_pass, octave_light_passes
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.octaves import octave_phase
 from cloudbake.shading.shade import shade
@@ -189,3 +189,19 @@ def test_the_stability_cases_stay_finite(ctx, case):
     assert np.isfinite(image).all() and np.isfinite(shaded.eye_lit).all()
     assert 0.0 <= image[..., 3].min() and image[..., 3].max() <= 1.0 + 1e-6
     assert shaded.transmittance.max() <= 1.0 + 1e-6
+
+
+@pytest.mark.parametrize("k", [4, 5, 7])
+def test_octaves_sharing_a_light_buffer_equal_their_own_passes(ctx, k):
+    """Four octaves per 4-channel pass (K ≥ SHARED_FROM, f set): bit for bit their own passes."""
+    cloud = cumulus_cloud(300, seed=9, size=60.0)
+    params = octaves(k, phase="henyey-greenstein", g=0.85, octave_forward=0.6)
+    assert k >= SHARED_FROM
+    shared, round_trips = octave_light_passes(ctx, cloud, SUN, params)
+    assert round_trips == -(-k // 4)  # one pass per four octaves
+    for octave in range(k):
+        own = light_pass(ctx, cloud, SUN, params, octave=octave).transmittance
+        assert np.array_equal(shared[octave], own)
+    np.testing.assert_allclose(shared[3], light_pass_oracle(cloud, SUN, params, octave=3),
+                               rtol=TOL.light_pass_rtol, atol=0)
+    assert shared[0].min() < shared[k - 1].min()  # thinner octaves reach deeper

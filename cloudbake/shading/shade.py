@@ -10,7 +10,7 @@ import numpy as np
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
-from cloudbake.shading.light.dispatch import light_pass
+from cloudbake.shading.light.dispatch import light_pass, octave_light_passes
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.octaves import octave_count, octave_weight
 
@@ -55,14 +55,11 @@ def _shade_octaves(ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
     lobes, first, round_trips, seconds = [], [], [], []
     for light in lights:
         started = time.perf_counter()
-        trips = 0
+        values, trips = octave_light_passes(ctx, cloud, light, params, method)
         for octave in range(k):
-            result = light_pass(ctx, cloud, light, params, method, octave=octave)
-            lit = lit_colors(cloud, [light], result.transmittance[None], params)[0]
+            lit = lit_colors(cloud, [light], values[octave][None], params)[0]
             lobes.append(octave_weight(params, octave) * lit)
-            trips += int(result.round_trips)
-            if octave == 0:
-                first.append(result.transmittance)
+        first.append(values[0])
         seconds.append(time.perf_counter() - started)
         round_trips.append(trips)
     n = len(cloud)

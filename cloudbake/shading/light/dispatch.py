@@ -22,9 +22,13 @@ from cloudbake.shading.light.readback import readback_light_pass
 from cloudbake.shading.light.slices import sliced_light_pass
 from cloudbake.shading.light.upload import sorted_particles, unsort
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.octaves import octave_particles
+from cloudbake.shading.octaves import octave_count, octave_exponent, octave_particles
 
 METHODS = ("exact", "readback", "slices")
+#: From this many octaves on, the octaves share one 4-channel light pass: on llvmpipe that pass
+#: costs ~3.3× a one-channel pass (2000 and 10 000 particles, under load), so 2 and 3 octaves
+#: are as cheap or cheaper as passes of their own (README, "Multiple scattering by octaves").
+SHARED_FROM = 4
 
 
 @dataclass(frozen=True)
@@ -67,3 +71,30 @@ def light_pass(
     else:
         values, round_trips, levels = sliced_light_pass(ctx, particles, slices)
     return LightPassResult(unsort(values, particles.order), round_trips, method, levels)
+
+
+def octave_light_passes(ctx: moderngl.Context, cloud: Cloud, light: Light, params: ModelParams,
+                        method: str = "exact") -> tuple[np.ndarray, int]:
+    """((K, n) I_k of every octave of --model octaves, round trips) under `light`.
+
+    Where every octave splats the same colour (the model's forward factor f is set), the
+    method is exact and K ≥ SHARED_FROM, up to four octaves share one light buffer, one per
+    channel, in one pass: each channel's I_k equal that octave's own light pass, bit for bit
+    (light_exact.comp.glsl, CHANNELS4).
+    """
+    k = octave_count(params)
+    n = len(cloud)
+    shared = method == "exact" and params.octave_forward is not None and k >= SHARED_FROM
+    if not shared or not params.attenuation or n == 0 or _all_one_point(cloud):
+        results = [light_pass(ctx, cloud, light, params, method, octave=i) for i in range(k)]
+        return (np.stack([r.transmittance for r in results]),
+                sum(int(r.round_trips) for r in results))
+    particles = octave_particles(sorted_particles(cloud, light, params), cloud, params, 0)
+    out, trips = np.empty((k, n)), 0
+    for first in range(0, k, 4):
+        chunk = tuple(octave_exponent(params, i) for i in range(first, min(first + 4, k)))
+        values, round_trips, _ = exact_light_pass(ctx, particles, exponents=chunk)
+        for c in range(len(chunk)):
+            out[first + c] = unsort(values[:, c], particles.order)
+        trips += round_trips
+    return out, trips

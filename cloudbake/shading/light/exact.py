@@ -79,8 +79,9 @@ def dispatch_bounds(
 def exact_shader_source(padded: int, extra_defines: tuple[str, ...] = ()) -> str:
     """The compute shader's text for a light buffer padded to `padded` texels."""
     # Sums added in a fixed order, unrolled (no loop to count against LOOP_BUDGET).
-    partials = " + ".join(f"imageLoad(u_partial, ivec2({i}, 0)).r" for i in range(GROUP_SIZE))
-    run = " + ".join(f"imageLoad(u_atlas, (at) + {i} * (dir)).r" for i in range(BLOCK))
+    # CH(v): v.r, or all of v with CHANNELS4 (light_exact.comp.glsl).
+    partials = " + ".join(f"CH(imageLoad(u_partial, ivec2({i}, 0)))" for i in range(GROUP_SIZE))
+    run = " + ".join(f"CH(imageLoad(u_atlas, (at) + {i} * (dir)))" for i in range(BLOCK))
     texel = "splat_texel((at) + ivec2({}, 0), b, sp, colour)"
     splat_run = " + ".join(texel.format(i) for i in range(BLOCK))
     defines = {
@@ -106,30 +107,42 @@ def exact_light_pass(
     *,
     budget: int = LOOP_BUDGET,
     extra_defines: tuple[str, ...] = (),
+    exponents: tuple[float, ...] | None = None,
 ) -> tuple[np.ndarray, int, int]:
     """(I_k in light order, round trips = 1, sequential steps = n).
 
     `budget`: loop steps allowed per dispatch (smaller only to test the dispatch cuts).
     `extra_defines`: compile with these too (cloudbake/bench/light_pass.py leaves stages out).
+    `exponents`: up to 4 opacity exponents, one light pass per channel of one buffer (the
+    octaves of --model octaves); I_k is then (n, len(exponents)).
     """
     n = len(particles)
+    channels = 1 if exponents is None else 4
+    if exponents is not None and not 1 <= len(exponents) <= 4:
+        raise ValueError(f"1 to 4 channels' exponents, got {len(exponents)}")
     if n == 0:
-        return np.zeros(0), 0, 0
-    exponent = particles.opacity_exponent != 1.0
+        return np.zeros((0,) if exponents is None else (0, len(exponents))), 0, 0
+    exponent = particles.opacity_exponent != 1.0 and exponents is None
     if exponent:
         extra_defines = (*extra_defines, "OPACITY_EXPONENT")
+    if exponents is not None:
+        extra_defines = (*extra_defines, "CHANNELS4")
     program = exact_program(ctx, padded_size(particles.size), extra_defines)
     if exponent:
         program["u_opacity_exponent"] = float(particles.opacity_exponent)
+    if exponents is not None:
+        program["u_exponents"] = tuple(float(e) for e in (*exponents, 1.0, 1.0, 1.0)[:4])
     atlas = initial_atlas(particles.size)
+    if channels > 1:
+        atlas = np.ascontiguousarray(np.repeat(atlas[..., None], channels, axis=-1))
     boxes = tight_boxes(particles)
     records = particle_records(particles, boxes)
     images = [
-        ctx.texture(atlas.shape[::-1], 1, atlas, dtype="f4"),
-        ctx.texture((GROUP_SIZE, 1), 1, dtype="f4"),
+        ctx.texture(atlas.shape[:2][::-1], channels, atlas, dtype="f4"),
+        ctx.texture((GROUP_SIZE, 1), channels, dtype="f4"),
         ctx.texture((records.shape[1], records.shape[0]), 4, records, dtype="i4"),
     ]
-    transmittance = ctx.buffer(reserve=4 * n)
+    transmittance = ctx.buffer(reserve=4 * channels * n)
     try:
         for unit, image in enumerate(images):
             image.bind_to_image(unit, read=True, write=unit < len(images) - 1)
@@ -142,6 +155,8 @@ def exact_light_pass(
             ctx.memory_barrier(moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
         ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
         values = np.frombuffer(transmittance.read(), dtype="f4").astype(np.float64)
+        if exponents is not None:
+            values = values.reshape(n, channels)[:, :len(exponents)]
         check_error(ctx, "the exact light pass")
     finally:
         for obj in (*images, transmittance):

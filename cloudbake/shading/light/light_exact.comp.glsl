@@ -11,20 +11,34 @@ layout(local_size_x = GROUP_SIZE) in;
 
 // T, R, C and S in one image (light/blocks.py): an image, not an SSBO, as llvmpipe loads images
 // several times faster.
-layout(r32f, binding = 0) coherent uniform image2D u_atlas;
+// CHANNELS4 (--model octaves): up to four grey light passes at once, one per channel, each with
+// its own opacity exponent (u_exponents); otherwise one channel.
+#ifdef CHANNELS4
+#define VAL vec4
+#define FMT rgba32f
+#define CH(v) (v)
+#else
+#define VAL float
+#define FMT r32f
+#define CH(v) (v).r
+#endif
+layout(FMT, binding = 0) coherent uniform image2D u_atlas;
 // Per-invocation partial sums: a tiny image, because llvmpipe loads shared memory slowly.
-layout(r32f, binding = 1) coherent uniform image2D u_partial;
+layout(FMT, binding = 1) coherent uniform image2D u_partial;
 // Per particle, 3 texels (light_blocks.particle_records): patch x0 x1 y0 y1; box i0 | i1 << 16,
 // j0 | j1 << 16 and colour; splat x y 1/ρ opacity.
 layout(rgba32i, binding = 2) readonly uniform iimage2D u_records;
 
-layout(std430, binding = 1) writeonly buffer Transmittance { float transmittance[]; };
+layout(std430, binding = 1) writeonly buffer Transmittance { VAL transmittance[]; };
 
 uniform int u_first;  // first particle (light order) of this dispatch
 uniform int u_count;  // particles in this dispatch
 #ifdef OPACITY_EXPONENT
 // Octave i of the multiple-scattering model splats opacity 1 − (1 − s)^e, e = bⁱ (--model octaves).
 uniform float u_opacity_exponent;
+#endif
+#ifdef CHANNELS4
+uniform vec4 u_exponents;  // e per channel; 1 leaves s as it is
 #endif
 
 ivec4 record(int k, int part) {
@@ -85,23 +99,23 @@ int edge(int e, int lo, ivec4 s) {
 // Along x a patch is its whole block columns then its edge columns; across the whole block rows
 // those are blocks S and column runs C, across the edge rows row runs R and texels T: one loop
 // over each band, the column picking the kind.
-float patch_sum(int lane, ivec4 p) {
+VAL patch_sum(int lane, ivec4 p) {
     ivec4 sx = split(p.x, p.y);
     ivec4 sy = split(p.z, p.w);
     int width = sx.w + (p.y - p.x) - (sx.y - sx.x);  // whole block columns + edge columns
     int edge_h = (p.w - p.z) - (sy.y - sy.x);
-    float acc = 0.0;
+    VAL acc = VAL(0.0);
     Walk w = start(lane, width);
     for (int idx = lane; idx < width * sy.w; idx += GROUP_SIZE) {
         ivec2 c = step(w);
         int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
-        acc += imageLoad(u_atlas, ivec2(x, PADDED + sy.z + c.y)).r;
+        acc += CH(imageLoad(u_atlas, ivec2(x, PADDED + sy.z + c.y)));
     }
     w = start(lane, width);
     for (int idx = lane; idx < width * edge_h; idx += GROUP_SIZE) {
         ivec2 c = step(w);
         int x = c.x < sx.w ? PADDED + sx.z + c.x : edge(c.x - sx.w, p.x, sx);
-        acc += imageLoad(u_atlas, ivec2(x, edge(c.y, p.z, sy))).r;
+        acc += CH(imageLoad(u_atlas, ivec2(x, edge(c.y, p.z, sy))));
     }
     return acc;
 }
@@ -114,11 +128,18 @@ ivec2 touched(int lo, int hi) {
 
 // The splat at texel t, dst = c·s + (1 − s)·dst where t is in the box and its centre has
 // f = r/ρ < 1 (Harris & Lastra 2001, the light pass): its new value.
-float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
+VAL splat_texel(ivec2 t, ivec4 b, vec4 sp, VAL colour) {
     float f = length(vec2(t) + 0.5 - sp.xy) * sp.z;
-    float dst = imageLoad(u_atlas, t).r;
+    VAL dst = CH(imageLoad(u_atlas, t));
     if (f < 1.0 && t.x >= b.x && t.x < b.y) {
-        float s = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
+        float s1 = sp.w * ((2.0 * f - 3.0) * f * f + 1.0);
+#ifdef CHANNELS4
+        // The same expression as one channel's pass with its exponent; exponent 1: s itself.
+        vec4 s = mix(1.0 - pow(vec4(max(1.0 - s1, 0.0)), u_exponents), vec4(s1),
+                     equal(u_exponents, vec4(1.0)));
+#else
+        float s = s1;
+#endif
 #ifdef OPACITY_EXPONENT
         s = 1.0 - pow(max(1.0 - s, 0.0), u_opacity_exponent);
 #endif
@@ -129,12 +150,12 @@ float splat_texel(ivec2 t, ivec4 b, vec4 sp, float colour) {
 }
 
 // The splat, one row run of the box per cell, and that run's new sum R.
-void splat_rows(int lane, ivec4 b, vec4 sp, float colour) {
+void splat_rows(int lane, ivec4 b, vec4 sp, VAL colour) {
     ivec2 mx = touched(b.x, b.y);
     Walk w = start(lane, mx.y);
     for (int idx = lane; idx < mx.y * (b.w - b.z); idx += GROUP_SIZE) {
         ivec2 run = ivec2(mx.x, b.z) + step(w);
-        float sum = SPLAT_RUN(ivec2(run.x << BLOCK_SHIFT, run.y));  // Σ in order, unrolled
+        VAL sum = SPLAT_RUN(ivec2(run.x << BLOCK_SHIFT, run.y));  // Σ in order, unrolled
         imageStore(u_atlas, ivec2(PADDED + run.x, run.y), vec4(sum));
     }
 }
@@ -150,7 +171,7 @@ void update_columns(int lane, ivec4 b) {
         ivec2 c = step(w);
         int x = c.x < width ? b.x + c.x : PADDED + mx.x + c.x - width;
         int n = my.x + c.y;
-        float sum = SUM_RUN(ivec2(x, n << BLOCK_SHIFT), ivec2(0, 1));
+        VAL sum = SUM_RUN(ivec2(x, n << BLOCK_SHIFT), ivec2(0, 1));
         imageStore(u_atlas, ivec2(x, PADDED + n), vec4(sum));
     }
 }
@@ -168,14 +189,14 @@ void main() {
 #endif
         memoryBarrierImage();
         barrier();
-        float intensity = SUM_PARTIALS / float((p.y - p.x) * (p.w - p.z));
+        VAL intensity = SUM_PARTIALS / float((p.y - p.x) * (p.w - p.z));
         if (lid == 0) {
             transmittance[k] = intensity;
         }
         ivec4 box_colour = record(k, 1);
         ivec4 b = ivec4(box_colour.x & 0xFFFF, box_colour.x >> 16, box_colour.y & 0xFFFF,
                         box_colour.y >> 16);
-        float colour = intBitsToFloat(box_colour.z) * intensity;
+        VAL colour = intBitsToFloat(box_colour.z) * intensity;
 #ifndef SKIP_SPLAT
         splat_rows(lid, b, intBitsToFloat(record(k, 2)), colour);
 #endif
