@@ -1,0 +1,47 @@
+// One cloud record (manifest.js) → a three.js mesh drawn with impostor.*.glsl.
+import * as THREE from "three";
+import { shaderSource } from "./shaders.js";
+
+function frameTexture(values, cols, rows) {
+  const texture = new THREE.DataTexture(values, cols, rows, THREE.RGBAFormat, THREE.FloatType);
+  texture.minFilter = texture.magFilter = THREE.NearestFilter;
+  texture.needsUpdate = true;
+  return texture;
+}
+
+export async function impostorMesh(cloud, atlas, constants) {
+  const material = new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3,
+    vertexShader: await shaderSource("impostor.vert.glsl"),
+    fragmentShader: await shaderSource("impostor.frag.glsl"),
+    uniforms: {
+      centre: { value: new THREE.Vector3(...cloud.centre) },
+      radius: { value: cloud.radius },
+      layoutKind: { value: cloud.kind },
+      swapXZ: { value: cloud.swapXZ },
+      grid: { value: new THREE.Vector2(cloud.cols, cloud.rows) },
+      atlasSize: { value: new THREE.Vector2(...cloud.atlasSize) },
+      frameRects: { value: frameTexture(cloud.rects, cloud.cols, cloud.rows) },
+      frameDirections: { value: frameTexture(cloud.directions, cloud.cols, cloud.rows) },
+      upFallbackCos: { value: constants.up_fallback_cos },
+      fallbackUp: { value: new THREE.Vector3(...constants.fallback_up) },
+      atlas: { value: atlas },
+      srgbEncoded: { value: cloud.srgb },
+      straightAlpha: { value: cloud.straight },
+    },
+    // Premultiplied alpha, back to front (SkyWorks's drawing rules).
+    transparent: true,
+    blending: THREE.CustomBlending,
+    blendEquation: THREE.AddEquation,
+    blendSrc: THREE.OneFactor,
+    blendDst: THREE.OneMinusSrcAlphaFactor,
+    blendSrcAlpha: THREE.OneFactor,
+    blendDstAlpha: THREE.OneMinusSrcAlphaFactor,
+    depthTest: false,
+    depthWrite: false,
+  });
+  const mesh = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), material);
+  mesh.frustumCulled = false;  // the quad moves in the vertex shader; culled by sphere below
+  mesh.userData.cloud = cloud;
+  return mesh;
+}

@@ -1,0 +1,85 @@
+"""SIGINT and SIGTERM sent to a real `cloudbake bake` mid-bake: nothing is left behind, the
+previous output is kept, and the exit codes are 130 and 143 (128 + the signal)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CUMULUS = ROOT / "examples" / "cumulus.usda"
+
+
+def _bake(out: Path, *options: str, ignore_sigint: bool = False) -> subprocess.Popen:
+    environment = dict(os.environ, PYTHONPATH=str(ROOT))
+    ignore = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None
+    return subprocess.Popen([sys.executable, "-m", "cloudbake.cli.main", "bake", str(CUMULUS), "-o",
+                             str(out), *options], cwd=ROOT, env=environment,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=ignore)
+
+
+def _staging(parent: Path) -> list[Path]:
+    return [p for p in parent.iterdir() if p.name.startswith(".out.cloudbake-")]
+
+
+def _wait_for_staging(process: subprocess.Popen, parent: Path) -> None:
+    """Until the bake has made its staging folder (a wait, not a timed assertion)."""
+    deadline = time.monotonic() + 120
+    while not _staging(parent):
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "the bake never started writing"
+        time.sleep(0.02)
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)],
+                         ids=["SIGTERM", "SIGINT"])
+def test_a_signal_mid_bake_leaves_nothing_and_keeps_the_previous_output(tmp_path, signum,
+                                                                         code):
+    out = tmp_path / "out"
+    first = _bake(out, "--frames", "2", "--tile", "32", "-q")
+    assert first.wait() == 0, first.communicate()
+    previous = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    # The default bake (16×16 frames of 256 px) runs for seconds: long enough to interrupt.
+    process = _bake(out, "--overwrite", "-q")
+    _wait_for_staging(process, tmp_path)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == code, stderr
+    assert "Traceback" not in stderr and "nothing half-written is left" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging, no .old
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == previous
+
+
+def test_a_signal_during_the_swap_waits_until_the_swap_is_done():
+    from cloudbake.interrupt import Interrupted, _state, held, signals_raise
+
+    finished = []
+    with pytest.raises(Interrupted) as caught, signals_raise():
+        with held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            deadline = time.monotonic() + 60
+            while _state["pending"] is None and time.monotonic() < deadline:
+                time.sleep(0.01)  # the watcher thread hands the signal over
+            finished.append("swap")
+        finished.append("after")  # never reached: the signal is raised as the block ends
+    assert finished == ["swap"] and caught.value.exit_code == 143
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handlers restored
+
+
+def test_an_ignored_sigint_stays_ignored(tmp_path):
+    """A job started with SIGINT ignored (a shell's background job) is not stopped by it."""
+    out = tmp_path / "out"
+    process = _bake(out, "-q", "--frames", "8", ignore_sigint=True)
+    _wait_for_staging(process, tmp_path)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    assert (out / "report.json").is_file()
