@@ -269,6 +269,8 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
         help="Only time and peak memory as particle and frame counts double.")
 @option("--view", "view_bench", is_flag=True,
         help="Only the page's frame rate in headless Chromium (1, 50, 200 clouds).")
+@option("--many", is_flag=True,
+        help="Only bake-many: 8 assets on 1 and 2 Dask workers vs 8 `bake` processes.")
 @option("--quick", is_flag=True,
         help="Reduced benchmarks and sweep (CI, a first look; about a minute).")
 @option("--counts", metavar="LIST", show_default="1000,10000,100000",
@@ -278,8 +280,8 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
         help="Cached path-traced references.")
 @option("--flight", is_flag=True, help="Only the runtime's flight benchmark (cloudbake fly).")
 @_command
-def bench(out, light_pass, bake_bench, accuracy, scale, view_bench, quick, counts, references,
-          flight):
+def bench(out, light_pass, bake_bench, accuracy, scale, many, view_bench, quick, counts,
+          references, flight):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     try:
         parsed = [int(c) for c in counts.split(",")] if counts else None
@@ -289,8 +291,8 @@ def bench(out, light_pass, bake_bench, accuracy, scale, view_bench, quick, count
     if parsed is not None and min(parsed) < 1:
         raise click.BadParameter(f"{counts!r}: counts must be ≥ 1", param_hint="'--counts'")
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              quick=quick, view=view_bench, counts=parsed, references=references,
-              echo=click.echo, flight=flight)
+              many=many, quick=quick, view=view_bench, counts=parsed, references=references,
+              echo=click.echo, flight=flight, show_progress=True)
 
 
 if __name__ == "__main__":  # python -m cloudbake.cli.main: run the importable copy, which
@@ -301,5 +303,8 @@ else:
     from cloudbake.cli.fly import fly  # registers `fly` (its module needs the above)
     from cloudbake.cli.view import view as _view  # its own module: the page
 
+    from cloudbake.cli import many as _many  # bake-many copies the bake command's options
+
     cli.add_command(fly)
     cli.add_command(_view)
+    cli.add_command(_many.command(bake))
