@@ -11,7 +11,7 @@ import click
 
 from cloudbake.config import BakeOptions
 from cloudbake.schemas import load_schema
-from cloudbake.shading.model import PHASES, ModelParams
+from cloudbake.shading.model import MODELS, PHASES, ModelParams
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
 
 
@@ -182,9 +182,13 @@ def model_options(func):
     return _apply(func, [
         option("--method", type=click.Choice(["exact", "readback", "slices"]),
                      show_default=BakeOptions.method, help="Light-pass method."),
-        option("--model", "model_name", type=click.Choice(["harris", "calibrated"]),
+        option("--model", "model_name", type=click.Choice(["harris", "calibrated", "octaves"]),
                      show_default=defaults.model,
-                     help="harris: the paper; calibrated: fitted to the path tracer."),
+                     help="harris: the paper; calibrated: fitted to the path tracer; octaves: "
+                          "multiple scattering by octaves, fitted to it."),
+        option("--octaves", type=schema_range("model", "octaves"), metavar="K",
+                     show_default=f"{MODELS['octaves']['octaves']} (the fit's)",
+                     help="Octaves of --model octaves."),
         option("--phase", type=click.Choice(PHASES), show_default=defaults.phase,
                      help="Phase function of the eye pass."),
         option("--g", "hg_g", type=schema_range("model", "g"),
@@ -272,6 +276,7 @@ def overrides(kw: dict) -> dict:
             "g": kw.get("hg_g"),
             "attenuation": kw.get("attenuation"),
             "light_buffer": kw.get("light_buffer"),
+            "octaves": kw.get("octaves"),
         },
     }
 

@@ -11,6 +11,12 @@ import numpy as np
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 from cloudbake.progress import Progress, ProgressBar
 
+HELD_OUT_NOTE = (
+    "radiance (held out): every model's eye pass vs Mitsuba 3 volpath (HG g = 0.85, albedo 0.9, "
+    "no sky) on the held-out clouds of tests/references (field member, wisp; 2 suns, 5 views "
+    "each, 48 px); relative RMS at 24 px, no exposure fitted; the octave constants were fitted "
+    "on the other clouds only")
+
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
     with path.open("w", newline="", encoding="utf-8") as handle:
@@ -44,6 +50,14 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
     result = accuracy_sweep(plan, cache_dir=references)
     echo(format_accuracy_table(result))
+    if plan.held_out:  # every model on the committed references' held-out third
+        from cloudbake.bench.radiance_report import chart_rows, judged_models, markdown_table
+        from cloudbake.bench.radiance_report import measure as measure_models
+
+        _, summary = measure_models(shared_context(), judged_models())
+        echo(markdown_table(summary))
+        result.rows.extend(chart_rows(summary, COLUMNS))
+        result.notes.append(HELD_OUT_NOTE)
     if folder:
         from cloudbake.bench.chart import MISSING_CHART, write_chart
 

@@ -22,6 +22,7 @@ COLUMNS = (
     "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
     "radiance_rel_rms_view_scaled", "exposure_scale",
     "pt_alpha_mean_abs", "pt_alpha_max_abs",
+    "held_out_rel_rms", "held_out_flip",
 )
 
 
@@ -67,6 +68,8 @@ class SweepPlan:
     oracle_light_buffer: int = 1024
     repeats: int = 3  #: each time is the best of this many runs
     radiance: bool = True
+    #: Every model on the committed references' held-out third (bench/radiance_report.py).
+    held_out: bool = False
     #: Model options judged by the path tracer too, at light_base(plan).
     models: tuple[tuple[str, ModelParams], ...] = (
         ("harris, phase HG g0.85", ModelParams(phase="henyey-greenstein", g=0.85)),
@@ -101,6 +104,7 @@ FULL = SweepPlan(
         ("calibrated", ModelParams.named("calibrated")),
     ),
     repeats=5,  # best of 5: steadier on a shared machine
+    held_out=True,
 )
 QUICK = SweepPlan(
     "quick",
