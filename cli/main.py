@@ -280,9 +280,11 @@ def generate(kind, out, seed, particles, lights, up_axis, meters_per_unit, overw
         show_default="the checkout's .cache/references",
         help="Cached path-traced references.")
 @option("--flight", is_flag=True, help="Only the runtime's flight benchmark (cloudbake fly).")
+@option("--sixway", is_flag=True,
+        help="Only the six-way maps: bake time with and without, relit error per route.")
 @_command
 def bench(out, light_pass, bake_bench, accuracy, scale, many, view_bench, quick, counts,
-          references, flight):
+          references, flight, sixway):
     """Benchmarks: ratios measured in one run, a table on stdout, CSV and a chart in OUT."""
     try:
         parsed = [int(c) for c in counts.split(",")] if counts else None
@@ -292,8 +294,8 @@ def bench(out, light_pass, bake_bench, accuracy, scale, many, view_bench, quick,
     if parsed is not None and min(parsed) < 1:
         raise click.BadParameter(f"{counts!r}: counts must be ≥ 1", param_hint="'--counts'")
     api.bench(out, light_pass=light_pass, bake=bake_bench, accuracy=accuracy, scale=scale,
-              many=many, quick=quick, view=view_bench, counts=parsed, references=references,
-              echo=click.echo, flight=flight, show_progress=True)
+              many=many, quick=quick, view=view_bench, sixway=sixway, counts=parsed,
+              references=references, echo=click.echo, flight=flight, show_progress=True)
 
 
 def run() -> None:

@@ -82,6 +82,15 @@ def _formats(ctx, param, value):
     return formats
 
 
+def _maps(ctx, param, value):
+    if value is None:
+        return None
+    maps = [v.strip() for v in value.split(",") if v.strip()]
+    if not maps or any(m != "six-way" for m in maps) or len(set(maps)) != len(maps):
+        raise click.BadParameter(f"{value!r}: expected six-way", ctx, param)
+    return maps
+
+
 def prim_paths(ctx, param, value):
     bad = [v for v in value if not v.startswith("/")]
     if bad:
@@ -221,6 +230,12 @@ def bake_output_options(func):
                      show_default="auto",
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
+        option("--maps", callback=_maps, metavar="LIST",
+                     help="Relightable maps beside the colour atlas: six-way (README, "
+                     "Relightable frames)."),
+        option("--maps-method", type=click.Choice(["fast", "exact"]),
+                     show_default=BakeOptions.maps_method,
+                     help="Six-way lights: interpolated light passes (fast) or six per frame."),
         option("--timings", is_flag=True,
                      help="Record wall-clock timings in report.json (then it differs run to "
                      "run)."),
@@ -246,6 +261,8 @@ def overrides(kw: dict) -> dict:
             "alpha": kw.get("alpha"),
             "exposure": kw.get("exposure"),
             "pack": True if kw.get("pack") else None,
+            "maps": kw.get("maps"),
+            "maps_method": kw.get("maps_method"),
             "skip_invalid": True if kw.get("skip_invalid") else None,
         },
         "view": {

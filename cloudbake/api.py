@@ -104,7 +104,7 @@ def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
 
 def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
           accuracy: bool = False, scale: bool = False, many: bool = False, quick: bool = False,
-          view: bool = False, counts: list[int] | None = None,
+          view: bool = False, sixway: bool = False, counts: list[int] | None = None,
           references: str | None = None, echo: Callable[[str], None] = print,
           flight: bool = False, show_progress: bool = False) -> dict:
     """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
@@ -117,8 +117,8 @@ def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
     from cloudbake.bench.run import run_benchmarks
 
     return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, many=many, quick=quick, view=view, counts=counts,
-                          references=references, echo=echo, flight=flight,
+                          scale=scale, many=many, quick=quick, view=view, sixway=sixway,
+                          counts=counts, references=references, echo=echo, flight=flight,
                           show_progress=show_progress)
 
 

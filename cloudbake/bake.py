@@ -32,6 +32,7 @@ from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.colors import display_colors, display_opacity
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import ShadeResult, shade
+from cloudbake.shading.sixway.render import render_sixway
 from cloudbake.usd.read import read_stage
 from cloudbake.usd.write import check_layer_path, write_shade_layer
 from cloudbake.write_queue import WriteQueue
@@ -85,7 +86,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
         log.debug("%s", describe_plan(cloud, plan, options))
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
-    bar = ProgressBar(sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
+    passes = 2 if options.maps else 1  # the six-way maps draw every frame once more
+    bar = ProgressBar(passes * sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
         with (staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging,
               WriteQueue() as writes):
@@ -100,7 +102,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 written.append((cloud, plan, shaded, submit_cloud(result, options, writes),
                                 region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
-                results.append(replace(result, image=None, display=None))  # writers hold them
+                results.append(replace(result, image=None, display=None, maps={}))  # written
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -134,6 +136,13 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                          plan.atlas, options.supersample, progress)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
+    maps = {}
+    if options.maps:
+        t2 = time.perf_counter()
+        maps = render_sixway(ctx, cloud, options.model, plan.layout, plan.atlas,
+                             route=options.maps_method, method=options.method,
+                             supersample=options.supersample, progress=progress)
+        timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
     folder = staging / cloud.name
     folder.mkdir()
     exposure = choose_exposure(image, colour, options.exposure)
@@ -141,7 +150,8 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     manifest = cloud_manifest(cloud, plan, scene, options)
     manifest["cloudbake"]["exposure"] = exposure.manifest_entry()
     result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
-                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed)
+                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
+                         maps=maps)
     return with_exposure(result, exposure), shaded
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
 
@@ -23,6 +23,14 @@ from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
 from cloudbake.atlas.preview import compose_preview
+from cloudbake.atlas.sixway import (
+    NEGATIVE,
+    POSITIVE,
+    sixway_jobs,
+    write_sixway_exr,
+    write_sixway_png,
+)
+from cloudbake.atlas.sixway_preview import compose_sixway_preview
 from cloudbake.config import BakeOptions
 from cloudbake.export.gltf import write_glb
 from cloudbake.output import write_json
@@ -43,6 +51,8 @@ class CloudResult:
     colour: np.ndarray  #: (n, 3) linear display colour of each particle
     opacity: np.ndarray  #: (n,) display opacity of each particle
     packed: bool = False  #: its atlas is a region of the packed one (written there)
+    #: --maps: name → (H, W, 4) float32 premultiplied, tiled like `image` (atlas/sixway.py)
+    maps: dict[str, np.ndarray] = field(default_factory=dict)
     exposure: Exposure | None = None  #: of atlas.png, preview.png and the glTF colours
     display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
 
@@ -111,13 +121,32 @@ def write_cloud_glb(result: CloudResult, options: BakeOptions) -> dict:
 
 
 def write_cloud_preview(result: CloudResult, options: BakeOptions) -> dict:
-    write_rgba8(result.folder / "preview.png", compose_preview(result.shown, result.manifest))
+    if result.maps:  # a six-way bake: one view under four suns
+        pixels = compose_sixway_preview(result.maps[POSITIVE], result.maps[NEGATIVE],
+                                        result.manifest, result.factor)
+    else:
+        pixels = compose_preview(result.shown, result.manifest)
+    write_rgba8(result.folder / "preview.png", pixels)
+    return {}
+
+
+def write_cloud_sixway_png(result: CloudResult, options: BakeOptions) -> dict:
+    if not result.maps or result.packed or "png" not in options.format:
+        return {}
+    return write_sixway_png(result.folder, result.maps, options.alpha)
+
+
+def write_cloud_sixway_exr(result: CloudResult, options: BakeOptions) -> dict:
+    if result.maps and not result.packed and "exr" in options.format:
+        write_sixway_exr(result.folder, result.maps)
     return {}
 
 
 #: The writers of each cloud's folder, longest first: its atlas files one by one (so that the
-#: PNG and the EXR encode side by side), the preview, the manifest and the glb.
-CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_exr, write_cloud_preview,
+#: PNG and the EXR encode side by side), the six-way maps' (with --maps), the preview, the
+#: manifest and the glb.
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_sixway_png, write_cloud_exr,
+                                     write_cloud_sixway_exr, write_cloud_preview,
                                      write_cloud_atlas_json, write_cloud_glb)
 
 
@@ -151,6 +180,7 @@ class PackedAtlas:
         self.packing = packing
         self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
         self.manifests: list[dict] = []
+        self.maps: dict[str, np.ndarray] = {}  #: --maps: each map packed like `image`
         self.regions: list[tuple[int, int, int, int]] = []
         self.factors: list[float] = []
 
@@ -158,6 +188,9 @@ class PackedAtlas:
         """Copy one cloud's atlas in; its region as a report entry."""
         x, y, w, h = self.packing.regions[result.cloud.path]
         self.image[y : y + h, x : x + w] = result.image
+        for name, image in result.maps.items():
+            packed = self.maps.setdefault(name, np.zeros_like(self.image))
+            packed[y : y + h, x : x + w] = image
         self.manifests.append(result.manifest)
         self.regions.append((x, y, w, h))
         self.factors.append(result.factor)
@@ -178,7 +211,10 @@ class PackedAtlas:
         manifest = build_packed_manifest(self.manifests, self.regions,
                                          (self.packing.width, self.packing.height),
                                          PACKING_METHOD)
-        for job in atlas_jobs(staging, self.image, manifest, options, self._display()):
+        jobs = atlas_jobs(staging, self.image, manifest, options, self._display())
+        if self.maps:
+            jobs += sixway_jobs(staging, self.maps, options.format, options.alpha)
+        for job in jobs:
             if writes is None:
                 job()
             else:

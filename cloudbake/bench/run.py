@@ -6,6 +6,8 @@ import csv
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
 from cloudbake.progress import Progress, ProgressBar
 
@@ -67,9 +69,34 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
     return result
 
 
+def run_sixway(folder: Path | None, *, quick: bool = False,
+               echo: Callable[[str], None] = print) -> dict:
+    """The six-way benchmark (bench/sixway.py): its table to `echo`, sixway.csv in `folder`."""
+    from cloudbake.bench.sixway import (
+        bench_sixway_errors,
+        bench_sixway_time,
+        check_fast_tolerance,
+        format_sixway_table,
+    )
+
+    timing = None if quick else bench_sixway_time()
+    errors = bench_sixway_errors(particles=2000 if quick else 10_000)
+    echo(format_sixway_table(timing, errors))
+    if folder:
+        rows = [{"route": r, "maps_s": errors["seconds"][r], "mean_rms": float(np.mean(v)),
+                 "max_rms": float(np.max(v)), "suns": errors["suns"]}
+                for r, v in errors["errors"].items()]
+        _write_csv(folder / "sixway.csv", rows)
+        if timing:
+            _write_csv(folder / "sixway_time.csv", [timing])
+    check_fast_tolerance(errors)
+    return {"time": timing, "errors": errors}
+
+
 def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
                    accuracy: bool = False, scale: bool = False, many: bool = False,
-                   quick: bool = False, view: bool = False, counts: list[int] | None = None,
+                   quick: bool = False, view: bool = False, sixway: bool = False,
+                   counts: list[int] | None = None,
                    references: str | Path | None = None, plan: SweepPlan | None = None,
                    echo: Callable[[str], None] = print, flight: bool = False,
                    show_progress: bool = False) -> dict:
@@ -80,28 +107,32 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     """
     if flight:  # only on request: it renders 1280x720 frames for minutes
         return {"flight": run_flight(folder_for(out), quick=quick, echo=echo)}
-    everything = not (light_pass or bake or accuracy or scale or many or view)
+    everything = not (light_pass or bake or accuracy or scale or many or view or sixway)
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
     chosen_stages = sum(bool(x) for x in (light_pass or everything, bake or everything,
-                                          scale or everything, many, view,
+                                          scale or everything, many, view, sixway,
                                           accuracy or everything))
     bar = ProgressBar(chosen_stages, "benchmarks", show_progress)
     try:
         return _run_chosen(folder, everything, bar, light_pass=light_pass, bake=bake,
                            accuracy=accuracy, scale=scale, many=many, quick=quick, view=view,
-                           counts=counts, references=references, plan=plan, echo=echo)
+                           sixway=sixway, counts=counts, references=references, plan=plan,
+                           echo=echo)
     finally:
         bar.close()
 
 
 def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, light_pass: bool,
                 bake: bool, accuracy: bool, scale: bool, many: bool, quick: bool, view: bool,
-                counts: list[int] | None, references: str | Path | None,
+                sixway: bool, counts: list[int] | None, references: str | Path | None,
                 plan: SweepPlan | None, echo: Callable[[str], None]) -> dict:
     """The benchmarks run_benchmarks chose, one after another; progress(1) after each."""
     results: dict = {}
+    if sixway:  # only when asked for: two full-size bakes and two six-way routes
+        results["sixway"] = run_sixway(folder, quick=quick, echo=echo)
+        progress(1)
     if light_pass or everything:
         from cloudbake.bench.light_pass import bench_light_pass, format_table
 

@@ -7,7 +7,13 @@ flat in vec3 centre_radius_px;
 noperspective in vec2 corner;
 #endif
 flat in vec4 colour_opacity;
+#ifdef SIXWAY
+flat in vec4 negative;
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 frag_negative;  // the six-way negative map (shading/sixway)
+#else
 out vec4 frag;
+#endif
 
 void main() {
 #ifdef POINTS
@@ -18,4 +24,7 @@ void main() {
     // min() instead of discard: the kernel is 0 at f = 1, and adding 0 leaves the texel as it was.
     float f = min(length(corner), 1.0);
     frag = colour_opacity * ((2.0 * f - 3.0) * f * f + 1.0);
+#ifdef SIXWAY
+    frag_negative = negative * ((2.0 * f - 3.0) * f * f + 1.0);
+#endif
 }

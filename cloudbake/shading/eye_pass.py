@@ -33,9 +33,10 @@ POINT_MARGIN_PX = 1.0 / 32.0
 
 
 def _program(ctx: moderngl.Context, fragment: str, *, instanced: bool = False,
-             points: bool = False) -> moderngl.Program:
+             points: bool = False, extra: dict | None = None) -> moderngl.Program:
     # The bare floor: one instance of a 4-vertex strip per particle.
     defines = {"INSTANCED": 1} if instanced else {"POINTS": 1} if points else {}
+    defines = {**defines, **(extra or {})}
     vertex = shader_source(__file__, "eye_pass.vert.glsl", defines)
     return ctx.program(vertex_shader=vertex,
                        fragment_shader=shader_source(__file__, fragment, defines))
@@ -56,6 +57,9 @@ def back_to_front(depth: np.ndarray) -> np.ndarray:
 
 class EyePass:
     """Renders frames of one shaded cloud into viewports of a float RGBA framebuffer."""
+
+    #: Extra #defines of the eye pass's shaders (SIXWAY: shading/sixway/eye.py's variant).
+    defines: dict = {}
 
     def __init__(self, ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
                  lit: np.ndarray, params: ModelParams, *, bare: bool = False):
@@ -100,7 +104,8 @@ class EyePass:
             self.program = _program(ctx, "bare.frag.glsl", instanced=True)
             self._add_draw("bare", self.program, ctx.vertex_array(self.program, []))
         else:
-            self.program = _program(ctx, "eye_pass.frag.glsl", points=True)
+            self.program = _program(ctx, "eye_pass.frag.glsl", points=True,
+                                    extra=self.defines)
             self._add_draw("points", self.program, ctx.vertex_array(self.program, []))
 
     def _add_draw(self, kind: str, program: moderngl.Program, vao: moderngl.VertexArray) -> None:
@@ -111,7 +116,7 @@ class EyePass:
     def _quad_draw(self) -> tuple[moderngl.Program, moderngl.VertexArray]:
         """Indexed quads (4 vertices per particle), made the first time a frame needs them."""
         if "quads" not in self._draws:
-            program = _program(self.ctx, "eye_pass.frag.glsl")
+            program = _program(self.ctx, "eye_pass.frag.glsl", extra=self.defines)
             quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
             self._indices = (self.ctx.buffer(quads.tobytes()) if self.n
                              else self.ctx.buffer(reserve=4))

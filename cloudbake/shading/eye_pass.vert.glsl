@@ -26,6 +26,11 @@ flat out vec3 centre_radius_px; // the billboard's centre (from the viewport's c
 noperspective out vec2 corner;  // orthographic: w = 1, nothing to correct
 #endif
 flat out vec4 colour_opacity;   // premultiplied: (C_k·a, a)
+#ifdef SIXWAY
+// Six-way maps (shading/sixway): Ambient holds two vec4s per particle, its six unit lights this
+// frame, premultiplied: [2k] = (+x, +y, +z, a) out as colour_opacity, [2k + 1] = (-x, -y, -z, a).
+flat out vec4 negative;
+#endif
 
 void main() {
 #ifdef POINTS
@@ -41,11 +46,16 @@ void main() {
 #endif
 #endif
     vec4 cr = centre_radius[k];
+#ifdef SIXWAY
+    colour_opacity = ambient_opacity[2u * k];
+    negative = ambient_opacity[2u * k + 1u];
+#else
     vec4 colour = ambient_opacity[k];
     for (int l = 0; l < n_lights; ++l) {
         colour += lit[l * n_particles + int(k)] * phases[l];
     }
     colour_opacity = colour;
+#endif
 #ifdef POINTS
     gl_Position = view_projection * vec4(cr.xyz, 1.0);
     float radius_px = cr.w * pixels_per_unit;
