@@ -54,7 +54,8 @@ def _boot_id() -> str:
 
 def _start_time(pid: int) -> str | None:
     """The process's start time in clock ticks since boot ("0" where /proc is missing);
-    None when there is no such process."""
+    None when there is no such process, or only its zombie (killed, never reaped: in a
+    container whose PID 1 does not reap orphans, a killed worker stays one)."""
     if not Path("/proc/self/stat").exists():
         try:
             os.kill(pid, 0)
@@ -67,7 +68,10 @@ def _start_time(pid: int) -> str | None:
         stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
         return None
-    return stat.rsplit(")", 1)[1].split()[19]  # field 22; the name in (...) may hold spaces
+    fields = stat.rsplit(")", 1)[1].split()  # the name in (...) may hold spaces
+    if fields[0] in ("Z", "X"):  # field 3, the state: zombie or dead
+        return None
+    return fields[19]  # field 22
 
 
 def _owner_token() -> str:

@@ -78,3 +78,22 @@ def test_staging_names_carry_their_owner(tmp_path):
         token = f"{os.getpid()}-{_start_ticks(os.getpid())}-{_boot()}-"
         assert staging.name.startswith(f".out.cloudbake-{token}"), staging.name
         assert staging.parent == tmp_path
+
+
+def test_a_zombie_owner_counts_as_gone(tmp_path):
+    """A killed run whose process was never reaped (a zombie) owns nothing any more."""
+    import time
+
+    child = subprocess.Popen(["true"])  # not waited for: once it exits it is a zombie
+    deadline = time.monotonic() + 30
+    stat = Path(f"/proc/{child.pid}/stat")
+    while stat.read_text().rsplit(")", 1)[1].split()[0] != "Z":
+        assert time.monotonic() < deadline, "the child never exited"
+        time.sleep(0.01)
+    try:
+        zombie = _leftover(tmp_path, "out", child.pid, _start_ticks(child.pid))
+        with staged_directory(tmp_path / "out") as staging:
+            (staging / "a.txt").write_text("a")
+        assert not zombie.exists()
+    finally:
+        child.wait()
