@@ -75,3 +75,20 @@ def test_rerun_leaves_no_stale_staging(killed_then_rerun):
     assert killed_then_rerun["rerun"].exit_code == 0
     assert staging_left(killed_then_rerun["out"]) == []
 
+
+
+def test_a_skipped_assets_stale_staging_is_removed_too(tmp_path):
+    """The killed run may have left staging beside an asset it (or an earlier run) finished:
+    the rerun skips that asset, yet still removes the dead run's staging."""
+    (stage,) = make_assets(tmp_path / "in", 1, particles=500)
+    out = tmp_path / "out"
+    run = ["bake-many", str(stage), "-o", str(out), "--workers", "1", "-q", *OPTIONS]
+    assert CliRunner().invoke(cli, run).exit_code == 0
+    child = subprocess.Popen(["true"])
+    child.wait()  # a pid whose process is gone
+    boot = open("/proc/sys/kernel/random/boot_id").read().strip().replace("-", "")[:12]
+    stale = out / f".{stage.stem}.cloudbake-{child.pid}-12345-{boot}-abc123.partial"
+    stale.mkdir()
+    rerun = CliRunner().invoke(cli, run)
+    assert rerun.exit_code == 0 and statuses(read_summary(out)) == {stage.stem: "skipped"}
+    assert not stale.exists() and staging_left(out) == []

@@ -19,6 +19,7 @@ from cloudbake.many.keys import layered_options
 from cloudbake.many.plan import finished, plan_assets
 from cloudbake.many.summary import failed, format_summary, summary_document, write_summary
 from cloudbake.many.task import BakeJob
+from cloudbake.output import remove_stale_staging
 
 __all__ = ["bake_many", "format_summary", "MISSING_DASK"]
 
@@ -69,6 +70,8 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     if on_start:
         on_start(len(assets))
     (root / "logs").mkdir(parents=True, exist_ok=True)
+    for asset in assets:  # a killed run's staging, also of assets this run skips as done
+        remove_stale_staging(root / asset.name)
     records, todo = plan_assets(assets, config, overrides or {}, root, force, record_timings,
                                 retries + 1, on_record)
     engine = {"scheduler": scheduler or "local", "workers": 0, "retries": retries}
