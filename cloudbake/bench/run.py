@@ -133,53 +133,40 @@ def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, li
     if sixway:  # only when asked for: two full-size bakes and two six-way routes
         results["sixway"] = run_sixway(folder, quick=quick, echo=echo)
         progress(1)
+    def record(name: str, rows: list[dict], table: str, kept: object = None) -> None:
+        """One benchmark's table to `echo`, its rows (or `kept`) to results, NAME.csv."""
+        echo(table)
+        results[name] = rows if kept is None else kept
+        if folder:
+            _write_csv(folder / f"{name}.csv", rows)
+        progress(1)
+
     if light_pass or everything:
         from cloudbake.bench.light_pass import bench_light_pass, format_table
 
-        chosen = counts or ([1000, 10000] if quick else [1000, 10000, 100000])
-        rows = bench_light_pass(chosen)
-        echo(format_table(rows))
-        results["light_pass"] = rows
-        if folder:
-            _write_csv(folder / "light_pass.csv", rows)
-        progress(1)
+        rows = bench_light_pass(counts or ([1000, 10000] if quick else [1000, 10000, 100000]))
+        record("light_pass", rows, format_table(rows))
     if bake or everything:
         from cloudbake.bench.bake import bench_bake, format_bake_table
 
-        bake_rows = [bench_bake(particles=n) for n in ((2000,) if quick else (10_000, 100_000))]
-        echo(format_bake_table(bake_rows))
-        results["bake"] = bake_rows
-        if folder:
-            _write_csv(folder / "bake.csv", bake_rows)
-        progress(1)
+        rows = [bench_bake(particles=n) for n in ((2000,) if quick else (10_000, 100_000))]
+        record("bake", rows, format_bake_table(rows))
     if scale or everything:
         from cloudbake.bench.scale import bench_scale, format_scale_table
 
         rows = (bench_scale((10_000, 20_000, 40_000), (4, 8), 10_000) if quick
                 else bench_scale())
-        echo(format_scale_table(rows))
-        results["scale"] = rows
-        if folder:
-            _write_csv(folder / "scale.csv", rows)
-        progress(1)
+        record("scale", rows, format_scale_table(rows))
     if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
         from cloudbake.bench.many import bench_many, format_many_table
 
         row = bench_many(quick=quick)
-        echo(format_many_table(row))
-        results["many"] = row
-        if folder:
-            _write_csv(folder / "many.csv", [row])
-        progress(1)
+        record("many", [row], format_many_table(row), kept=row)
     if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
         from cloudbake.bench.view import bench_view, format_view_table
 
         rows = bench_view()
-        echo(format_view_table(rows))
-        results["view"] = rows
-        if folder:
-            _write_csv(folder / "view.csv", rows)
-        progress(1)
+        record("view", rows, format_view_table(rows))
     if accuracy or everything:
         chosen_plan = plan or (QUICK if quick else FULL)
         results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
