@@ -16,7 +16,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.fly.atlas import AtlasDrawer
 from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
 from cloudbake.fly.path import PATHS, generated_views
-from cloudbake.fly.render import MODES, FlyRenderer, FrameStats
+from cloudbake.fly.render import MODES, FlyRenderer, FrameStats, cloud_bounds
 from cloudbake.fly.skybox import SkyboxDrawer
 from cloudbake.fly.video import VideoWriter
 from cloudbake.fly.view import FlyView
@@ -28,7 +28,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.sky import procedural_faces, read_faces
 from cloudbake.usd.camera import camera_views
-from cloudbake.usd.objects import read_objects
+from cloudbake.usd.objects import ObjectTrack
 from cloudbake.usd.read import read_stage
 
 DEFAULT_FRAMES = 120
@@ -67,10 +67,12 @@ class FlyOptions:
                                  "--tolerance > 0")
 
 
-def flight_views(input_path: str, bounds, options: FlyOptions) -> tuple[str, list, list[FlyView]]:
-    """(camera name, time codes, views): the stage's camera, else the generated path."""
+def flight_views(input_path: str, bounds, options: FlyOptions,
+                 also: list[float] = ()) -> tuple[str, list, list[FlyView]]:
+    """(camera name, time codes, views): the stage's camera (its frames spanning its samples
+    and `also`, the animated objects'), else the generated path (frame i at time code i)."""
     width, height = options.size
-    found = camera_views(input_path, options.camera, options.frames, width, height)
+    found = camera_views(input_path, options.camera, options.frames, width, height, also)
     if found is not None:
         return found
     frames = options.frames or DEFAULT_FRAMES
@@ -88,11 +90,14 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
     lits = [shade(ctx, cloud, scene.lights, options.model).eye_lit for cloud in scene.clouds]
     with staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging:
         atlas = _atlas(ctx, input_path, scene, options, staging)
+        track = ObjectTrack(input_path)
+        camera, times, views = flight_views(input_path, [cloud_bounds(c) for c in scene.clouds],
+                                            options, track.times)
         renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model,
-                               *options.size, options.tolerance, read_objects(input_path), atlas)
+                               *options.size, options.tolerance, track.at(times[0]), atlas)
         try:
-            camera, times, views = flight_views(input_path, renderer.bounds, options)
-            rows = _fly(ctx, renderer, faces, times, views, options, staging, show_progress)
+            rows = _fly(ctx, renderer, faces, times, views, options, staging, show_progress,
+                        track.at if track.animated else None)
             _write_csv(staging / "flight.csv", rows, options.check)
             report = _report(input_path, options, camera, rows, renderer, ctx)
             write_json(staging / "report.json", report)
@@ -102,8 +107,9 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
 
 
 def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
-         staging: Path, show_progress: bool) -> list[dict]:
-    """Render every frame; write its PNG and add it to the video; the CSV rows."""
+         staging: Path, show_progress: bool, objects_at=None) -> list[dict]:
+    """Render every frame (with `objects_at(time code)` when objects are animated); write its
+    PNG and add it to the video; the CSV rows."""
     width, height = options.size
     sky, final = SkyboxDrawer(ctx, faces), FloatTarget(ctx, width, height)
     bar = ProgressBar(len(views), "flying", show_progress)
@@ -112,6 +118,8 @@ def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
     rows = []
     try:
         for index, (code, view) in enumerate(zip(times, views, strict=True)):
+            if objects_at is not None:
+                renderer.move_objects(objects_at(code))
             rows.append(_frame(renderer, sky, final, view, options, index, code))
             picture = final.read()
             write_png(staging / "frames" / f"frame_{index:04d}.png", picture)

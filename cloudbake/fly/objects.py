@@ -16,7 +16,10 @@ from cloudbake.usd.objects import SceneObject
 
 
 class ObjectDrawer:
-    """Each object's triangles in one buffer, drawn with the depth test on."""
+    """Each object's triangles in its own buffer, drawn with the depth test on. `objects` may be
+    replaced by the same prims moved or reshaped (FlyRenderer.move_objects): the buffers stay,
+    growing only for a frame with more triangles than any before, and an object's normals are
+    recomputed when its triangles change."""
 
     def __init__(self, ctx: moderngl.Context, objects: list[SceneObject], light: Light):
         self.ctx = ctx
@@ -28,17 +31,25 @@ class ObjectDrawer:
         self.program["light_colour"].value = tuple(float(v) for v in light.color / peak)
         self._parts = []
         for obj in objects:
-            normals = np.cross(obj.triangles[:, 1] - obj.triangles[:, 0],
-                               obj.triangles[:, 2] - obj.triangles[:, 0])
-            normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-            normals = np.repeat(normals[:, None], 3, axis=1)
-            buffer = ctx.buffer(reserve=obj.triangles.size * 2 * 4)
+            buffer = ctx.buffer(reserve=max(obj.triangles.size, 9) * 2 * 4)
             vao = ctx.vertex_array(self.program, [(buffer, "3f 3f", "position", "normal")])
-            self._parts.append((obj, buffer, vao, normals))
+            self._parts.append((buffer, vao))
+        self._normals: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(objects)
+
+    def _normals_of(self, index: int, triangles: np.ndarray) -> np.ndarray:
+        held = self._normals[index]
+        if held is not None and held[0] is triangles:
+            return held[1]
+        normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+        normals = np.repeat(normals[:, None], 3, axis=1)
+        self._normals[index] = (triangles, normals)
+        return normals
 
     def draw(self, fbo: moderngl.Framebuffer, indices: list[int], eye: np.ndarray,
              view_projection: np.ndarray) -> None:
         """Objects `indices` through `view_projection` (a camera at the origin = `eye`)."""
+        indices = [i for i in indices if self.objects[i].visible]
         if not indices:
             return
         fbo.use()
@@ -46,15 +57,19 @@ class ObjectDrawer:
         self.ctx.disable(moderngl.BLEND)
         self.program["view_projection"].write(view_projection.T.astype("f4").tobytes())
         for index in indices:
-            obj, buffer, vao, normals = self._parts[index]
+            obj, (buffer, vao) = self.objects[index], self._parts[index]
             relative = obj.triangles - eye  # float32 keeps its precision near the eye
-            buffer.write(np.concatenate([relative, normals], axis=2).astype("f4").tobytes())
+            data = np.concatenate([relative, self._normals_of(index, obj.triangles)],
+                                  axis=2).astype("f4").tobytes()
+            if len(data) > buffer.size:
+                buffer.orphan(len(data))
+            buffer.write(data)
             self.program["albedo"].value = tuple(float(v) for v in obj.color)
-            vao.render(moderngl.TRIANGLES)
+            vao.render(moderngl.TRIANGLES, vertices=3 * len(obj.triangles))
         self.ctx.disable(moderngl.DEPTH_TEST)
 
     def release(self) -> None:
-        for _, buffer, vao, _ in self._parts:
+        for buffer, vao in self._parts:
             vao.release()
             buffer.release()
         self.program.release()

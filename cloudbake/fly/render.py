@@ -96,9 +96,23 @@ class FlyRenderer:
         self.fbo = (ctx.framebuffer([self.target.texture], self._depth) if self.objects
                     else self.target.fbo)
         self.quads = QuadDrawer(ctx)
-        self._positions = np.array([o.position for o in self.objects]).reshape(-1, 3)
+        self._place_objects()
         self.object_drawer = ObjectDrawer(ctx, self.objects, lights[0])
         self.atlas = atlas
+
+    def move_objects(self, objects: list[SceneObject]) -> None:
+        """This frame's objects: the prims given at construction, in their order, moved,
+        reshaped or hidden (usd/objects.py ObjectTrack). A hidden one is neither drawn nor
+        splits a cloud."""
+        if [o.path for o in objects] != [o.path for o in self.objects]:
+            raise ValueError("move_objects takes the objects the renderer was made with")
+        self.objects = list(objects)
+        self._place_objects()
+        self.object_drawer.objects = self.objects
+
+    def _place_objects(self) -> None:
+        self._positions = np.array([o.position for o in self.objects]).reshape(-1, 3)
+        self._shown = np.array([o.visible for o in self.objects], dtype=bool)
 
     def render(self, view: FlyView, mode: str) -> FrameStats:
         self.fbo.use()
@@ -114,6 +128,7 @@ class FlyRenderer:
     def _contained(self, index: int) -> list[int]:
         b = self.bounds[index]
         inside = np.all((self._positions >= b.box_lo) & (self._positions <= b.box_hi), axis=1)
+        inside &= self._shown
         return [int(k) for k in np.flatnonzero(inside)]
 
     def _painter_order(self, view: FlyView, clouds: list[int]) -> list[tuple[str, int]]:
@@ -121,7 +136,7 @@ class FlyRenderer:
         held = {k for i in clouds for k in self._contained(i)}
         items = [("cloud", i, self.bounds[i].centre) for i in clouds]
         items += [("object", k, self._positions[k]) for k in range(len(self.objects))
-                  if k not in held]
+                  if k not in held and self._shown[k]]
         items.sort(key=lambda t: (-float(np.linalg.norm(t[2] - view.eye)), t[0], t[1]))
         return [(kind, index) for kind, index, _ in items]
 
@@ -169,7 +184,7 @@ class FlyRenderer:
                             self.params, point, np.asarray(view.forward, dtype=float))
 
     def _dynamic(self, view: FlyView) -> FrameStats:
-        steps = self.schedule.step(view, self._positions)
+        steps = self.schedule.step(view, self._positions[self._shown])
         texels = 0
         for step in steps:
             if step.released:

@@ -32,10 +32,13 @@ def find_camera(stage: Usd.Stage, file: str, path: str | None) -> Usd.Prim | Non
     return None
 
 
-def frame_times(stage: Usd.Stage, prim: Usd.Prim, frames: int | None) -> list[float]:
+def frame_times(stage: Usd.Stage, prim: Usd.Prim, frames: int | None,
+                also: list[float] = ()) -> list[float]:
     """`frames` time codes evenly from the first to the last sample of the camera's transform
-    and lens (one per integer time code when `frames` is None); [default] when unanimated."""
-    samples = sorted({t for attr in _animated(prim) for t in attr.GetTimeSamples()})
+    and lens and of `also` (the animated objects' samples), one per integer time code when
+    `frames` is None; [default] when nothing is animated."""
+    samples = sorted({t for attr in _animated(prim) for t in attr.GetTimeSamples()}
+                     | set(also))
     if not samples:
         return [Usd.TimeCode.Default().GetValue()] * (frames or 1)
     start, end = samples[0], samples[-1]
@@ -60,14 +63,16 @@ def _self_and_ancestors(prim: Usd.Prim):
 
 
 def camera_views(file: str, path: str | None, frames: int | None, width: int,
-                 height: int) -> tuple[str, list[float], list[FlyView]] | None:
-    """(camera path, time codes, one FlyView per frame) of the stage's camera, or None."""
+                 height: int, also: list[float] = ()) -> tuple[str, list[float],
+                                                            list[FlyView]] | None:
+    """(camera path, time codes, one FlyView per frame) of the stage's camera, or None; the
+    frames span the camera's samples and `also` (frame_times)."""
     stage = open_stage(file)
     up_axis, meters_per_unit, _ = stage_axes(stage, file)
     prim = find_camera(stage, file, path)
     if prim is None:
         return None
-    times = frame_times(stage, prim, frames)
+    times = frame_times(stage, prim, frames, also)
     views = [_view_at(prim, Usd.TimeCode(t), up_axis, meters_per_unit, width, height)
              for t in times]
     return str(prim.GetPath()), times, views

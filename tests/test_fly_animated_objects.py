@@ -1,0 +1,134 @@
+"""`cloudbake fly` honours animated objects: read at each frame's time code, split and drawn
+where their time samples put them; a static stage's objects are read once."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from pxr import Gf, Usd, UsdGeom
+
+from cloudbake.atlas.images import read_image
+from cloudbake.fly.flight import FlyOptions, fly_stage
+from cloudbake.generate import sun
+from cloudbake.usd import objects as usd_objects
+from cloudbake.usd.write import write_points_stage
+from tests.clouds import cumulus_cloud
+
+WIDTH, HEIGHT = 64, 48
+DISTANCE = 300.0  #: camera to cloud centre, along +Z
+FOCAL, APERTURE = 18.0, 15.2908
+CUBE = 30.0  #: edge, metres
+TIMES = [0.0, 4.0, 8.0]  #: the cube's translate samples: right of the box, centre, left of it
+HIDDEN_AT = 4.0  #: visibility samples make the cube invisible on [4, 5)
+
+
+def _stage(tmp_path, animated: bool = True):
+    """A cloud, a static camera looking at it along −Z and a red cube; `animated`: the cube's
+    translate crosses the cloud's box and its visibility is animated. Returns (file, lo, hi,
+    the cube's x samples)."""
+    cloud = cumulus_cloud(60, seed=3, size=100.0)
+    lo = (cloud.positions - cloud.radii[:, None]).min(axis=0)
+    hi = (cloud.positions + cloud.radii[:, None]).max(axis=0)
+    centre = (lo + hi) / 2
+    path = tmp_path / ("moving.usda" if animated else "still.usda")
+    write_points_stage(path, [cloud], [sun()])  # Y up, metres: stage space is baked space
+    stage = Usd.Stage.Open(str(path))
+    camera = UsdGeom.Camera.Define(stage, "/World/Camera")
+    camera.AddTranslateOp().Set(Gf.Vec3d(*(centre + [0.0, 0.0, DISTANCE])))
+    camera.GetFocalLengthAttr().Set(FOCAL)
+    camera.GetVerticalApertureAttr().Set(APERTURE)
+    camera.GetClippingRangeAttr().Set(Gf.Vec2f(1.0, 10000.0))
+    cube = UsdGeom.Cube.Define(stage, "/World/Cube")
+    cube.GetSizeAttr().Set(CUBE)
+    cube.GetDisplayColorAttr().Set([(1.0, 0.0, 0.0)])
+    xs = [hi[0] + 70.0, centre[0], lo[0] - 70.0]
+    translate = cube.AddTranslateOp()
+    if animated:
+        for t, x in zip(TIMES, xs, strict=True):
+            translate.Set(Gf.Vec3d(x, centre[1], centre[2]), t)
+        visibility = cube.GetVisibilityAttr()
+        visibility.Set(UsdGeom.Tokens.inherited, 0.0)
+        visibility.Set(UsdGeom.Tokens.invisible, HIDDEN_AT)
+        visibility.Set(UsdGeom.Tokens.inherited, HIDDEN_AT + 1.0)
+    else:
+        translate.Set(Gf.Vec3d(*centre))
+        camera.GetFocalLengthAttr().Set(FOCAL, 0.0)  # an animated camera: frames differ in time
+        camera.GetFocalLengthAttr().Set(FOCAL * 1.1, 3.0)
+    stage.GetRootLayer().Save()
+    return str(path), lo, hi, xs
+
+
+def _fly(path, out, mode: str = "dynamic"):
+    fly_stage(path, str(out), FlyOptions(mode=mode, size=(WIDTH, HEIGHT), video=False))
+    with (out / "flight.csv").open() as handle:
+        return list(csv.DictReader(handle))
+
+
+def _pixel(x: float, y: float, eye: np.ndarray) -> tuple[int, int]:
+    """(row, column) of the world point (x, y, eye z − DISTANCE) through the test's camera
+    (a pinhole looking along −Z, +Y up, fov from focal length and aperture)."""
+    tan_half = APERTURE / (2.0 * FOCAL)
+    x_ndc = (x - eye[0]) / DISTANCE / (tan_half * WIDTH / HEIGHT)
+    y_ndc = (y - eye[1]) / DISTANCE / tan_half
+    return int((1.0 - y_ndc) / 2.0 * HEIGHT), int((x_ndc + 1.0) / 2.0 * WIDTH)
+
+
+def _red_object(picture: np.ndarray, row: int, column: int) -> bool:
+    """The red cube's colour: its albedo has no green or blue, which sky and cloud both do."""
+    r, g, b = picture[row, column, :3]
+    return r > 0.1 and g == 0.0 and b == 0.0
+
+
+@pytest.mark.parametrize("mode", ["dynamic", "direct"])
+def test_an_animated_cube_splits_the_cloud_exactly_while_inside_and_moves(tmp_path, mode):
+    path, lo, hi, xs = _stage(tmp_path)
+    rows = _fly(path, tmp_path / "out", mode)
+    # A static camera: the frames follow the cube's samples, one per integer time code.
+    codes = [float(r["time_code"]) for r in rows]
+    assert codes == [float(t) for t in range(int(TIMES[-1]) + 1)]
+    centre = (lo + hi) / 2
+    for row, t in zip(rows, codes, strict=True):
+        x = float(np.interp(t, TIMES, xs))  # USD interpolates a translate linearly
+        margin = min(abs(x - lo[0]), abs(x - hi[0]))
+        assert margin > 1.0, f"frame at t={t}: the cube's centre is {margin:.2f} m from a face"
+        inside = lo[0] <= x <= hi[0]
+        visible = not (HIDDEN_AT <= t < HIDDEN_AT + 1.0)  # visibility is held, not blended
+        assert int(row["split_impostors"]) == int(inside and visible), (t, x, lo[0], hi[0])
+    assert sum(int(r["split_impostors"]) for r in rows) >= 2  # the oracle says split somewhere
+    eye = centre + [0.0, 0.0, DISTANCE]
+    first = read_image(tmp_path / "out" / "frames" / "frame_0000.png")
+    last = read_image(tmp_path / "out" / "frames" / f"frame_{len(rows) - 1:04d}.png")
+    right, left = _pixel(xs[0], centre[1], eye), _pixel(xs[-1], centre[1], eye)
+    assert right != left
+    assert _red_object(first, *right) and not _red_object(first, *left)
+    assert _red_object(last, *left) and not _red_object(last, *right)
+
+
+@pytest.mark.parametrize("animated", [False, True])
+def test_objects_are_read_once_unless_animated(tmp_path, monkeypatch, animated):
+    reads: list[str] = []
+    original = usd_objects.PrimReader.read
+
+    def counted(self, prim):
+        reads.append(str(prim.GetPath()))
+        return original(self, prim)
+
+    monkeypatch.setattr(usd_objects.PrimReader, "read", counted)
+    path, *_ = _stage(tmp_path, animated=animated)
+    rows = _fly(path, tmp_path / "out")
+    assert len({r["time_code"] for r in rows}) == len(rows) > 1  # frames at distinct times
+    assert reads == ["/World/Cube"] * (len(rows) if animated else 1)
+
+
+def test_a_hidden_frame_keeps_the_object_and_its_place(tmp_path):
+    path, *_ = _stage(tmp_path)
+    track = usd_objects.ObjectTrack(path)
+    assert track.animated and track.times == sorted({*TIMES, HIDDEN_AT, HIDDEN_AT + 1.0})
+    shown, hidden = track.at(HIDDEN_AT - 1.0), track.at(HIDDEN_AT + 0.5)
+    assert [o.path for o in shown] == [o.path for o in hidden] == ["/World/Cube"]
+    assert shown[0].visible and shown[0].triangles.shape == (12, 3, 3)
+    assert not hidden[0].visible and hidden[0].triangles.shape == (0, 3, 3)
+    assert math.isnan(hidden[0].position[0])
