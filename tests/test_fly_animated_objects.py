@@ -12,9 +12,12 @@ from pxr import Gf, Usd, UsdGeom
 
 from cloudbake.atlas.images import read_image
 from cloudbake.fly.flight import FlyOptions, fly_stage
+from cloudbake.fly.render import FlyRenderer
 from cloudbake.generate import sun
+from cloudbake.shading.model import ModelParams
 from cloudbake.usd import objects as usd_objects
 from cloudbake.usd.write import write_points_stage
+from tests import fly_views
 from tests.clouds import cumulus_cloud
 
 WIDTH, HEIGHT = 64, 48
@@ -132,3 +135,59 @@ def test_a_hidden_frame_keeps_the_object_and_its_place(tmp_path):
     assert shown[0].visible and shown[0].triangles.shape == (12, 3, 3)
     assert not hidden[0].visible and hidden[0].triangles.shape == (0, 3, 3)
     assert math.isnan(hidden[0].position[0])
+
+
+def _mesh_stage(tmp_path) -> str:
+    """A Mesh at z = −100 whose points and faces have time samples: one square (t = 0), a
+    second square to its right (t = 1), the first one tilted (t = 2)."""
+    stage = Usd.Stage.CreateNew(str(tmp_path / "mesh.usda"))
+    UsdGeom.SetStageUpAxis(stage, "Y")
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    mesh = UsdGeom.Mesh.Define(stage, "/World/Wing")
+    mesh.GetDisplayColorAttr().Set([(1.0, 0.0, 0.0)])
+
+    def square(x0, tilt=0.0):
+        return [Gf.Vec3f(x, y, -100.0 + tilt * (x - x0)) for x, y in
+                ((x0, -10.0), (x0 + 20.0, -10.0), (x0 + 20.0, 10.0), (x0, 10.0))]
+
+    for t, points in ((0.0, square(-30.0)), (1.0, square(-30.0) + square(10.0)),
+                      (2.0, square(-30.0, tilt=1.0) + square(10.0))):
+        mesh.GetPointsAttr().Set(points, t)
+        mesh.GetFaceVertexCountsAttr().Set([4] * (len(points) // 4), t)
+        mesh.GetFaceVertexIndicesAttr().Set(list(range(len(points))), t)
+    stage.GetRootLayer().Save()
+    return str(tmp_path / "mesh.usda")
+
+
+def test_a_reshaped_mesh_draws_as_a_renderer_made_for_that_frame(ctx, tmp_path):
+    track = usd_objects.ObjectTrack(_mesh_stage(tmp_path))
+    assert track.animated and track.times == [0.0, 1.0, 2.0]
+
+    W, H = fly_views.WIDTH, fly_views.HEIGHT  # noqa: N806
+
+    def renderer(objects):
+        return FlyRenderer(ctx, [], [sun()], [], ModelParams(), W, H, 0.125, objects)
+
+    v, pictures = fly_views.view((0.0, 0.0, 0.0)), {}
+    moved = renderer(track.at(0.0))
+    try:
+        for t in (0.0, 1.0, 2.0):
+            moved.move_objects(track.at(t))
+            moved.render(v, "direct")
+            fresh = renderer(track.at(t))
+            try:
+                fresh.render(v, "direct")
+                assert np.array_equal(moved.read(), fresh.read()), t
+            finally:
+                fresh.release()
+            pictures[t] = moved.read()
+    finally:
+        moved.release()
+    # The second square (x 10..30 at 100 m: right of the centre) appears at t = 1; the
+    # tilted first one changes its shading at t = 2.
+    tan_half = math.tan(math.radians(v.fov_y_deg) / 2.0)
+    right = H // 2, int((20.0 / 100.0 / (tan_half * W / H) + 1.0) / 2.0 * W)
+    left = H // 2, int((-20.0 / 100.0 / (tan_half * W / H) + 1.0) / 2.0 * W)
+    assert pictures[0.0][right][3] == 0.0 and pictures[1.0][right][3] == 1.0
+    assert pictures[1.0][left][3] == pictures[2.0][left][3] == 1.0
+    assert not np.array_equal(pictures[1.0][left], pictures[2.0][left])
