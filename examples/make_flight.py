@@ -4,8 +4,9 @@
 
 Three small cumulus and a sun (Y-up, metres), an animated camera (/World/Camera, 48 frames)
 that flies straight through the middle cloud, and a small aircraft mesh (/World/Aircraft)
-inside the east cloud, so `cloudbake fly examples/flight.usda` shows dynamic, screen and
-split impostors in one short flight.
+that flies north (−Z) out of the east cloud (its translate has time samples), so
+`cloudbake fly examples/flight.usda` shows dynamic, screen and split impostors in one short
+flight, the split ending when the aircraft leaves the cloud (after frame 26).
 """
 
 from __future__ import annotations
@@ -25,8 +26,9 @@ CLOUDS = {"west": ((-650.0, -250.0), 380.0), "middle": ((0.0, 0.0), 420.0),
           "east": ((700.0, -350.0), 400.0)}
 
 
-def _aircraft(stage: Usd.Stage, at: tuple[float, float, float]) -> None:
-    """A 30 m fuselage and 26 m wings as a two-box mesh, displayColor red."""
+def _aircraft(stage: Usd.Stage, at: tuple[float, float, float], start: int, end: int) -> None:
+    """A 30 m fuselage and 26 m wings as a two-box mesh, displayColor red, flying 440 m
+    north from 100 m south of `at` between time codes `start` and `end`."""
     mesh = UsdGeom.Mesh.Define(stage, "/World/Aircraft")
     points, counts, indices = [], [], []
     for (sx, sy, sz) in ((4.0, 4.0, 30.0), (26.0, 1.0, 6.0)):
@@ -41,7 +43,9 @@ def _aircraft(stage: Usd.Stage, at: tuple[float, float, float]) -> None:
     mesh.GetFaceVertexCountsAttr().Set(counts)
     mesh.GetFaceVertexIndicesAttr().Set(indices)
     mesh.GetDisplayColorAttr().Set([(0.8, 0.1, 0.1)])
-    mesh.AddTranslateOp().Set(Gf.Vec3d(*at))
+    translate = mesh.AddTranslateOp()
+    translate.Set(Gf.Vec3d(at[0], at[1], at[2] + 100.0), start)
+    translate.Set(Gf.Vec3d(at[0], at[1], at[2] - 340.0), end)
 
 
 def main() -> None:
@@ -64,7 +68,7 @@ def main() -> None:
     camera.GetVerticalApertureAttr().Set(15.2908)
     camera.GetClippingRangeAttr().Set(Gf.Vec2f(1.0, 20000.0))
     east = clouds[2].bounding_sphere()[0]
-    _aircraft(stage, (float(east[0]), float(east[1]), float(east[2])))
+    _aircraft(stage, (float(east[0]), float(east[1]), float(east[2])), 1, 48)
     stage.GetRootLayer().Save()
 
 
