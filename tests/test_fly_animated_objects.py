@@ -110,20 +110,51 @@ def test_an_animated_cube_splits_the_cloud_exactly_while_inside_and_moves(tmp_pa
     assert _red_object(last, *left) and not _red_object(last, *right)
 
 
-@pytest.mark.parametrize("animated", [False, True])
-def test_objects_are_read_once_unless_animated(tmp_path, monkeypatch, animated):
-    reads: list[str] = []
+@pytest.fixture
+def reads(monkeypatch) -> list[tuple[str, float]]:
+    """(prim path, time code) of every object read from USD, in order."""
+    found: list[tuple[str, float]] = []
     original = usd_objects.PrimReader.read
 
     def counted(self, prim):
-        reads.append(str(prim.GetPath()))
+        found.append((str(prim.GetPath()), self.code.GetValue()))
         return original(self, prim)
 
     monkeypatch.setattr(usd_objects.PrimReader, "read", counted)
+    return found
+
+
+@pytest.mark.parametrize("animated", [False, True])
+def test_objects_are_read_once_unless_animated(tmp_path, reads, animated):
     path, *_ = _stage(tmp_path, animated=animated)
     rows = _fly(path, tmp_path / "out")
-    assert len({r["time_code"] for r in rows}) == len(rows) > 1  # frames at distinct times
-    assert reads == ["/World/Cube"] * (len(rows) if animated else 1)
+    codes = [float(r["time_code"]) for r in rows]
+    assert len(set(codes)) == len(codes) > 1  # frames at distinct times
+    # Static: once, at the first frame's time code; animated: at every frame's.
+    assert reads == [("/World/Cube", t) for t in (codes if animated else codes[:1])]
+
+
+def test_a_generated_path_reads_frame_i_at_time_code_i(tmp_path, reads):
+    path, *_ = _stage(tmp_path)
+    stage = Usd.Stage.Open(path)
+    stage.RemovePrim("/World/Camera")
+    stage.GetRootLayer().Save()
+    fly_stage(path, str(tmp_path / "out"), FlyOptions(frames=3, size=(WIDTH, HEIGHT),
+                                                      video=False))
+    assert reads == [("/World/Cube", t) for t in (0.0, 1.0, 2.0)]
+
+
+def test_a_single_time_sample_is_static_and_read_at_the_frame(tmp_path):
+    path, *_ = _stage(tmp_path, animated=False)
+    stage = Usd.Stage.Open(path)
+    translate = UsdGeom.Xformable(stage.GetPrimAtPath("/World/Cube")).GetOrderedXformOps()[0]
+    translate.GetAttr().Clear()
+    translate.Set(Gf.Vec3d(7.0, 8.0, 9.0), 3.0)  # one sample: the same value at every time
+    stage.GetRootLayer().Save()
+    track = usd_objects.ObjectTrack(path)
+    assert not track.animated and track.times == []
+    (cube,) = track.at(1.0)
+    assert np.allclose(cube.position, [7.0, 8.0, 9.0])  # not the default time code's origin
 
 
 def test_a_hidden_frame_keeps_the_object_and_its_place(tmp_path):

@@ -114,10 +114,11 @@ def varying_times(prim: Usd.Prim) -> list[float] | None:
 class ObjectTrack:
     """The stage's objects over a flight: the same prims, in the same order, on every frame.
 
-    With nothing animated it reads the stage once (`read_objects`) and every frame shares that
-    list. Otherwise the track holds every object visible at the default time code and every
-    animated one; the animated ones are read at each frame's time code (hidden on a frame where
-    they are invisible or empty), the others once at the default time code.
+    The objects that are not animated are read once, at the first time code asked for (the
+    flight's first frame: a value authored as one time sample only is there, not at the default
+    time code), and every frame shares them; with nothing animated that is the whole list.
+    Otherwise the track also holds every animated object, read at each frame's time code
+    (hidden on a frame where it is invisible or empty).
     """
 
     def __init__(self, file: str):
@@ -128,23 +129,27 @@ class ObjectTrack:
         self.times = sorted({t for s in samples if s is not None for t in s})
         self.animated = any(s is not None for s in samples)
         self._reader = PrimReader(stage, file)
-        self._cached: list[SceneObject | None] = []
+        self._todo = list(zip(prims, [s is not None for s in samples], strict=True))
         self._prims: list[Usd.Prim] = []
-        for prim, varying in zip(prims, samples, strict=True):
-            still = None if varying is not None else self._reader.at(None).read(prim)
-            if varying is not None or still is not None:
-                self._prims.append(prim)
-                self._cached.append(still)
+        self._still: list[SceneObject | None] = []  #: None where the prim is animated
         self._last: tuple[float | None, list[SceneObject]] | None = None
 
     def at(self, time: float | None) -> list[SceneObject]:
         """The objects at `time` (None: the default time code)."""
+        if self._todo:  # the first call: read the objects that are not animated
+            reader = self._reader.at(time)
+            for prim, animated in self._todo:
+                still = None if animated else reader.read(prim)
+                if animated or still is not None:
+                    self._prims.append(prim)
+                    self._still.append(still)
+            self._todo = []
         if not self.animated:
-            return list(self._cached)
+            return list(self._still)
         if self._last is None or self._last[0] != time:  # (the first frame: asked twice)
             reader = self._reader.at(time)
             self._last = (time, [still if still is not None else _or_hidden(reader.read(p), p)
-                                 for p, still in zip(self._prims, self._cached, strict=True)])
+                                 for p, still in zip(self._prims, self._still, strict=True)])
         return list(self._last[1])
 
 
