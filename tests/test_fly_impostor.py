@@ -120,3 +120,28 @@ def test_parallax_angle_is_not_the_view_angle():
 def test_power_of_two_rounds_up():
     assert [impostor.power_of_two_at_least(n) for n in (0, 1, 2, 3, 31, 32, 33)] == \
         [1, 1, 2, 4, 32, 32, 64]
+
+
+def test_each_cloud_of_a_field_renders_at_its_own_parallax():
+    """Four clouds ahead at different distances and radii, one Schedule (the rules run over
+    every cloud at once): a sideways move re-renders each exactly when its own parallax, worked
+    out here from its own near and far points, crosses the tolerance."""
+    clouds = [(60.0, 5.0), (100.0, 10.0), (150.0, 30.0), (300.0, 20.0)]  # (distance, radius)
+    schedule = Schedule([bounds((0.0, 0.0, -d), r) for d, r in clouds], 0.125)
+    xs = np.arange(0, 1000) * 0.01
+    reasons = {i: [] for i in range(len(clouds))}
+    for x in xs:
+        for step in schedule.step(view((x, 0.0, 0.0))):
+            reasons[step.index].append(step.reason)
+    for i, (d, r) in enumerate(clouds):
+        parallax = [math.degrees(math.atan2(x, d - r) - math.atan2(x, d + r)) for x in xs]
+        first = next(k for k, p in enumerate(parallax) if p >= 0.125)
+        assert abs(parallax[first] - 0.125) > TOL.float64_far
+        assert reasons[i][:first + 1] == [impostor.NO_IMAGE] + [None] * (first - 1) + [
+            impostor.TRANSLATION], f"cloud {i} at {d} m"
+
+
+def test_powers_of_two_are_exact_at_every_bit_length():
+    n = np.array([2 ** k + e for k in range(1, 40) for e in (-1, 0, 1)], dtype=np.int64)
+    expected = [1 << (int(v) - 1).bit_length() for v in n]
+    assert impostor.powers_of_two_at_least(n).tolist() == expected

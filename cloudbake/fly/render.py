@@ -23,7 +23,7 @@ from cloudbake.fly.objects import ObjectDrawer, split_passes
 from cloudbake.fly.pool import TexturePool
 from cloudbake.fly.quads import QuadDrawer, capture_basis, fitted_fov_deg, quad_corners
 from cloudbake.fly.schedule import CloudBounds, CloudStep, Schedule
-from cloudbake.fly.view import FlyView, sphere_visible
+from cloudbake.fly.view import FlyView
 from cloudbake.gl.context import release_framebuffer
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
@@ -126,11 +126,12 @@ class FlyRenderer:
         return [(kind, index) for kind, index, _ in items]
 
     def _draw_objects(self, view: FlyView, indices: list[int]) -> None:
-        self.object_drawer.draw(self.fbo, indices, view.eye,
-                                view.camera(origin=view.eye).view_projection)
+        if indices:  # (the camera costs a frame's drawing of many clouds more than its draw)
+            self.object_drawer.draw(self.fbo, indices, view.eye,
+                                    view.camera(origin=view.eye).view_projection)
 
     def _direct(self, view: FlyView) -> FrameStats:
-        seen = [i for i, b in enumerate(self.bounds) if sphere_visible(view, b.centre, b.radius)]
+        seen = np.flatnonzero(self.schedule.visible(view)).tolist()
         viewport = (0, 0, *self.target.size)
         splits = 0
         for kind, i in self._painter_order(view, seen):
@@ -152,7 +153,7 @@ class FlyRenderer:
 
     def _atlas(self, view: FlyView) -> FrameStats:
         """Baked impostors: no update, no screen or split impostor (what an engine does)."""
-        seen = [i for i, b in enumerate(self.bounds) if sphere_visible(view, b.centre, b.radius)]
+        seen = np.flatnonzero(self.schedule.visible(view)).tolist()
         to_eye = view.camera(origin=view.eye).view_projection
         for kind, i in self._painter_order(view, seen):
             if kind == "object":

@@ -91,16 +91,20 @@ def yaw_pitch_forward(yaw_deg: float, pitch_deg: float) -> np.ndarray:
                      -math.cos(yaw) * math.cos(pitch)])
 
 
-def sphere_visible(view: FlyView, centre: np.ndarray, radius: float) -> bool:
-    """False when the sphere lies wholly outside one of the frustum's six planes."""
+def spheres_visible(view: FlyView, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """(n,) bool: False where a sphere lies wholly outside one of the frustum's six planes."""
     right, up, back = view.basis()
-    rel = np.asarray(centre, dtype=np.float64) - view.eye
-    x, y, z = float(rel @ right), float(rel @ up), float(-(rel @ back))  # z: depth ahead
-    if z + radius < view.near or z - radius > view.far:
-        return False
+    rel = np.asarray(centres, dtype=np.float64).reshape(-1, 3) - view.eye
+    x, y, z = rel @ right, rel @ up, -(rel @ back)  # z: depth ahead
+    r = np.asarray(radii, dtype=np.float64)
+    inside = (z + r >= view.near) & (z - r <= view.far)
     tan_y = math.tan(math.radians(view.fov_y_deg) / 2.0)
     for slope, lateral in ((tan_y * view.aspect, x), (tan_y, y)):
         # Distance from the side plane |lateral| = slope·z, whose unit normal is (1, −slope)/√.
-        if (abs(lateral) - slope * z) / math.sqrt(1.0 + slope * slope) > radius:
-            return False
-    return True
+        inside &= (np.abs(lateral) - slope * z) / math.sqrt(1.0 + slope * slope) <= r
+    return inside
+
+
+def sphere_visible(view: FlyView, centre: np.ndarray, radius: float) -> bool:
+    """spheres_visible for one sphere."""
+    return bool(spheres_visible(view, centre, np.array([radius]))[0])

@@ -23,13 +23,21 @@ def frame_up(direction: np.ndarray) -> np.ndarray:
     return up / np.linalg.norm(up)
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors: np.cross's products and differences, bit for bit, without its
+    general-axes set-up (a frame builds several cameras; np.cross costs 30× this)."""
+    a1, a2, a3 = (float(v) for v in a)
+    b1, b2, b3 = (float(v) for v in b)
+    return np.array([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1])
+
+
 def view_basis(direction: np.ndarray, up: np.ndarray) -> np.ndarray:
     """Rows: right, up, back (= direction) of a camera looking along -direction."""
     back = np.asarray(direction, dtype=np.float64)
     back = back / np.linalg.norm(back)
-    right = np.cross(up, back)
+    right = cross3(up, back)
     right /= np.linalg.norm(right)
-    true_up = np.cross(back, right)
+    true_up = cross3(back, right)
     return np.stack([right, true_up, back])
 
 
@@ -71,7 +79,12 @@ def perspective_view_projection(eye: np.ndarray, target: np.ndarray, up: np.ndar
     The OpenGL perspective (gluPerspective): clip z runs from -1 at `near` to +1 at `far`.
     """
     eye = np.asarray(eye, dtype=np.float64)
-    basis = view_basis(eye - np.asarray(target, dtype=np.float64), up)
+    return _perspective(eye, view_basis(eye - np.asarray(target, dtype=np.float64), up),
+                        fov_y_deg, aspect, near, far)
+
+
+def _perspective(eye: np.ndarray, basis: np.ndarray, fov_y_deg: float, aspect: float,
+                 near: float, far: float) -> np.ndarray:
     view = np.eye(4)
     view[:3, :3] = basis
     view[:3, 3] = -basis @ eye
@@ -112,8 +125,7 @@ class Camera:
         """A pinhole camera (perspective_view_projection); billboards face its image plane."""
         eye = np.asarray(eye, dtype=np.float64)
         basis = view_basis(eye - np.asarray(target, dtype=np.float64), up)
-        matrix = perspective_view_projection(eye, target, up, fov_y_deg, aspect, near, far)
-        return cls(matrix, basis, eye)
+        return cls(_perspective(eye, basis, fov_y_deg, aspect, near, far), basis, eye)
 
     def sort_depth(self, points: np.ndarray) -> np.ndarray:
         """(n,) distance along `back` (towards the viewer): ascending is back to front."""
