@@ -8,7 +8,6 @@ tests run in the order kept here) and `SkyRenderableInstanceCloud.hpp`
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -14,8 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cloudbake.fly.impostor import (DEFAULT_TOLERANCE_DEG, Capture, Captures, capture,
-                                    update_reasons)
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG, Capture, Captures, capture, update_reasons
 from cloudbake.fly.view import FlyView, spheres_visible
 
 #: A cloud culled on more than this many frames gives its textures back
