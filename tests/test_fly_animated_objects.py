@@ -85,7 +85,7 @@ def _red_object(picture: np.ndarray, row: int, column: int) -> bool:
     return r > 0.1 and g == 0.0 and b == 0.0
 
 
-@pytest.mark.parametrize("mode", ["dynamic", "direct"])
+@pytest.mark.parametrize("mode", ["dynamic", "direct", "atlas"])
 def test_an_animated_cube_splits_the_cloud_exactly_while_inside_and_moves(tmp_path, mode):
     path, lo, hi, xs = _stage(tmp_path)
     rows = _fly(path, tmp_path / "out", mode)
@@ -99,8 +99,10 @@ def test_an_animated_cube_splits_the_cloud_exactly_while_inside_and_moves(tmp_pa
         assert margin > 1.0, f"frame at t={t}: the cube's centre is {margin:.2f} m from a face"
         inside = lo[0] <= x <= hi[0]
         visible = not (HIDDEN_AT <= t < HIDDEN_AT + 1.0)  # visibility is held, not blended
-        assert int(row["split_impostors"]) == int(inside and visible), (t, x, lo[0], hi[0])
-    assert sum(int(r["split_impostors"]) for r in rows) >= 2  # the oracle says split somewhere
+        split = inside and visible and mode != "atlas"  # atlas: baked quads, never split
+        assert int(row["split_impostors"]) == int(split), (t, x, lo[0], hi[0])
+    if mode != "atlas":
+        assert sum(int(r["split_impostors"]) for r in rows) >= 2  # the oracle splits somewhere
     eye = centre + [0.0, 0.0, DISTANCE]
     first = read_image(tmp_path / "out" / "frames" / "frame_0000.png")
     last = read_image(tmp_path / "out" / "frames" / f"frame_{len(rows) - 1:04d}.png")
