@@ -12,8 +12,8 @@ from cloudbake.bench.flight import (
     flight_field,
     flight_target,
     flight_views,
-    format_flight_table,
 )
+from cloudbake.bench.flight_report import format_flight_table
 from cloudbake.fly.render import cloud_bounds
 from cloudbake.fly.view import sphere_visible
 
@@ -40,9 +40,30 @@ def test_flight_descends_from_outside_into_a_field_mostly_in_view():
     assert min(ranges) < 1500 and max(ranges) > 7000
 
 
-def test_bench_flight_rows(tmp_path):
+class _CountingBar:
+    """Stands in for the terminal's progress bar: what it was told, against its total."""
+
+    made: list[_CountingBar] = []
+
+    def __init__(self, total, label, enabled=True):
+        self.total, self.done, self.closed = total, 0, False
+        _CountingBar.made.append(self)
+
+    def __call__(self, steps):
+        self.done += steps
+
+    def close(self):
+        self.closed = True
+
+
+def test_bench_flight_rows(monkeypatch):
+    monkeypatch.setattr("cloudbake.bench.flight.ProgressBar", _CountingBar)
     result = bench_flight(clouds=8, particles=30, frames=4, size=(64, 36), sweep=(0.125, 2.0),
-                          pool_clouds=30)
+                          speeds=(3.0, 12.0), pool_clouds=30, show_progress=True)
+    bar, = _CountingBar.made
+    # 4 views in direct, 2 tolerances, mipmapped and atlas; then 4 views × (direct, dynamic)
+    # of the 3 m/frame flight (12 m is the main flight's own row).
+    assert bar.total == 4 * 5 + 4 * 2 == bar.done and bar.closed
     modes = {row["mode"]: row for row in result["modes"]}
     assert set(modes) == {"direct", "dynamic", "atlas", "dynamic, mipmapped"}
     assert modes["direct"]["mean_rms_vs_direct"] == 0.0 and modes["atlas"]["updates"] == 0
@@ -69,4 +90,11 @@ def test_bench_flight_rows(tmp_path):
     assert result["direct_us_per_particle"] == pytest.approx(
         1e6 * direct["cloud_seconds_per_frame"] / drawn)
     assert result["pool"]["clouds"] == 30 and result["pool"]["peak_texels"] > 0
-    assert "pop" in format_flight_table(result)
+    speeds = result["speeds"]
+    assert [row["step_m"] for row in speeds] == [3.0, 12.0]
+    assert speeds[1] == dict(modes["dynamic"], step_m=12.0)
+    assert speeds[0]["tolerance_deg"] == 0.125 and speeds[0]["updates"] >= 1
+    assert speeds[0]["particles_per_frame"] == pytest.approx(30 * speeds[0]["updates"] / 4)
+    assert speeds[0]["seconds_per_frame"] > speeds[0]["cloud_seconds_per_frame"] > 0.0
+    table = format_flight_table(result)
+    assert "pop" in table and "speed 3 m/frame" in table

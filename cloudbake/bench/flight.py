@@ -7,7 +7,6 @@ from __future__ import annotations
 import os
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,12 +22,17 @@ from cloudbake.fly.view import FlyView
 from cloudbake.generate import cumulus_arrays, sun
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.gl.target import FloatTarget
+from cloudbake.progress import Progress, ProgressBar
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.sky import procedural_faces
 
 SWEEP_DEG = (0.03, 0.0625, 0.125, 0.25, 0.5, 1.0, 2.0)
+#: Metres per frame of the speed rows (the same flight, slower, at the default tolerance):
+#: 60 m/s (a light aircraft) and 240 m/s (an airliner's cruise) at 60 frames/s, and the main
+#: flight's 12 m (360 m/s at 30 frames/s).
+SPEED_STEPS_M = (1.0, 4.0, 12.0)
 SIZE = (1280, 720)
 OFF_CENTRE = 0.2
 #: The flight's descent below the horizontal (a shallow approach into the field).
@@ -95,17 +99,38 @@ def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
 
 def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 2000,
                  frames: int = 192, step_m: float = 12.0, spacing: float = 1000.0,
-                 size: tuple[int, int] = SIZE, sweep=SWEEP_DEG, pool_clouds: int = 500,
-                 echo: Callable[[str], None] = print) -> dict:
-    """Rows per mode and per swept tolerance, the pop on screen-impostor frames, and the
-    pool's figures on `pool_clouds` clouds. Every frame of every mode is timed as `cloudbake
-    fly` times it (timed_frame: the procedural sky included)."""
+                 size: tuple[int, int] = SIZE, sweep=SWEEP_DEG, speeds=SPEED_STEPS_M,
+                 pool_clouds: int = 500, show_progress: bool = False) -> dict:
+    """Rows per mode, per swept tolerance and per speed (`speeds`: metres per frame; the
+    one equal to `step_m` is the main flight's row), the pop on screen-impostor frames, and
+    the pool's figures on `pool_clouds` clouds. Every frame of every mode is timed as
+    `cloudbake fly` times it (timed_frame: the procedural sky included); with
+    `show_progress`, a bar counts the frames drawn in every mode."""
     load_at_start = os.getloadavg()[0]
     ctx = shared_context()
     field = flight_field(clouds, particles, spacing=spacing, across=FIELD_ACROSS)
-    params = ModelParams()
-    lits = [shade(ctx, c, [sun()], params).lit for c in field]
+    lits = [shade(ctx, c, [sun()], ModelParams()).lit for c in field]
     tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
+    bar = ProgressBar(flight_steps(frames, len(tolerances), speeds, step_m), "flying",
+                      show_progress)
+    try:
+        rows = _flights(ctx, field, particles, lits, tolerances, frames, step_m, spacing,
+                        size, speeds, bar)
+    finally:
+        bar.close()
+    return {**rows, "pool": bench_pool(pool_clouds, size),
+            "renderer": renderer_info(ctx)["renderer"], "frames": frames, "clouds": clouds,
+            "particles_per_cloud": particles, "size": list(size), "step_m": step_m,
+            "spacing_m": spacing, "descent_deg": DESCENT_DEG,
+            "load_average": (load_at_start + os.getloadavg()[0]) / 2,  # 1-minute, at both ends
+            "cores": os.cpu_count()}
+
+
+def _flights(ctx, field: list[Cloud], particles: int, lits, tolerances, frames: int,
+             step_m: float, spacing: float, size: tuple[int, int], speeds,
+             progress: Progress) -> dict:
+    """The main flight in every mode and tolerance, then the other speeds' flights."""
+    clouds, params = len(field), ModelParams()
 
     def renderer(tolerance=DEFAULT_TOLERANCE_DEG, **kwargs) -> FlyRenderer:
         return FlyRenderer(ctx, field, [sun()], lits, params, *size, tolerance, **kwargs)
@@ -133,7 +158,8 @@ def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 20
             runs[key].particles += 0 if key == "atlas" else stats.updates * particles
             previous[key] = image
         previous["direct"] = reference
-    for thing in [*renderers.values(), *frame]:
+        progress(1 + len(renderers))
+    for thing in renderers.values():
         thing.release()
     direct = runs["direct"]
     direct.updates = 0  # its stats count the clouds drawn: it captures nothing
@@ -142,15 +168,40 @@ def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 20
              runs["atlas"].row("atlas", "", direct),
              runs[MIPMAPPED].row("dynamic, mipmapped", DEFAULT_TOLERANCE_DEG, direct)]
     sweep_rows = [runs[t].row("dynamic", t, direct) for t in tolerances]
+    speed_rows = [dict(modes[1], step_m=step) if step == step_m
+                  else _speed_row(renderer(), frame, frames, size, step, spacing, particles,
+                                  progress)
+                  for step in speeds]
+    for thing in frame:
+        thing.release()
     drawn = direct.particles / len(views)
-    return {"modes": modes, "sweep": sweep_rows, "pool": bench_pool(pool_clouds, size),
-            "renderer": renderer_info(ctx)["renderer"], "frames": frames, "clouds": clouds,
-            "particles_per_cloud": particles, "size": list(size), "step_m": step_m,
-            "spacing_m": spacing, "descent_deg": DESCENT_DEG, "direct_particles_per_frame": drawn,
-            "floor_seconds_per_frame": float(np.mean(floor)),
-            "direct_us_per_particle": 1e6 * float(np.mean(direct.cloud_seconds)) / drawn,
-            "load_average": (load_at_start + os.getloadavg()[0]) / 2,  # 1-minute, at both ends
-            "cores": os.cpu_count()}
+    return {"modes": modes, "sweep": sweep_rows, "speeds": speed_rows,
+            "direct_particles_per_frame": drawn, "floor_seconds_per_frame": float(np.mean(floor)),
+            "direct_us_per_particle": 1e6 * float(np.mean(direct.cloud_seconds)) / drawn}
+
+
+def _speed_row(renderer: FlyRenderer, frame, frames: int, size: tuple[int, int], step_m: float,
+               spacing: float, particles: int, progress: Progress) -> dict:
+    """The dynamic row (against direct, in the same frames) of the flight at `step_m` metres
+    per frame, on a renderer of its own (no capture carried over from another flight)."""
+    direct, dynamic = _Run(len(renderer.bounds)), _Run(len(renderer.bounds))
+    try:
+        for view in flight_views(renderer.bounds, frames, size, step_m, spacing):
+            reference, spent, stats = _timed(renderer, frame, view, "direct")
+            direct.add(spent, 0.0, stats, reference, None, None)
+            image, spent, stats = _timed(renderer, frame, view, "dynamic")
+            dynamic.add(spent, _rms(image, reference), stats, image, None, None)
+            dynamic.particles += stats.updates * particles
+            progress(2)
+    finally:
+        renderer.release()
+    return dict(dynamic.row("dynamic", DEFAULT_TOLERANCE_DEG, direct), step_m=step_m)
+
+
+def flight_steps(frames: int, tolerances: int, speeds, step_m: float) -> int:
+    """The frames bench_flight draws in all (what its `progress` counts to): each view in
+    direct, every swept tolerance, mipmapped and atlas; two per view of each other speed."""
+    return frames * (1 + tolerances + 2) + 2 * frames * sum(s != step_m for s in speeds)
 
 
 def _rms(a: np.ndarray, b: np.ndarray) -> float:
@@ -233,80 +284,3 @@ def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
                 "unpooled_mib": count * half * half * per_texel / 2**20}
     finally:
         renderer.release()
-
-
-def format_flight_table(result: dict) -> str:
-    lines = [f"flight: {result['clouds']} clouds × {result['particles_per_cloud']} particles, "
-             f"{result['frames']} frames at {result['size'][0]}x{result['size'][1]} on "
-             f"{result['renderer']}, {result['spacing_m']:g} m apart, {result['step_m']:g} m per "
-             f"frame, {result['descent_deg']:g}° down into the field{_load_note(result)} "
-             "(ratios within this run; s/frame: clouds + sky, GL finished, no file output; "
-             "in view and particles drawn: means a frame)",
-             f"{'mode':18} {'tol°':>7} {'s/frame':>9} {'speedup':>8} {'clouds s':>9} "
-             f"{'speedup':>8} {'mean rms':>9} {'max rms':>9} {'updates':>8} {'in view':>8} "
-             f"{'particles':>10}"]
-    for row in result["modes"] + [dict(r, mode="sweep") for r in result["sweep"]]:
-        tol = f"{row['tolerance_deg']:g}" if row["tolerance_deg"] != "" else "-"
-        lines.append(f"{row['mode']:18} {tol:>7} {row['seconds_per_frame']:9.4f} "
-                     f"{row['speedup_vs_direct']:8.2f} {row['cloud_seconds_per_frame']:9.4f} "
-                     f"{row['cloud_speedup_vs_direct']:8.2f} {row['mean_rms_vs_direct']:9.5f} "
-                     f"{row['max_rms_vs_direct']:9.5f} {row['updates']!s:>8} "
-                     f"{row['clouds_in_view']:8.1f} {row['particles_per_frame']:10.0f}")
-    direct = result["modes"][0]
-    sky = direct["seconds_per_frame"] - direct["cloud_seconds_per_frame"]
-    lines.append(f"direct draws {result['direct_particles_per_frame']:.0f} particles a frame "
-                 f"(visible clouds × particles): {result['direct_us_per_particle']:.2f} µs per "
-                 f"particle; the sky pass {sky:.4f} s a frame; the frame floor (layer cleared, "
-                 f"no cloud, sky and layer) {result['floor_seconds_per_frame']:.4f} s")
-    pool = result["pool"]
-    lines.append(f"pool on {pool['clouds']} clouds: {pool['textures_made']} textures made, "
-                 f"peak {pool['peak_mib']:.1f} MiB (one screen/2 texture each: "
-                 f"{pool['unpooled_mib']:.0f} MiB)")
-    lines.append(f"pass-through: pop (frame-to-frame change beyond direct's) dynamic "
-                 f"{result['modes'][1]['pop']:.5f}, atlas {result['modes'][2]['pop']:.5f}; "
-                 f"max rms on {result['modes'][1]['screen_frames']} screen-impostor frames "
-                 f"{result['modes'][1]['screen_max_rms']:.5f}")
-    return "\n".join(lines)
-
-
-def _load_note(result: dict) -> str:
-    """", under load (load average L on N cores)" where L ≥ N, else the plain figures."""
-    if "load_average" not in result:
-        return ""
-    load, cores = result["load_average"], result.get("cores") or 1
-    figures = f"load average {load:.1f} on {cores} cores"
-    return f", under load ({figures})" if load >= cores else f", {figures}"
-
-
-def write_flight_chart(result: dict, path: Path) -> Path | None:
-    """Error against time per frame for each tolerance, direct as a vertical line."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return None
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
-    rows = result["sweep"]
-    ax.plot([r["seconds_per_frame"] for r in rows], [r["mean_rms_vs_direct"] for r in rows],
-            "o-", label="dynamic (mean rms)")
-    for r in rows:
-        ax.annotate(f"{r['tolerance_deg']:g}°", (r["seconds_per_frame"],
-                                                 r["mean_rms_vs_direct"]), fontsize=8)
-    atlas = result["modes"][2]
-    ax.plot([atlas["seconds_per_frame"]], [atlas["mean_rms_vs_direct"]], "s", color="tab:red",
-            label="atlas (mean rms)")
-    ax.axvline(result["modes"][0]["seconds_per_frame"], color="grey", ls="--", label="direct")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("seconds per frame")
-    ax.set_ylabel("rms vs direct (premultiplied RGBA)")
-    load = _load_note(result)
-    ax.set_title(f"flight, {result['clouds']} clouds, {result['size'][0]}x{result['size'][1]}"
-                 f"{load}", fontsize=10)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
-    return path

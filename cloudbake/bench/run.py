@@ -106,7 +106,8 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     cached path-traced references (default: the source checkout's .cache/references).
     """
     if flight:  # only on request: it renders 1280x720 frames for minutes
-        return {"flight": run_flight(folder_for(out), quick=quick, echo=echo)}
+        return {"flight": run_flight(folder_for(out), quick=quick, echo=echo,
+                                     show_progress=show_progress)}
     everything = not (light_pass or bake or accuracy or scale or many or view or sixway)
     folder = Path(out) if out else None
     if folder:
@@ -183,17 +184,21 @@ def folder_for(out: str | None) -> Path | None:
 
 
 def run_flight(folder: Path | None, *, quick: bool = False,
-               echo: Callable[[str], None] = print) -> dict:
+               echo: Callable[[str], None] = print, show_progress: bool = False) -> dict:
     """bench_flight's table to `echo`; flight.csv, flight_sweep.csv, flight.png in `folder`."""
-    from cloudbake.bench.flight import bench_flight, format_flight_table, write_flight_chart
+    from cloudbake.bench.flight import bench_flight
+    from cloudbake.bench.flight_report import format_flight_table, write_flight_chart
 
-    result = (bench_flight(clouds=20, particles=200, frames=40, step_m=16.0) if quick
-              else bench_flight())
+    result = (bench_flight(clouds=20, particles=200, frames=40, step_m=16.0, speeds=(4.0, 16.0),
+                           show_progress=show_progress) if quick
+              else bench_flight(show_progress=show_progress))
     echo(format_flight_table(result))
     if folder:
         _write_csv(folder / "flight.csv", result["modes"])
         _write_csv(folder / "flight_sweep.csv", result["sweep"])
+        _write_csv(folder / "flight_speeds.csv", result["speeds"])
         chart = write_flight_chart(result, folder / "flight.png")
-        echo(f"wrote {folder / 'flight.csv'}, {folder / 'flight_sweep.csv'}"
+        echo(f"wrote {folder / 'flight.csv'}, {folder / 'flight_sweep.csv'}, "
+             f"{folder / 'flight_speeds.csv'}"
              + (f", {chart}" if chart else " (no chart: matplotlib missing)"))
     return result
