@@ -27,7 +27,9 @@ CUMULUS_BASE = 1000.0
 STRATUS_BASE = 600.0
 #: Sum of the puff volumes / the cloud's volume: puffs overlap so the cloud has no holes.
 OVERLAP = 3.0
-#: The sun: 35° above the horizon, light travelling towards north-east; slightly warm white.
+#: The sun: 35° above the horizon in the north-west (SUN_AZIMUTH_DEG turns from +Z towards +X;
+#: on the compass of `view --sun`, 0 = north = −Z and 90 = east = +X, that is 315°), its light
+#: travelling south-east; slightly warm white.
 SUN_ELEVATION_DEG = 35.0
 SUN_AZIMUTH_DEG = 225.0
 SUN_COLOR = (1.0, 0.97, 0.92)
