@@ -28,10 +28,12 @@ def format_flight_table(result: dict) -> str:
                      f"{row['clouds_in_view']:8.1f} {row['particles_per_frame']:10.0f}")
     direct = result["modes"][0]
     sky = direct["seconds_per_frame"] - direct["cloud_seconds_per_frame"]
+    cap = direct["seconds_per_frame"] / result["floor_seconds_per_frame"]
     lines.append(f"direct draws {result['direct_particles_per_frame']:.0f} particles a frame "
                  f"(visible clouds × particles): {result['direct_us_per_particle']:.2f} µs per "
                  f"particle; the sky pass {sky:.4f} s a frame; the frame floor (layer cleared, "
-                 f"no cloud, sky and layer) {result['floor_seconds_per_frame']:.4f} s")
+                 f"no cloud, sky and layer) {result['floor_seconds_per_frame']:.4f} s, so no mode "
+                 f"can be more than {cap:.1f}× faster than direct here")
     pool = result["pool"]
     lines.append(f"pool on {pool['clouds']} clouds: {pool['textures_made']} textures made, "
                  f"peak {pool['peak_mib']:.1f} MiB (one screen/2 texture each: "
