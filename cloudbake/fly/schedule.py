@@ -94,8 +94,8 @@ class Schedule:
         self.culled_frames[indices] += 1
         steps = []
         for index in indices.tolist():
-            released = (self.culled_frames[index] > CULL_RELEASE_FRAMES
-                        and self.state.stored[index] is not None)
+            released = bool(self.culled_frames[index] > CULL_RELEASE_FRAMES
+                            and self.state.stored[index] is not None)
             if released:
                 self.state.set(index, None)
                 self.culled_frames[index] = 0
