@@ -66,6 +66,13 @@ class Tolerances:
     #: ... one splat alone (no blending): only f at a pixel centre, interpolated vs exact
     #: (~1e-6), separates GL from the formula.
     eye_pass_one_splat: float = 1e-5
+    #: A particle's colour under a perspective camera (its own phase, evaluated in float32 by
+    #: the vertex shader from normalize(eye − c_k)) against numpy's float64 phase, relative,
+    #: read as rgb / alpha of one splat: cos θ is a few ulps off, which Henyey–Greenstein
+    #: amplifies by 3g / (1 + g² − 2g·cos θ): ≤ 8 in the tests (113 at g = 0.85's very peak,
+    #: where a test would need 4e-5), so ≲ 1e-5. Measured ≤ 3.2e-7 (llvmpipe); the per-draw
+    #: phase it replaces, or a flipped direction, is ≥ 0.2 off.
+    eye_phase_rtol: float = 1e-5
     #: Unit vectors printed to six decimals (manifests): each component is ≤ 5e-7 off, so a dot
     #: product or a norm of them is ≲ 2e-6 off.
     printed_unit: float = 1e-5

@@ -2,9 +2,11 @@
 
 Particles are uploaded once (positions relative to the bounding-sphere centre, so a cloud far
 from the origin keeps its float32 precision, colours premultiplied by the splat's peak opacity);
-each frame uploads only its back-to-front order and one phase value per light. Each particle is
-one point sprite covering its billboard, where the camera is orthographic and the sprite within
-GL's point-size limit; indexed quads otherwise.
+each frame uploads only its back-to-front order and, through an orthographic camera, one phase
+value per light. Each particle is one point sprite covering its billboard, where the camera is
+orthographic and the sprite within GL's point-size limit; indexed quads otherwise. Through a
+perspective camera (`Camera.eye` set: `cloudbake fly`) the quads' EYE_PHASE variant takes each
+particle's own phase (shading/eye_phase.py).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.gl.shaders import build_program, shader_source
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import display_opacity
+from cloudbake.shading.eye_phase import PHASE_KINDS, phase_kind, row_directions, row_terms
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.octaves import octave_count, row_phases
 from cloudbake.views.camera import Camera
@@ -68,6 +71,8 @@ class EyePass:
             many = f"{len(lights)}" + (f" (× {octaves} octaves)" if octaves > 1 else "")
             raise CloudbakeError(f"at most {MAX_LIGHTS} lights are supported, the stage has "
                                  f"{many}", prim=cloud.path)
+        # The phase's checks (a known name, HG g in (-1, 1)) before any GL object is made.
+        self._phase_kind = phase_kind(params) if lights and not bare else PHASE_KINDS["isotropic"]
         self.ctx = ctx
         self.n = len(cloud)
         self.centre, self.radius = cloud.bounding_sphere()
@@ -97,6 +102,8 @@ class EyePass:
                                     dtype=np.float64).reshape(-1, 3)
         self._params = params
         self._n_lights = n_lights
+        self._row_uniforms = _padded_rows(row_directions(self._light_dirs, params),
+                                          row_terms(params, len(self._light_dirs)))
         self.bare = bare
         self._indices = None
         self._draws: dict[str, tuple[moderngl.Program, moderngl.VertexArray]] = {}
@@ -113,23 +120,34 @@ class EyePass:
         self._set(program, "n_particles", self.n)
         self._set(program, "n_lights", self._n_lights)
 
-    def _quad_draw(self) -> tuple[moderngl.Program, moderngl.VertexArray]:
-        """Indexed quads (4 vertices per particle), made the first time a frame needs them."""
-        if "quads" not in self._draws:
-            program = _program(self.ctx, "eye_pass.frag.glsl", extra=self.defines)
-            quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
-            self._indices = (self.ctx.buffer(quads.tobytes()) if self.n
-                             else self.ctx.buffer(reserve=4))
-            self._add_draw("quads", program, self.ctx.vertex_array(
+    def _quad_draw(self, kind: str) -> tuple[moderngl.Program, moderngl.VertexArray]:
+        """Indexed quads (4 vertices per particle), made the first time a frame needs them;
+        kind "perspective": their EYE_PHASE variant (each particle's own phase)."""
+        if kind not in self._draws:
+            extra = dict(self.defines)
+            if kind == "perspective":
+                extra["EYE_PHASE"] = self._phase_kind
+            program = _program(self.ctx, "eye_pass.frag.glsl", extra=extra)
+            if self._indices is None:
+                quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
+                self._indices = (self.ctx.buffer(quads.tobytes()) if self.n
+                                 else self.ctx.buffer(reserve=4))
+            self._add_draw(kind, program, self.ctx.vertex_array(
                 program, [], index_buffer=self._indices, index_element_size=4))
-        return self._draws["quads"]
+            if kind == "perspective":
+                self._set(program, "row_dir", self._row_uniforms[0])
+                self._set(program, "row_term", self._row_uniforms[1])
+        return self._draws[kind]
 
     def _frame_draw(self, camera: Camera, viewport: Viewport) -> tuple[str, float]:
         """Which draw this camera and viewport take, and the viewport's pixels per world unit
-        (for sprites: an orthographic camera with square pixels, every sprite under GL's limit).
+        (for sprites: an orthographic camera with square pixels, every sprite under GL's limit;
+        "perspective" quads for a perspective camera).
         """
         if self.bare:
             return "bare", 0.0
+        if camera.eye is not None:
+            return "perspective", 0.0
         matrix = camera.view_projection
         per_unit_x = float(np.linalg.norm(matrix[0, :3])) * viewport[2] / 2.0
         per_unit_y = float(np.linalg.norm(matrix[1, :3])) * viewport[3] / 2.0
@@ -158,20 +176,26 @@ class EyePass:
 
         The camera is in the cloud's frame: world coordinates minus the bounding-sphere centre
         (`self.centre`). Particles are sorted once, for every target. The phase of each light
-        is taken at the camera's axis (exact for an orthographic camera).
+        is taken at the camera's axis through an orthographic camera (exact: every particle is
+        seen along -back), and at each particle's own direction to `camera.eye` through a
+        perspective one (shading/eye_phase.py).
         """
         if self.sort:
             self.order.write(back_to_front(camera.sort_depth(self._depth_basis))
                              .astype("u4").tobytes())
-        phases = self._frame_phases(camera.back).tobytes() if len(self._light_dirs) else None
+        phases = (self._frame_phases(camera.back).tobytes()
+                  if len(self._light_dirs) and camera.eye is None else None)
         for target, viewport in targets:
             kind, pixels_per_unit = self._frame_draw(camera, viewport)
-            program, vao = self._quad_draw() if kind == "quads" else self._draws[kind]
+            program, vao = (self._quad_draw(kind) if kind in ("quads", "perspective")
+                            else self._draws[kind])
             self._set(program, "view_projection", camera.view_projection.T.astype("f4").tobytes())
             self._set(program, "right", tuple(float(v) for v in camera.right))
             self._set(program, "up", tuple(float(v) for v in camera.up))
             if phases is not None:
                 self._set(program, "phases", phases)
+            if kind == "perspective":
+                self._set(program, "eye", tuple(float(v) for v in camera.eye))
             if kind == "points":
                 self._set(program, "viewport_size", (float(viewport[2]), float(viewport[3])))
                 self._set(program, "viewport_origin", (float(viewport[0]), float(viewport[1])))
@@ -192,7 +216,7 @@ class EyePass:
             buffer.bind_to_storage_buffer(binding)
         if kind == "bare":
             vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.n)
-        elif kind == "quads":
+        elif kind in ("quads", "perspective"):
             vao.render(moderngl.TRIANGLES, vertices=6 * self.n)
         else:
             ctx.enable(moderngl.PROGRAM_POINT_SIZE)
@@ -216,6 +240,16 @@ class EyePass:
             buffer.release()
         if self._indices is not None:
             self._indices.release()
+
+
+def _padded_rows(directions: np.ndarray, terms: np.ndarray) -> tuple[bytes, bytes]:
+    """The EYE_PHASE uniforms row_dir[8] and row_term[8], zero past the last row."""
+    out = []
+    for rows in (directions, terms):
+        padded = np.zeros((MAX_LIGHTS, rows.shape[1]), dtype="f4")
+        padded[: len(rows)] = rows
+        out.append(padded.tobytes())
+    return out[0], out[1]
 
 
 def bare_billboards(ctx: moderngl.Context, cloud: Cloud, fbo: moderngl.Framebuffer,

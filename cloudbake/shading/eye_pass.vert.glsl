@@ -1,5 +1,6 @@
 #version 430
-// Eye pass (Harris & Lastra 2001, the eye pass): camera-facing billboards, colour with the phase per light.
+// Eye pass (Harris & Lastra 2001, the eye pass): camera-facing billboards, colour with the phase per light
+// (per draw through an orthographic camera; per particle with EYE_PHASE, a perspective one).
 // POINTS (the eye pass): one point sprite per particle, covering its billboard's square; llvmpipe
 // shades vertices on the calling thread, so one vertex per particle instead of four is most of a
 // large cloud's frame. The fragment works the billboard coordinate out from its own pixel centre.
@@ -16,6 +17,26 @@ uniform vec3 up;
 uniform int n_particles;
 uniform int n_lights;
 uniform float phases[8];        // p(θ_l) this frame: orthographic, so the same for every particle
+#ifdef EYE_PHASE
+// Perspective (shading/eye_phase.py): each particle's own θ, cos θ_l = l_dir · normalize(eye − c_k);
+// EYE_PHASE 0 Rayleigh, 1 isotropic, 2 Henyey–Greenstein.
+uniform vec3 eye;               // the camera's eye, in the cloud's frame (as centre_radius)
+uniform vec3 row_dir[8];        // each lit row's unit light direction
+uniform vec4 row_term[8];       // (1 − g², 1 + g², 2g, s): p_row = s·p + (1 − s), HG with g
+
+float row_phase(int row, vec3 towards_eye) {
+    vec4 t = row_term[row];
+#if EYE_PHASE == 2
+    float d = t.y - t.z * dot(row_dir[row], towards_eye);
+    return t.x / (d * sqrt(d));  // (1 − g²) / (1 + g² − 2g·cos θ)^(3/2)
+#elif EYE_PHASE == 0
+    float c = dot(row_dir[row], towards_eye);
+    return t.w * (0.75 * (1.0 + c * c)) + (1.0 - t.w);
+#else
+    return 1.0;
+#endif
+}
+#endif
 
 #ifdef POINTS
 uniform vec2 viewport_size;     // pixels of this frame's viewport
@@ -51,9 +72,16 @@ void main() {
     negative = ambient_opacity[2u * k + 1u];
 #else
     vec4 colour = ambient_opacity[k];
+#ifdef EYE_PHASE
+    vec3 towards_eye = normalize(eye - cr.xyz);
+    for (int l = 0; l < n_lights; ++l) {
+        colour += lit[l * n_particles + int(k)] * row_phase(l, towards_eye);
+    }
+#else
     for (int l = 0; l < n_lights; ++l) {
         colour += lit[l * n_particles + int(k)] * phases[l];
     }
+#endif
     colour_opacity = colour;
 #endif
 #ifdef POINTS
