@@ -84,10 +84,10 @@ def _oracle(cloud, lights, lit, params, towards_eye) -> np.ndarray:
     unit vector towards the eye (k, 3)."""
     k = octave_count(params)
     colour = params.ambient * cloud.tint.copy()
-    for l, light in enumerate(lights):
+    for index, light in enumerate(lights):
         cos = _unit(towards_eye) @ _unit(light.direction)
         for i in range(k):
-            colour += lit[l * k + i] * octave_phase(cos, params, i)[:, None]
+            colour += lit[index * k + i] * octave_phase(cos, params, i)[:, None]
     return colour
 
 

@@ -4,10 +4,11 @@ impostor, back to front among the opaque objects, into one float RGBA target (RE
 
 Each cloud is drawn by the bake's eye pass. So that the only difference between the two
 modes is the impostor, a cloud's particles face the eye → centre axis in both (the capture
-camera's image plane) and take the phase there; a screen impostor and the direct drawing of
-the cloud around the eye face the view's image plane. Clouds and the objects outside them are
-drawn in one back-to-front order (the eye pass blends without a depth test); a split cloud
-draws its back half, the objects it contains, then its front half.
+camera's image plane); a screen impostor and the direct drawing of the cloud around the eye
+face the view's image plane. Every camera here is a perspective one, so each particle takes
+its own phase, towards the (capture) eye (shading/eye_phase.py). Clouds and the objects outside
+them are drawn in one back-to-front order (the eye pass blends without a depth test); a split
+cloud draws its back half, the objects it contains, then its front half.
 """
 
 from __future__ import annotations
