@@ -102,8 +102,8 @@ class EyePass:
                                     dtype=np.float64).reshape(-1, 3)
         self._params = params
         self._n_lights = n_lights
-        self._row_uniforms = _padded_rows(row_directions(self._light_dirs, params),
-                                          row_terms(params, len(self._light_dirs)))
+        self._row_uniforms = {"row_dir": row_directions(self._light_dirs, params),
+                              "row_term": row_terms(params, len(self._light_dirs))}
         self.bare = bare
         self._indices = None
         self._draws: dict[str, tuple[moderngl.Program, moderngl.VertexArray]] = {}
@@ -126,7 +126,7 @@ class EyePass:
         if kind not in self._draws:
             extra = dict(self.defines)
             if kind == "perspective":
-                extra["EYE_PHASE"] = self._phase_kind
+                extra.update(EYE_PHASE=self._phase_kind, EYE_PHASE_ROWS=self._n_lights)
             program = _program(self.ctx, "eye_pass.frag.glsl", extra=extra)
             if self._indices is None:
                 quads = np.arange(self.n, dtype="u4")[:, None] * 4 + _QUAD_INDICES
@@ -135,8 +135,9 @@ class EyePass:
             self._add_draw(kind, program, self.ctx.vertex_array(
                 program, [], index_buffer=self._indices, index_element_size=4))
             if kind == "perspective":
-                self._set(program, "row_dir", self._row_uniforms[0])
-                self._set(program, "row_term", self._row_uniforms[1])
+                for name, rows in self._row_uniforms.items():
+                    if name in program:  # as long as the rows the shader reads (≤ 8)
+                        self._set(program, name, rows[: program[name].array_length].tobytes())
         return self._draws[kind]
 
     def _frame_draw(self, camera: Camera, viewport: Viewport) -> tuple[str, float]:
@@ -240,16 +241,6 @@ class EyePass:
             buffer.release()
         if self._indices is not None:
             self._indices.release()
-
-
-def _padded_rows(directions: np.ndarray, terms: np.ndarray) -> tuple[bytes, bytes]:
-    """The EYE_PHASE uniforms row_dir[8] and row_term[8], zero past the last row."""
-    out = []
-    for rows in (directions, terms):
-        padded = np.zeros((MAX_LIGHTS, rows.shape[1]), dtype="f4")
-        padded[: len(rows)] = rows
-        out.append(padded.tobytes())
-    return out[0], out[1]
 
 
 def bare_billboards(ctx: moderngl.Context, cloud: Cloud, fbo: moderngl.Framebuffer,

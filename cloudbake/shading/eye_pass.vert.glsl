@@ -19,7 +19,7 @@ uniform int n_lights;
 uniform float phases[8];        // p(θ_l) this frame: orthographic, so the same for every particle
 #ifdef EYE_PHASE
 // Perspective (shading/eye_phase.py): each particle's own θ, cos θ_l = l_dir · normalize(eye − c_k);
-// EYE_PHASE 0 Rayleigh, 1 isotropic, 2 Henyey–Greenstein.
+// EYE_PHASE 0 Rayleigh, 1 isotropic, 2 Henyey–Greenstein; EYE_PHASE_ROWS = n_lights (≤ 8).
 uniform vec3 eye;               // the camera's eye, in the cloud's frame (as centre_radius)
 uniform vec3 row_dir[8];        // each lit row's unit light direction
 uniform vec4 row_term[8];       // (1 − g², 1 + g², 2g, s): p_row = s·p + (1 − s), HG with g
@@ -74,7 +74,7 @@ void main() {
     vec4 colour = ambient_opacity[k];
 #ifdef EYE_PHASE
     vec3 towards_eye = normalize(eye - cr.xyz);
-    for (int l = 0; l < n_lights; ++l) {
+    for (int l = 0; l < EYE_PHASE_ROWS; ++l) {  // a constant: unrolled, the uniforms direct
         colour += lit[l * n_particles + int(k)] * row_phase(l, towards_eye);
     }
 #else
