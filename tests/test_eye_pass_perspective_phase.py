@@ -235,3 +235,4 @@ def test_an_orthographic_camera_keeps_one_phase_per_draw(ctx, float_target, name
     same_axis = np.broadcast_to(direction, positions.shape)
     expected = _oracle(cloud, lights, lit, params, same_axis)
     np.testing.assert_allclose(measured, expected, rtol=TOL.eye_phase_rtol)
+

@@ -73,7 +73,10 @@ void main() {
 #else
     vec4 colour = ambient_opacity[k];
 #ifdef EYE_PHASE
-    vec3 towards_eye = normalize(eye - cr.xyz);
+    // A centre at the eye has no direction to it: θ = 90° there, not normalize(0)'s NaN (its
+    // billboard's plane holds the eye, seen edge-on, but rounding may leave a sliver).
+    vec3 to_eye = eye - cr.xyz;
+    vec3 towards_eye = dot(to_eye, to_eye) > 0.0 ? normalize(to_eye) : vec3(0.0);
     for (int l = 0; l < EYE_PHASE_ROWS; ++l) {  // a constant: unrolled, the uniforms direct
         colour += lit[l * n_particles + int(k)] * row_phase(l, towards_eye);
     }
