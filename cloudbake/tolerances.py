@@ -73,6 +73,11 @@ class Tolerances:
     #: where a test would need 4e-5), so ≲ 1e-5. Measured ≤ 3.2e-7 (llvmpipe); the per-draw
     #: phase it replaces, or a flipped direction, is ≥ 0.2 off.
     eye_phase_rtol: float = 1e-5
+    #: A billboard at an angle to a perspective camera's image plane, its splat kernel per
+    #: pixel against float64 ray casting: the corner interpolated in float32 (~1e-6 of the
+    #: billboard) through a kernel of slope ≤ 1.5 at an opacity of ~0.4. Measured ≤ 3e-7
+    #: (llvmpipe); interpolated without perspective (as orthographic frames are) it is 0.26 off.
+    eye_pass_perspective_kernel: float = 1e-5
     #: Unit vectors printed to six decimals (manifests): each component is ≤ 5e-7 off, so a dot
     #: product or a norm of them is ≲ 2e-6 off.
     printed_unit: float = 1e-5

@@ -3,6 +3,8 @@
 #ifdef POINTS
 uniform vec2 viewport_origin;   // the frame's viewport corner in the framebuffer (whole pixels)
 flat in vec3 centre_radius_px;
+#elif defined(EYE_PHASE)
+in vec2 corner;                 // perspective-correct: a billboard at an angle to the image plane
 #else
 noperspective in vec2 corner;
 #endif

@@ -44,7 +44,11 @@ uniform float pixels_per_unit;  // viewport pixels per world unit (orthographic:
 uniform float point_margin;     // pixels added to the sprite: its edge only ever gets kernel 0
 flat out vec3 centre_radius_px; // the billboard's centre (from the viewport's corner) and radius
 #else
+#ifdef EYE_PHASE
+out vec2 corner;                // perspective: interpolated across the billboard in depth
+#else
 noperspective out vec2 corner;  // orthographic: w = 1, nothing to correct
+#endif
 #endif
 flat out vec4 colour_opacity;   // premultiplied: (C_k·a, a)
 #ifdef SIXWAY
