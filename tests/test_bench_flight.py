@@ -30,6 +30,10 @@ def test_flight_descends_from_outside_into_a_field_mostly_in_view():
     assert np.allclose(np.linalg.norm(steps, axis=1), 12.0)
     assert np.allclose(np.degrees(np.arctan2(-steps[:, 1], steps[:, 0])), DESCENT_DEG)
     assert np.allclose([v.forward for v in views], steps[0] / 12.0)  # looks along its path
+    # The speed rows' slower flight: from the same start, along the same line, 4 m a frame.
+    slow = flight_views(bounds, 192, (1280, 720), 4.0, from_step_m=12.0)
+    assert np.allclose(slow[0].eye, views[0].eye)
+    assert np.allclose(np.diff([v.eye for v in slow], axis=0), steps[0] / 3.0)
     # It starts outside the field (before every cloud's near side) and ends inside it.
     assert views[0].eye[0] < min(b.centre[0] - b.radius for b in bounds)
     assert views[-1].eye[0] > min(b.centre[0] + b.radius for b in bounds)

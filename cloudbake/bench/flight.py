@@ -70,17 +70,21 @@ def flight_target(bounds, spacing: float = 1000.0):
 
 
 def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float,
-                 spacing: float = 1000.0) -> list[FlyView]:
+                 spacing: float = 1000.0, *, from_step_m: float | None = None) -> list[FlyView]:
     """A straight flight at `step_m` metres per frame (12 m: 360 m/s at 30 frames/s), DESCENT_DEG
     down along +x, looking along its path: it starts outside the field, passes the centre of
     the nearest row's middle cloud (flight_target) OFF_CENTRE of its radius to the side at the
     middle frame (dead on the centre the parallax metric sees no error at all: near and far
-    points stay in line), then flies on into the field, whose other rows lie ahead."""
+    points stay in line), then flies on into the field, whose other rows lie ahead.
+
+    `from_step_m`: start where the flight at that step starts, and fly `frames` frames on at
+    `step_m` (a slower flight from the same place, along the same line)."""
     target = flight_target(bounds, spacing)
     near = NEAR_FRACTION * min(b.radius for b in bounds)
     slope = np.radians(DESCENT_DEG)
     forward = np.array([np.cos(slope), -np.sin(slope), 0.0])
-    offsets = (np.arange(frames) - (frames - 1) / 2) * step_m
+    start = -(frames - 1) / 2 * (step_m if from_step_m is None else from_step_m)
+    offsets = start + np.arange(frames) * step_m
     side = np.array([0.0, 0.0, OFF_CENTRE * target.radius])
     return [FlyView(target.centre + side + x * forward, forward, np.array([0.0, 1.0, 0.0]),
                     60.0, *size, near, 1e5) for x in offsets]
@@ -169,8 +173,8 @@ def _flights(ctx, field: list[Cloud], particles: int, lits, tolerances, frames: 
              runs[MIPMAPPED].row("dynamic, mipmapped", DEFAULT_TOLERANCE_DEG, direct)]
     sweep_rows = [runs[t].row("dynamic", t, direct) for t in tolerances]
     speed_rows = [dict(modes[1], step_m=step) if step == step_m
-                  else _speed_row(renderer(), frame, frames, size, step, spacing, particles,
-                                  progress)
+                  else _speed_row(renderer(), frame, frames, size, step, step_m, spacing,
+                                  particles, progress)
                   for step in speeds]
     for thing in frame:
         thing.release()
@@ -181,12 +185,14 @@ def _flights(ctx, field: list[Cloud], particles: int, lits, tolerances, frames: 
 
 
 def _speed_row(renderer: FlyRenderer, frame, frames: int, size: tuple[int, int], step_m: float,
-               spacing: float, particles: int, progress: Progress) -> dict:
-    """The dynamic row (against direct, in the same frames) of the flight at `step_m` metres
-    per frame, on a renderer of its own (no capture carried over from another flight)."""
+               main_step_m: float, spacing: float, particles: int, progress: Progress) -> dict:
+    """The dynamic row (against direct, in the same frames) of `frames` frames at `step_m`
+    metres per frame from where the main flight starts, along its line, on a renderer of its
+    own (no capture carried over from another flight)."""
     direct, dynamic = _Run(len(renderer.bounds)), _Run(len(renderer.bounds))
     try:
-        for view in flight_views(renderer.bounds, frames, size, step_m, spacing):
+        for view in flight_views(renderer.bounds, frames, size, step_m, spacing,
+                                 from_step_m=main_step_m):
             reference, spent, stats = _timed(renderer, frame, view, "direct")
             direct.add(spent, 0.0, stats, reference, None, None)
             image, spent, stats = _timed(renderer, frame, view, "dynamic")
