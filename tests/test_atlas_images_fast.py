@@ -95,3 +95,13 @@ def test_downsample_equals_the_float64_block_mean(k):
     blocks = rgba.astype(np.float64).reshape(4, k, 6, k, 4)
     expected = blocks.mean(axis=(1, 3)).astype(np.float32)
     assert np.array_equal(downsample(rgba, k), expected)
+
+
+@pytest.mark.parametrize(("h", "w"), [(72, 128), (37, 50)])
+def test_an_opaque_image_gives_the_plain_values(h, w):
+    """A fly frame over its sky: every alpha exactly 1 (the fast path) against the plain
+    division and encode, flipped read-backs included."""
+    rng = np.random.default_rng(h * w)
+    rgba = np.concatenate([rng.random((h, w, 3)) * 1.1, np.ones((h, w, 1))], -1).astype("f4")
+    for image in (rgba, np.flipud(rgba)):
+        assert np.array_equal(png_pixels(image), _straight_reference(image))

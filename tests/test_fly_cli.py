@@ -58,6 +58,28 @@ def test_same_input_same_frames_and_video(field, tmp_path):
     assert not (tmp_path / "c" / "flight.mp4").exists()
 
 
+def test_a_frame_that_cannot_be_written_leaves_nothing(field, tmp_path, monkeypatch):
+    """Frames are written on a writer thread behind the drawing: a failure there still fails
+    the flight (exit 1, one line) with no output folder left."""
+    import cloudbake.fly.flight as flight
+
+    written = []
+
+    def fail_on_the_third(path, pixels):
+        written.append(path.name)
+        if len(written) == 3:
+            raise OSError(f"disk full writing {path.name}")
+        return real(path, pixels)
+
+    real = flight.write_rgba8
+    monkeypatch.setattr(flight, "write_rgba8", fail_on_the_third)
+    result = CliRunner().invoke(cli, ["fly", str(field), "-o", str(tmp_path / "out"),
+                                      "--frames", 6, "--size", "64x36"])
+    assert result.exit_code == 1 and "frame_0002.png" in result.output, result.output
+    assert not (tmp_path / "out").exists()
+    assert written[:3] == [f"frame_{i:04d}.png" for i in range(3)]
+
+
 def test_direct_mode_is_its_own_reference(field, tmp_path):
     result = _fly(field, "-o", tmp_path / "d", "--frames", 2, "--size", "64x36", "--mode",
                   "direct", "--check", "--no-video", "--json")

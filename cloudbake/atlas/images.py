@@ -115,6 +115,9 @@ def _straight_srgb8(rgba: np.ndarray, filled: np.ndarray, pixels: np.ndarray) ->
     full-size float array is made: they are most of the cost of an atlas-sized image.
     """
     h, w = filled.shape
+    if filled.all() and np.all(rgba[..., 3] == 1.0):  # opaque (a frame over a sky): x / 1 = x
+        pixels[..., :3] = srgb8(rgba[..., :3])
+        return
     if (h % 2 or w % 2 or filled.all() or not filled.any() or not pixels.flags.c_contiguous
             or pixels.shape[-1] != 4 or not _contiguous_either_way(rgba)):
         straight = unpremultiply(rgba)[..., :3].astype(np.float32)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake import __version__
-from cloudbake.atlas.images import srgb8, write_png
+from cloudbake.atlas.images import png_pixels, write_rgba8
 from cloudbake.errors import CloudbakeError
 from cloudbake.fly.atlas import AtlasDrawer
 from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
@@ -30,10 +30,14 @@ from cloudbake.sky import procedural_faces, read_faces
 from cloudbake.usd.camera import camera_views
 from cloudbake.usd.objects import ObjectTrack
 from cloudbake.usd.read import read_stage
+from cloudbake.write_queue import WriteQueue
 
 DEFAULT_FRAMES = 120
 #: The atlas size of the bake `--mode atlas` runs itself: bounds the GPU memory of many clouds.
 ATLAS_LIMIT = 2048
+#: Frames whose files may still be being written behind the one drawn (each holds its float
+#: picture until then: 14 MiB at 1280x720).
+FRAMES_IN_FLIGHT = 2
 COLUMNS = ("frame", "time_code", "seconds", "updates", "screen_impostors", "split_impostors",
            "culled", "texels_rendered")
 
@@ -115,17 +119,20 @@ def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
     bar = ProgressBar(len(views), "flying", show_progress)
     (staging / "frames").mkdir()
     video = VideoWriter(staging / "flight.mp4", width, height) if options.video else None
-    rows = []
+    rows, jobs = [], []
     try:
-        for index, (code, view) in enumerate(zip(times, views, strict=True)):
-            if objects_at is not None:
-                renderer.move_objects(objects_at(code))
-            rows.append(_frame(renderer, sky, final, view, options, index, code))
-            picture = final.read()
-            write_png(staging / "frames" / f"frame_{index:04d}.png", picture)
-            if video is not None:
-                video.add(srgb8(picture[..., :3]))
-            bar(1)
+        # One writer thread: the video takes its frames in order. It encodes frame k while the
+        # GL thread draws k + 1; the loop waits once FRAMES_IN_FLIGHT are behind it.
+        with WriteQueue(workers=1) as writes:
+            for index, (code, view) in enumerate(zip(times, views, strict=True)):
+                if objects_at is not None:
+                    renderer.move_objects(objects_at(code))
+                rows.append(_frame(renderer, sky, final, view, options, index, code))
+                jobs.append(writes.submit(_write_frame, staging / "frames" /
+                                          f"frame_{index:04d}.png", final.read(), video))
+                if len(jobs) > FRAMES_IN_FLIGHT:
+                    writes.wait([jobs[-1 - FRAMES_IN_FLIGHT]])
+                bar(1)
         if video is not None:
             video.close()
     finally:
@@ -133,6 +140,14 @@ def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
         for thing in (sky, final):
             thing.release()
     return rows
+
+
+def _write_frame(path: Path, picture, video: VideoWriter | None) -> None:
+    """One frame's PNG and its place in the video (a writer job: numpy, OIIO, libx264)."""
+    pixels = png_pixels(picture)  # opaque: the sky is under every pixel
+    write_rgba8(path, pixels)
+    if video is not None:
+        video.add(pixels[..., :3])
 
 
 def _atlas(ctx, input_path: str, scene, options: FlyOptions, staging: Path):
