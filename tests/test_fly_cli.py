@@ -65,19 +65,19 @@ def test_a_frame_that_cannot_be_written_leaves_nothing(field, tmp_path, monkeypa
 
     written = []
 
-    def fail_on_the_third(path, pixels):
+    def fail_on_frame_2(path, pixels):
         written.append(path.name)
-        if len(written) == 3:
+        if path.name == "frame_0002.png":
             raise OSError(f"disk full writing {path.name}")
         return real(path, pixels)
 
     real = flight.write_rgba8
-    monkeypatch.setattr(flight, "write_rgba8", fail_on_the_third)
+    monkeypatch.setattr(flight, "write_rgba8", fail_on_frame_2)
     result = CliRunner().invoke(cli, ["fly", str(field), "-o", str(tmp_path / "out"),
                                       "--frames", 6, "--size", "64x36"])
     assert result.exit_code == 1 and "frame_0002.png" in result.output, result.output
     assert not (tmp_path / "out").exists()
-    assert written[:3] == [f"frame_{i:04d}.png" for i in range(3)]
+    assert "frame_0002.png" in written and len(written) < 6  # it stopped on the failure
 
 
 def test_direct_mode_is_its_own_reference(field, tmp_path):

@@ -119,19 +119,25 @@ def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
     bar = ProgressBar(len(views), "flying", show_progress)
     (staging / "frames").mkdir()
     video = VideoWriter(staging / "flight.mp4", width, height) if options.video else None
-    rows, jobs = [], []
+    rows, behind = [], []
     try:
-        # One writer thread: the video takes its frames in order. It encodes frame k while the
-        # GL thread draws k + 1; the loop waits once FRAMES_IN_FLIGHT are behind it.
-        with WriteQueue(workers=1) as writes:
+        # Writer threads encode frame k while the GL thread draws k + 1: its PNG in `pngs`,
+        # its video frame in `videos`, one thread so the video takes its frames in order (each
+        # waits for its PNG job, which makes the 8-bit pixels for both). The loop waits once
+        # FRAMES_IN_FLIGHT frames are behind it.
+        with WriteQueue(workers=2) as pngs, WriteQueue(workers=1) as videos:
             for index, (code, view) in enumerate(zip(times, views, strict=True)):
                 if objects_at is not None:
                     renderer.move_objects(objects_at(code))
                 rows.append(_frame(renderer, sky, final, view, options, index, code))
-                jobs.append(writes.submit(_write_frame, staging / "frames" /
-                                          f"frame_{index:04d}.png", final.read(), video))
-                if len(jobs) > FRAMES_IN_FLIGHT:
-                    writes.wait([jobs[-1 - FRAMES_IN_FLIGHT]])
+                png = pngs.submit(_write_frame, staging / "frames" / f"frame_{index:04d}.png",
+                                  final.read())
+                behind.append([png] if video is None else
+                              [png, videos.submit(lambda job: video.add(job.result()), png)])
+                if len(behind) > FRAMES_IN_FLIGHT:
+                    oldest = behind[-1 - FRAMES_IN_FLIGHT]
+                    pngs.wait(oldest[:1])
+                    videos.wait(oldest[1:])
                 bar(1)
         if video is not None:
             video.close()
@@ -142,12 +148,11 @@ def _fly(ctx, renderer: FlyRenderer, faces, times, views, options: FlyOptions,
     return rows
 
 
-def _write_frame(path: Path, picture, video: VideoWriter | None) -> None:
-    """One frame's PNG and its place in the video (a writer job: numpy, OIIO, libx264)."""
+def _write_frame(path: Path, picture) -> np.ndarray:
+    """One frame's PNG (a writer job: numpy, OIIO); its 8-bit RGB for the video."""
     pixels = png_pixels(picture)  # opaque: the sky is under every pixel
     write_rgba8(path, pixels)
-    if video is not None:
-        video.add(pixels[..., :3])
+    return pixels[..., :3]
 
 
 def _atlas(ctx, input_path: str, scene, options: FlyOptions, staging: Path):
