@@ -142,9 +142,7 @@ class FlyRenderer:
         return [(kind, index) for kind, index, _ in items]
 
     def _draw_objects(self, view: FlyView, indices: list[int]) -> None:
-        if indices:  # (the camera costs a frame's drawing of many clouds more than its draw)
-            self.object_drawer.draw(self.fbo, indices, view.eye,
-                                    view.camera(origin=view.eye).view_projection)
+        self.object_drawer.draw(self.fbo, indices, view.eye, view.to_eye)
 
     def _direct(self, view: FlyView) -> FrameStats:
         seen = np.flatnonzero(self.schedule.visible(view)).tolist()
@@ -170,7 +168,7 @@ class FlyRenderer:
     def _atlas(self, view: FlyView) -> FrameStats:
         """Baked impostors: no update, no screen or split impostor (what an engine does)."""
         seen = np.flatnonzero(self.schedule.visible(view)).tolist()
-        to_eye = view.camera(origin=view.eye).view_projection
+        to_eye = view.to_eye
         for kind, i in self._painter_order(view, seen):
             if kind == "object":
                 self._draw_objects(view, [i])
@@ -193,7 +191,7 @@ class FlyRenderer:
                 self._give_back(step.index)
             if step.visible and step.reason is not None:
                 texels += self._capture(view, step)
-        to_eye = view.camera(origin=view.eye).view_projection
+        to_eye = view.to_eye
         by_index = {s.index: s for s in steps if s.visible}
         for kind, i in self._painter_order(view, list(by_index)):
             if kind == "object":

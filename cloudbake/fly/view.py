@@ -71,6 +71,12 @@ class FlyView:
         """Rows right, up, back (back = −forward); computed once per view."""
         return self._basis
 
+    @functools.cached_property
+    def to_eye(self) -> np.ndarray:
+        """The view's world → clip matrix for positions relative to the eye (what the quads,
+        the objects and the atlas draw with); computed once per view."""
+        return self.camera(origin=self.eye).view_projection
+
     def camera(self, origin: np.ndarray | None = None, far: float | None = None) -> Camera:
         """The eye pass's perspective Camera; `origin` is subtracted from the eye (a cloud's
         frame), `far` overrides the far plane (a screen impostor's near + 3R)."""
