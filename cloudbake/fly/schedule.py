@@ -59,11 +59,6 @@ class Schedule:
         self._lo = np.array([c.box_lo for c in clouds], dtype=np.float64).reshape(-1, 3)
         self._hi = np.array([c.box_hi for c in clouds], dtype=np.float64).reshape(-1, 3)
 
-    @property
-    def captures(self) -> list[Capture | None]:
-        """Each cloud's stored Capture (None: no image)."""
-        return self.state.stored
-
     def visible(self, view: FlyView) -> np.ndarray:
         """(n,) bool: the clouds whose bounding spheres meet the view's frustum."""
         return spheres_visible(view, self._centres, self._radii)
