@@ -172,13 +172,3 @@ def update_reasons(stored: Captures, indices: np.ndarray, view: FlyView, centres
             reasons[k] = reason
         decided |= holds
     return reasons
-
-
-def update_reason(stored: Capture | None, view: FlyView, centre: np.ndarray, radius: float,
-                  tolerance_deg: float = DEFAULT_TOLERANCE_DEG, *,
-                  split: bool = False) -> str | None:
-    """update_reasons for one impostor."""
-    one = Captures(1)
-    one.set(0, stored)
-    return update_reasons(one, np.array([0]), view, np.reshape(centre, (1, 3)),
-                          np.array([radius]), tolerance_deg, split=np.array([split]))[0]
