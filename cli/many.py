@@ -5,17 +5,20 @@ Built from the `bake` command's params, so an option added to `bake` applies her
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import sys
 
 import click
-from cloudbake.cli.options import Option
+from cloudbake.cli.command import CloudbakeCommand, Run
+from cloudbake.cli.options import Option, bake_options, overrides
 
-#: `bake` params that bake-many replaces: the input, the output, --json (here: the summary)
-#: and --overwrite (an output is re-baked whenever its key differs; --force re-bakes all).
-_REPLACED = {"input_path", "out", "as_json", "overwrite"}
+from cloudbake import api
+
+#: `bake` params that bake-many replaces: the input, the output, the output flags (every
+#: command's own; --json prints the summary) and --overwrite (an output is re-baked whenever
+#: its key differs; --force re-bakes all).
+_REPLACED = {"input_path", "out", "as_json", "quiet", "verbose", "overwrite"}
 
 
 class _CountsBar:
@@ -63,33 +66,24 @@ def _quiet_dask(verbose: int) -> None:
                 handler.addFilter(lambda record: not record.pathname.startswith(here))
 
 
-def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,
-         verbose, timings, **kw):
-    from cloudbake.cli.main import _logging, _options
-    from cloudbake.cli.options import overrides
-
-    from cloudbake.many import bake_many, format_summary
-
+def _run(run: Run, inputs, out, jobs, workers, scheduler, retries, force, config_path, timings,
+         **kw):
     if not inputs and not jobs:
         raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
     if workers and scheduler:
         raise click.UsageError("--workers sizes the embedded cluster; a --scheduler's cluster "
                                "has its own workers")
-    _logging(verbose, quiet or as_json)
-    _options(config_path, kw)  # a contradiction among the options: a usage error, as in bake
-    _quiet_dask(verbose)
-    bar = _CountsBar(enabled=not (quiet or as_json))
+    bake_options(config_path, kw)  # a contradiction among the options: a usage error
+    _quiet_dask(run.verbose)
+    bar = _CountsBar(enabled=run.progress)
     try:
-        summary = bake_many(list(inputs), out, jobs=jobs, config_path=config_path,
-                            overrides=overrides(kw), workers=workers, scheduler=scheduler,
-                            retries=retries, force=force, record_timings=timings,
-                            on_start=bar.start, on_record=bar)
+        summary = api.bake_many(list(inputs), out, jobs=jobs, config_path=config_path,
+                                overrides=overrides(kw), workers=workers, scheduler=scheduler,
+                                retries=retries, force=force, record_timings=timings,
+                                on_start=bar.start, on_record=bar)
     finally:
         bar.close()
-    if as_json:
-        click.echo(json.dumps(summary, indent=2, sort_keys=True))
-    elif not quiet:
-        click.echo(format_summary(summary))
+    run.emit(summary, api.format_many_summary)
     if summary["error"]:
         click.echo(f"cloudbake: error: {summary['error']}", err=True)
     sys.exit(1 if summary["totals"]["failed"] else 0)
@@ -97,8 +91,6 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
 
 def command(bake: click.Command) -> click.Command:
     """The bake-many command, its bake options copied from `bake`."""
-    from cloudbake.cli.main import _command
-
     own = [
         click.Argument(["inputs"], nargs=-1, metavar="INPUT...",
                        type=click.Path(exists=False)),
@@ -114,12 +106,10 @@ def command(bake: click.Command) -> click.Command:
                      metavar="N",
                      help="Tries after the first for an asset that crashes (bad input: none)."),
         click.Option(["--force"], is_flag=True, help="Re-bake assets that are up to date."),
-        click.Option(["--json", "as_json"], is_flag=True,
-                     help="Print the summary (summary.json) on stdout; logs go to stderr."),
     ]
     copied = [p for p in bake.params if p.name not in _REPLACED]
-    return click.Command(
-        "bake-many", callback=_command(_run), params=own + copied,
+    return CloudbakeCommand(
+        "bake-many", callback=_run, params=own + copied,
         help="Bake many USD assets on Dask distributed, one task per asset, each into "
              "OUTROOT/<name>/ exactly as `bake` would; up-to-date outputs are skipped. "
              "INPUT: files, or folders (every .usd/.usda/.usdc/.usdz inside). "

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import click
 
-from cloudbake.config import BakeOptions
+from cloudbake import api
+from cloudbake.config import BakeOptions, OptionError
+from cloudbake.errors import CloudbakeError
 from cloudbake.schemas import load_schema
 from cloudbake.shading.model import MODELS, PHASES, ModelParams
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
@@ -204,18 +206,37 @@ def model_options(func):
     ])
 
 
-def run_options(func):
-    """Replacing the output and what is printed: every command that writes."""
-    return _apply(func, [
-        option("--overwrite", is_flag=True,
-                     help="Replace an output cloudbake wrote before (never other files)."),
-        option("--json", "as_json", is_flag=True,
-                     help="One JSON document on stdout (the report, or the error)."),
-        option("-q", "--quiet", is_flag=True, help="Print nothing but errors."),
-        option("-v", "--verbose", count=True,
-                     help="-v: each stage and its time on stderr; -vv: what was chosen and "
-                     "why."),
-    ])
+def overwrite_option(func):
+    """--overwrite: every command that writes a file or folder."""
+    return option("--overwrite", is_flag=True,
+                  help="Replace an output cloudbake wrote before (never other files).")(func)
+
+
+def output_folder(func):
+    """-o/--output of the commands that write a folder (bake, fly, bake-many)."""
+    return option("-o", "--output", "out", required=True, type=click.Path(file_okay=False),
+                  callback=output_path,
+                  help="Output folder (appears whole or not at all).")(func)
+
+
+def parse_size(ctx, param, value: str | None) -> tuple[int, int] | None:
+    """WxH in pixels, both positive (`fly` and `view --screenshot`)."""
+    if value is None:
+        return None
+    try:
+        width, height = (int(v) for v in value.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: expected WxH, e.g. 1280x720", ctx,
+                                 param) from None
+    if width < 1 or height < 1:
+        raise click.BadParameter(f"{value!r}: width and height must be positive", ctx, param)
+    return width, height
+
+
+def size_option(help: str):
+    """--size WxH, 1280x720 unless given."""
+    return option("--size", callback=parse_size, default="1280x720", show_default=True,
+                  metavar="WxH", help=help)
 
 
 def bake_output_options(func):
@@ -286,3 +307,25 @@ def option_name(key: str) -> str:
     name = key.split(".")[-1]
     return {"model": "--model", "format": "--format", "prims": "--prim",
             "time": "--time"}.get(name, "--" + name.replace("_", "-"))
+
+
+def bake_options(config_path: str | None, kw: dict) -> BakeOptions:
+    """The bake options of a command line (and its --config); a contradiction among options
+    given here is a usage error, one in the config file is bad input."""
+    given = overrides(kw)
+    try:
+        return api.options_from(config_path, given)
+    except OptionError as exc:
+        section, key = exc.key.split(".")
+        if given.get(section, {}).get(key) is not None:
+            raise click.BadParameter(exc.message,
+                                     param_hint=f"'{option_name(exc.key)}'") from None
+        raise CloudbakeError(f"{exc.key}: {exc.message}", file=config_path) from None
+    except CloudbakeError as exc:
+        if exc.file != "options":  # the config file's own errors: bad input, exit 1
+            raise
+        # What the config file allows but this command line broke (the file was checked
+        # alone first): a usage error, named by its option.
+        where, _, why = exc.message.partition(": ")
+        key = ".".join(where.split(".")[:2])
+        raise click.BadParameter(why, param_hint=f"'{option_name(key)}'") from None

@@ -1,17 +1,29 @@
-"""The library functions behind each `cloudbake` command, and the text they print.
+"""The front door: the library function behind each `cloudbake` command, and the text each
+command prints.
 
-Everything the CLI can do is one call here; the CLI only parses options and prints.
+Everything the CLI can do is one call here (cli/ calls nothing else of the library), and a
+Python pipeline can do the same: `bake`, `shade`, `inspect`, `compare`, `generate`, `fly`,
+`view` and `screenshot`, `bake_many`, `bench`. Heavy modules are imported by the function that
+needs them, so importing this one stays cheap.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
+from cloudbake.bench.names import BENCHMARK_NAMES
 from cloudbake.config import BakeOptions, load_config, resolve_options
+from cloudbake.fly.flight import FlyOptions
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG as FLY_TOLERANCE_DEG
+from cloudbake.fly.path import PATHS as FLY_PATHS
+from cloudbake.fly.render import MODES as FLY_MODES
 from cloudbake.generate import KINDS as GENERATOR_KINDS
 
 __all__ = [
-    "GENERATOR_KINDS", "options_from", "bake", "shade", "inspect", "compare", "generate", "bench",
+    "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
+    "BENCHMARK_NAMES", "options_from", "bake", "shade", "inspect", "compare", "generate",
+    "generate_skybox", "fly", "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
 
 
@@ -102,32 +114,82 @@ def generate_skybox(out: str, *, overwrite: bool = False) -> dict:
     return write_skybox(out, overwrite=overwrite)
 
 
-def bench(out: str | None, *, light_pass: bool = False, bake: bool = False,
-          accuracy: bool = False, scale: bool = False, many: bool = False, quick: bool = False,
-          view: bool = False, sixway: bool = False, counts: list[int] | None = None,
-          references: str | None = None, echo: Callable[[str], None] = print,
-          flight: bool = False, show_progress: bool = False) -> dict:
-    """Run the benchmarks (all when none is named); tables to `echo`, CSV and charts to `out`.
+def fly(input_path: str, out: str, options: FlyOptions | None = None, *,
+        overwrite: bool = False, show_progress: bool = False) -> dict:
+    """Fly a camera through the clouds of `input_path` (README, "Flying through the clouds"):
+    frames, flight.mp4, flight.csv and report.json in the folder `out`; the report."""
+    from cloudbake.fly.flight import fly_stage
 
-    `accuracy` is the speed–accuracy sweep (accuracy.csv, accuracy.png); `scale` time and peak
-    memory as the particle and frame counts double (scale.csv); `many` bake-many against
-    sequential `cloudbake bake` processes (many.csv; only when named); `quick` the reduced
-    set; `references` the folder of cached path-traced references for its radiance column.
+    return fly_stage(input_path, out, options or FlyOptions(), overwrite=overwrite,
+                     show_progress=show_progress)
+
+
+def view(folder: str, *, port: int = 0, skybox: str | None = None, open_browser: bool = True,
+         on_serving: Callable[[dict], None] | None = None,
+         echo: Callable[[str], None] = print, wait: Callable[[], None] | None = None,
+         eye: Sequence[float] | None = None, target: Sequence[float] | None = None,
+         fov: float | None = None, sun: Sequence[float] | None = None) -> None:
+    """Serve the bake `folder` as a three.js page on 127.0.0.1 until interrupted (or `wait`
+    returns). `on_serving` gets {folder, url, port} once it serves; `echo` any notes."""
+    from cloudbake.view import app
+
+    app.serve(folder, port=port, skybox=skybox, open_browser=open_browser,
+              on_serving=on_serving, echo=echo, wait=wait, eye=eye, target=target, fov=fov,
+              sun=sun)
+
+
+def screenshot(folder: str, out: str, *, eye: Sequence[float], target: Sequence[float],
+               size: tuple[int, int] = (1280, 720), fov: float = 60.0,
+               skybox: str | None = None, overwrite: bool = False,
+               sun: Sequence[float] | None = None) -> dict:
+    """One view of the bake `folder` rendered by the page in headless Chromium, written to
+    `out` (whole or not at all); {file, size, chromium}."""
+    from cloudbake.view import app
+
+    return app.screenshot(folder, out, eye=eye, target=target, size=size, fov=fov,
+                          skybox=skybox, overwrite=overwrite, sun=sun)
+
+
+def bake_many(inputs: list[str], outroot: str, **kwargs) -> dict:
+    """Bake many assets on Dask distributed, one task per asset (README, "bake-many"); the
+    summary (also OUTROOT/summary.json). The keywords are cloudbake.many.bake_many's."""
+    from cloudbake.many import bake_many as run
+
+    return run(inputs, outroot, **kwargs)
+
+
+def benchmarks() -> list[dict]:
+    """Every benchmark `bench` can run: {name, summary, by_default}, in running order."""
+    from cloudbake.bench.run import BENCHMARKS
+
+    return [{"name": b.name, "summary": b.summary, "by_default": b.by_default}
+            for b in BENCHMARKS.values()]
+
+
+def bench(names: Sequence[str] | None = None, out: str | None = None, *, quick: bool = False,
+          counts: list[int] | None = None, references: str | None = None,
+          echo: Callable[[str], None] = print, show_progress: bool = False) -> dict:
+    """Run the named benchmarks (none named: the default set; `benchmarks()` lists them),
+    several at once; tables to `echo`, CSV files and charts to `out`; {name: result}.
+
+    `quick` is the reduced set; `counts` the light-pass benchmark's particle counts;
+    `references` the folder of cached path-traced references for the sweep's radiance column.
     """
-    from cloudbake.bench.run import run_benchmarks
+    from cloudbake.bench.run import BenchRun, run_benchmarks
 
-    return run_benchmarks(out, light_pass=light_pass, bake=bake, accuracy=accuracy,
-                          scale=scale, many=many, quick=quick, view=view, sixway=sixway,
-                          counts=counts, references=references, echo=echo, flight=flight,
-                          show_progress=show_progress)
+    run = BenchRun(folder=Path(out) if out else None, quick=quick, counts=counts,
+                   references=references, echo=echo, show_progress=show_progress)
+    return run_benchmarks(list(names) if names else None, run)
 
 
 from cloudbake.reporting import (  # noqa: E402  (the text side lives in its own module)
     format_bake_report,
+    format_fly_report,
     format_generate_report,
     format_inspect_report,
+    format_many_summary,
     format_shade_report,
 )
 
-__all__ += ["format_bake_report", "format_generate_report",
-            "format_inspect_report", "format_shade_report"]
+__all__ += ["format_bake_report", "format_fly_report", "format_generate_report",
+            "format_inspect_report", "format_many_summary", "format_shade_report"]

@@ -87,3 +87,19 @@ def format_generate_report(report: dict) -> str:
     return (f"wrote {report['output']}: {report['kind']} (seed {report['seed']}), "
             f"{_particles(report['particles']).strip()} in {report['clouds']} cloud(s), "
             f"{report['lights']} light(s)")
+
+
+def format_fly_report(report: dict) -> str:
+    means = report["means"]
+    line = (f"flew {report['frames']} frames ({report['mode']}, {report['camera']}) into "
+            f"{report['output']}: {means['seconds']:.4f} s/frame, "
+            f"{report['totals']['updates']} impostor updates")
+    if "rms_vs_direct" in report:
+        line += f", rms vs direct mean {report['rms_vs_direct']['mean']:.5f}"
+    return line
+
+
+def format_many_summary(summary: dict) -> str:
+    from cloudbake.many.summary import format_summary
+
+    return format_summary(summary)

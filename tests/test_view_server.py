@@ -72,14 +72,20 @@ def test_a_port_in_use_is_one_clear_error(bake):
             app.serve(bake, port=port, open_browser=False, echo=print, wait=lambda: None)
 
 
-def test_cli_prints_the_address_and_stops_on_interrupt(bake):
-    import signal
+def _serving_process(bake, *flags):
     import subprocess
     import sys
 
-    command = [sys.executable, "-c", "from cloudbake.cli.main import cli; cli()", "view", str(bake),
-               "--no-browser", "--eye", "1,2,3", "--target", "0,0,0"]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    command = [sys.executable, "-m", "cloudbake.cli.main", "view", str(bake), "--no-browser",
+               "--eye", "1,2,3", "--target", "0,0,0", *flags]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("signum, code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_cli_prints_the_address_and_stops_on_a_signal(bake, signum, code):
+    import signal
+
+    process = _serving_process(bake)
     try:
         line = process.stdout.readline()
         address = re.search(r"http://127\.0\.0\.1:\d+/", line)
@@ -87,9 +93,33 @@ def test_cli_prints_the_address_and_stops_on_interrupt(bake):
         assert "?eye=1.0,2.0,3.0&target=0.0,0.0,0.0&fov=60.0" in line
         assert _get(address.group(0))[0] == 200
     finally:
+        process.send_signal(getattr(signal, signum))
+        _, stderr = process.communicate(timeout=30)
+    assert process.returncode == code, stderr
+    assert f"stopped by {signum}" in stderr and "Traceback" not in stderr
+    with pytest.raises(urllib.error.URLError):
+        urllib.request.urlopen(address.group(0), timeout=2)  # the server stopped with it
+
+
+def test_cli_json_prints_the_address_as_one_document(bake):
+    import signal
+
+    process = _serving_process(bake, "--json")
+    try:
+        first = process.stdout.readline()
+        document = first
+        while not first.startswith("}"):  # the document is indented, one key a line
+            first = process.stdout.readline()
+            document += first
+        served = json.loads(document)
+        assert served["folder"] == str(bake)
+        assert served["url"].startswith(f"http://127.0.0.1:{served['port']}/?eye=1.0,2.0,3.0")
+        assert _get(f"http://127.0.0.1:{served['port']}/")[0] == 200
+    finally:
         process.send_signal(signal.SIGINT)
-        process.wait(timeout=30)
-    assert process.returncode == 0
+        stdout, stderr = process.communicate(timeout=30)
+    assert process.returncode == 130, stderr
+    assert json.loads(stdout)["exit_code"] == 130  # the stop, as JSON too
 
 
 @pytest.mark.parametrize("display", [None, ":0"])

@@ -21,7 +21,9 @@ import threading
 import time
 from pathlib import Path
 
-from cloudbake import api
+from cloudbake.bake import bake_stage
+from cloudbake.config import resolve_options
+from cloudbake.generate import generate_stage
 
 ASSETS = 8
 #: Each asset: a generated cumulus of this many particles, baked with these options.
@@ -33,7 +35,7 @@ def _assets(folder: Path, count: int, particles: int) -> list[str]:
     paths = []
     for seed in range(1, count + 1):
         path = folder / f"cloud{seed}.usda"
-        api.generate("cumulus", str(path), seed=seed, particles=particles)
+        generate_stage("cumulus", str(path), seed=seed, particles=particles)
         paths.append(str(path))
     return paths
 
@@ -57,9 +59,9 @@ def _processes(inputs: list[str], out: Path, options: dict) -> None:
 
 
 def _in_process(inputs: list[str], out: Path, options: dict) -> None:
-    resolved = api.options_from(None, {"bake": options})
+    resolved = resolve_options(None, {"bake": options})
     for path in inputs:
-        api.bake(path, str(out / Path(path).stem), resolved)
+        bake_stage(path, str(out / Path(path).stem), resolved)
 
 
 def _many(inputs: list[str], out: Path, workers: int, options: dict) -> dict:

@@ -27,7 +27,7 @@ import numpy as np
 
 from cloudbake.atlas.images import downsample
 from cloudbake.gl.target import FloatTarget
-from cloudbake.reference.suite import suite_cloud, sun_light
+from cloudbake.reference.suite import EVAL_DOWNSAMPLE, suite_cloud, sun_light
 from cloudbake.reference.suite_render import SuiteImage, cloud_digest, read_suite
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
@@ -35,7 +35,6 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 
 SUPERSAMPLE = 4
-EVAL_DOWNSAMPLE = 2
 #: The committed set, beside the tests that read it.
 SUITE = Path(__file__).resolve().parents[2] / "tests" / "references"
 SPLITS = ("fitting", "held_out")

@@ -1,15 +1,18 @@
-"""`cloudbake bench`: the benchmarks, each a ratio measured in one run (README, "Benchmarks")."""
+"""`cloudbake bench`: the registry of benchmarks, each a ratio measured in one run (README,
+"Benchmarks"), and the runner that runs the ones named."""
 
 from __future__ import annotations
 
 import csv
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cloudbake.bench.sweep import COLUMNS, FULL, QUICK, SweepPlan, SweepResult
-from cloudbake.progress import Progress, ProgressBar
+from cloudbake.errors import CloudbakeError
+from cloudbake.progress import ProgressBar
 
 HELD_OUT_NOTE = (
     "radiance (held out): every model's eye pass vs Mitsuba 3 volpath (HG g = 0.85, albedo 0.9, "
@@ -93,96 +96,6 @@ def run_sixway(folder: Path | None, *, quick: bool = False,
     return {"time": timing, "errors": errors}
 
 
-def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = False,
-                   accuracy: bool = False, scale: bool = False, many: bool = False,
-                   quick: bool = False, view: bool = False, sixway: bool = False,
-                   counts: list[int] | None = None,
-                   references: str | Path | None = None, plan: SweepPlan | None = None,
-                   echo: Callable[[str], None] = print, flight: bool = False,
-                   show_progress: bool = False) -> dict:
-    """Run the chosen benchmarks (all when none is chosen); tables to `echo`, CSV to `out`.
-
-    `plan` overrides the sweep (FULL, or QUICK with `quick`); `references` is the folder of
-    cached path-traced references (default: the source checkout's .cache/references).
-    """
-    if flight:  # only on request: it renders 1280x720 frames for minutes
-        return {"flight": run_flight(folder_for(out), quick=quick, echo=echo,
-                                     show_progress=show_progress)}
-    everything = not (light_pass or bake or accuracy or scale or many or view or sixway)
-    folder = Path(out) if out else None
-    if folder:
-        folder.mkdir(parents=True, exist_ok=True)
-    chosen_stages = sum(bool(x) for x in (light_pass or everything, bake or everything,
-                                          scale or everything, many, view, sixway,
-                                          accuracy or everything))
-    bar = ProgressBar(chosen_stages, "benchmarks", show_progress)
-    try:
-        return _run_chosen(folder, everything, bar, light_pass=light_pass, bake=bake,
-                           accuracy=accuracy, scale=scale, many=many, quick=quick, view=view,
-                           sixway=sixway, counts=counts, references=references, plan=plan,
-                           echo=echo)
-    finally:
-        bar.close()
-
-
-def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, light_pass: bool,
-                bake: bool, accuracy: bool, scale: bool, many: bool, quick: bool, view: bool,
-                sixway: bool, counts: list[int] | None, references: str | Path | None,
-                plan: SweepPlan | None, echo: Callable[[str], None]) -> dict:
-    """The benchmarks run_benchmarks chose, one after another; progress(1) after each."""
-    results: dict = {}
-    if sixway:  # only when asked for: two full-size bakes and two six-way routes
-        results["sixway"] = run_sixway(folder, quick=quick, echo=echo)
-        progress(1)
-    def record(name: str, rows: list[dict], table: str, kept: object = None) -> None:
-        """One benchmark's table to `echo`, its rows (or `kept`) to results, NAME.csv."""
-        echo(table)
-        results[name] = rows if kept is None else kept
-        if folder:
-            _write_csv(folder / f"{name}.csv", rows)
-        progress(1)
-
-    if light_pass or everything:
-        from cloudbake.bench.light_pass import bench_light_pass, format_table
-
-        rows = bench_light_pass(counts or ([1000, 10000] if quick else [1000, 10000, 100000]))
-        record("light_pass", rows, format_table(rows))
-    if bake or everything:
-        from cloudbake.bench.bake import bench_bake, format_bake_table
-
-        rows = [bench_bake(particles=n) for n in ((2000,) if quick else (10_000, 100_000))]
-        record("bake", rows, format_bake_table(rows))
-    if scale or everything:
-        from cloudbake.bench.scale import bench_scale, format_scale_table
-
-        rows = (bench_scale((10_000, 20_000, 40_000), (4, 8), 10_000) if quick
-                else bench_scale())
-        record("scale", rows, format_scale_table(rows))
-    if many:  # only when asked: it needs the 'many' extra and bakes 8 assets 6 times
-        from cloudbake.bench.many import bench_many, format_many_table
-
-        row = bench_many(quick=quick)
-        record("many", [row], format_many_table(row), kept=row)
-    if view:  # only when asked: it needs Chromium (cloudbake.view.browser)
-        from cloudbake.bench.view import bench_view, format_view_table
-
-        rows = bench_view()
-        record("view", rows, format_view_table(rows))
-    if accuracy or everything:
-        chosen_plan = plan or (QUICK if quick else FULL)
-        results["accuracy"] = run_accuracy(folder, chosen_plan, references=references,
-                                           echo=echo)
-        progress(1)
-    return results
-
-
-def folder_for(out: str | None) -> Path | None:
-    folder = Path(out) if out else None
-    if folder:
-        folder.mkdir(parents=True, exist_ok=True)
-    return folder
-
-
 def run_flight(folder: Path | None, *, quick: bool = False,
                echo: Callable[[str], None] = print, show_progress: bool = False) -> dict:
     """bench_flight's table to `echo`; flight.csv, flight_sweep.csv, flight.png in `folder`."""
@@ -202,3 +115,120 @@ def run_flight(folder: Path | None, *, quick: bool = False,
              f"{folder / 'flight_speeds.csv'}"
              + (f", {chart}" if chart else " (no chart: matplotlib missing)"))
     return result
+
+
+@dataclass(frozen=True)
+class BenchRun:
+    """What every benchmark is given: where its CSV goes and how much of it to run."""
+
+    folder: Path | None = None
+    quick: bool = False
+    counts: list[int] | None = None  #: the light-pass benchmark's particle counts
+    references: str | Path | None = None  #: cached path-traced references (the sweep)
+    plan: SweepPlan | None = None  #: the sweep's plan; None: FULL, or QUICK with `quick`
+    echo: Callable[[str], None] = print
+    show_progress: bool = False
+
+    def table(self, name: str, rows: list[dict], table: str) -> list[dict]:
+        """One benchmark's table to `echo` and its rows to NAME.csv; the rows."""
+        self.echo(table)
+        if self.folder:
+            _write_csv(self.folder / f"{name}.csv", rows)
+        return rows
+
+
+def _light_pass(run: BenchRun) -> list[dict]:
+    from cloudbake.bench.light_pass import bench_light_pass, format_table
+
+    rows = bench_light_pass(run.counts or ([1000, 10000] if run.quick
+                                           else [1000, 10000, 100000]))
+    return run.table("light_pass", rows, format_table(rows))
+
+
+def _bake(run: BenchRun) -> list[dict]:
+    from cloudbake.bench.bake import bench_bake, format_bake_table
+
+    rows = [bench_bake(particles=n) for n in ((2000,) if run.quick else (10_000, 100_000))]
+    return run.table("bake", rows, format_bake_table(rows))
+
+
+def _scale(run: BenchRun) -> list[dict]:
+    from cloudbake.bench.scale import bench_scale, format_scale_table
+
+    rows = (bench_scale((10_000, 20_000, 40_000), (4, 8), 10_000) if run.quick
+            else bench_scale())
+    return run.table("scale", rows, format_scale_table(rows))
+
+
+def _many(run: BenchRun) -> dict:
+    from cloudbake.bench.many import bench_many, format_many_table
+
+    row = bench_many(quick=run.quick)
+    run.table("many", [row], format_many_table(row))
+    return row
+
+
+def _view(run: BenchRun) -> list[dict]:
+    from cloudbake.bench.view import bench_view, format_view_table
+
+    rows = bench_view()
+    return run.table("view", rows, format_view_table(rows))
+
+
+def _accuracy(run: BenchRun) -> SweepResult:
+    return run_accuracy(run.folder, run.plan or (QUICK if run.quick else FULL),
+                        references=run.references, echo=run.echo)
+
+
+@dataclass(frozen=True)
+class Benchmark:
+    """One benchmark of `cloudbake bench`: its name, what it measures, whether it runs when
+    none is named, and its runner."""
+
+    name: str
+    summary: str
+    by_default: bool
+    run: Callable[[BenchRun], object]
+
+
+#: Every benchmark, in the order they run (README, "Benchmarks").
+BENCHMARKS: dict[str, Benchmark] = {b.name: b for b in (
+    Benchmark("light-pass", "light pass: exact vs the readback baseline at 1k, 10k, 100k "
+              "particles", True, _light_pass),
+    Benchmark("bake", "bake vs a bare draw of the same particles; the whole process",
+              True, _bake),
+    Benchmark("scale", "time and peak memory as particle and frame counts double", True,
+              _scale),
+    Benchmark("accuracy", "the speed–accuracy sweep and its chart", True, _accuracy),
+    Benchmark("sixway", "six-way maps: bake time with and without, relit error per route",
+              False, lambda run: run_sixway(run.folder, quick=run.quick, echo=run.echo)),
+    Benchmark("many", "bake-many: 8 assets on 1 and 2 Dask workers vs 8 `bake` processes "
+              "(needs the 'many' extra)", False, _many),
+    Benchmark("view", "the page's frame rate in headless Chromium (1, 50, 200 clouds)", False,
+              _view),
+    Benchmark("flight", "the runtime's flight (cloudbake fly): every mode against direct",
+              False, lambda run: run_flight(run.folder, quick=run.quick, echo=run.echo,
+                                            show_progress=run.show_progress)),
+)}
+
+
+def run_benchmarks(names: list[str] | None = None, run: BenchRun | None = None) -> dict:
+    """The named benchmarks (the default set when none is named), in the registry's order;
+    {name: result}. A name not in BENCHMARKS is a CloudbakeError listing the known ones."""
+    run = run or BenchRun()
+    unknown = sorted(set(names or ()) - set(BENCHMARKS))
+    if unknown:
+        raise CloudbakeError(f"no benchmark named {', '.join(unknown)} (known: "
+                             f"{', '.join(BENCHMARKS)})")
+    chosen = [b for b in BENCHMARKS.values() if (b.name in names if names else b.by_default)]
+    if run.folder:
+        run.folder.mkdir(parents=True, exist_ok=True)
+    results: dict = {}
+    bar = ProgressBar(len(chosen), "benchmarks", run.show_progress)
+    try:
+        for benchmark in chosen:
+            results[benchmark.name] = benchmark.run(run)
+            bar(1)
+    finally:
+        bar.close()
+    return results

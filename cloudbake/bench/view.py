@@ -33,12 +33,14 @@ SPACING = 3.0  # grid step, in cloud radii
 
 
 def _baked_cloud(folder: Path) -> Path:
-    from cloudbake import api
+    from cloudbake.bake import bake_stage
+    from cloudbake.config import resolve_options
+    from cloudbake.generate import generate_stage
 
     stage = folder / "cumulus.usda"
-    api.generate("cumulus", str(stage), particles=2000)
-    options = api.options_from(None, {"bake": {"frames": 8, "tile": 128, "format": ["png"]}})
-    api.bake(str(stage), str(folder / "one"), options)
+    generate_stage("cumulus", str(stage), particles=2000)
+    options = resolve_options(None, {"bake": {"frames": 8, "tile": 128, "format": ["png"]}})
+    bake_stage(str(stage), str(folder / "one"), options)
     return folder / "one" / "cumulus"
 
 

@@ -91,7 +91,7 @@ def bake_asset(job: BakeJob) -> dict:
     one-line error for bad input, and without trying again once `job.tries` tries have
     started and each died with its worker process.
     """
-    from cloudbake import api
+    from cloudbake.bake import bake_stage  # GL and USD: on the worker, when it first bakes
 
     worker = worker_address()
     started = time.perf_counter()
@@ -102,8 +102,8 @@ def bake_asset(job: BakeJob) -> dict:
     with _asset_log(Path(job.log), worker) as attempt:
         record = {"name": job.name, "worker": worker, "attempts": attempt}
         try:
-            report = api.bake(job.input, job.output, job.options, overwrite=True,
-                              record_timings=job.record_timings)
+            report = bake_stage(job.input, job.output, job.options, overwrite=True,
+                                record_timings=job.record_timings)
         except CloudbakeError as exc:
             log.error("failed (bad input, not retried): %s", exc)
             return dict(record, status="failed", error=str(exc),

@@ -35,6 +35,9 @@ HELD_OUT = ("field_member", "wisp")
 #: (name, elevation°, azimuth°) of the suns; the light travels away from that point in the sky.
 SUNS = (("sun35", 35.0, 225.0), ("sun65", 65.0, 100.0))
 VIEWS = ("front", "silver", "side", "shadowed", "below")
+#: Images are judged after a further box filter of this many texels a side (48 → 24 px),
+#: which halves the Monte Carlo noise (README, "Radiance against held-out path-traced views").
+EVAL_DOWNSAMPLE = 2
 #: spp of each view × the set's base spp: light scattered back or sideways by a forward-peaked
 #: phase comes from rare paths (noisy); forward scattering converges fast.
 SPP_FACTOR = {"front": 2.0, "shadowed": 2.0, "side": 1.0, "below": 1.0, "silver": 0.5}

@@ -22,6 +22,7 @@ from cloudbake.reference.cache import _installed, read_rgba, write_rgba
 from cloudbake.reference.density import resolution_for, voxelize
 from cloudbake.reference.pathtrace import VARIANT, path_traced_image
 from cloudbake.reference.suite import (
+    EVAL_DOWNSAMPLE,
     FITTING,
     HELD_OUT,
     SIZE,
@@ -149,7 +150,6 @@ def render_again(folder: Path, label: str, seed_offset: int = 1000) -> tuple[Sui
 
 def add_pass(out: Path, command: str, log: Callable[[str], None] = print) -> dict:
     """Render every view of the set in `out` once more with new seeds and average it in."""
-    from cloudbake.bench.radiance import EVAL_DOWNSAMPLE
 
     index, images = read_suite(out)
     started = time.perf_counter()

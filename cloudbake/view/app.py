@@ -8,7 +8,7 @@ import tempfile
 import webbrowser
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from urllib.parse import urlencode
+from urllib.parse import urlencode, urlsplit
 
 import numpy as np
 
@@ -33,16 +33,20 @@ def prepare(folder: str | Path, skybox: str | Path | None = None,
 
 def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None,
           open_browser: bool = True, echo: Callable[[str], None] = print,
+          on_serving: Callable[[dict], None] | None = None,
           wait: Callable[[], None] | None = None, eye: Sequence[float] | None = None,
           target: Sequence[float] | None = None, fov: float | None = None,
           sun: Sequence[float] | None = None) -> None:
     """Serve the page for `folder` on 127.0.0.1 until interrupted (or until `wait` returns);
-    `eye`, `target` and `fov` set the page's first view, `sun` its first sun."""
+    `eye`, `target` and `fov` set the page's first view, `sun` its first sun. `on_serving`
+    gets {folder, url, port} once the server is up (default: a line to `echo`)."""
     table = prepare(folder, skybox, sun)
     with serving(table, port) as address:
         query = view_query(eye, target, fov, sun)
         url = address + (query if query != "?" else "")
-        echo(f"cloudbake view: serving {folder} at {url} (Ctrl-C stops)")
+        served = {"folder": str(folder), "url": url, "port": urlsplit(address).port}
+        (on_serving or (lambda s: echo(f"cloudbake view: serving {s['folder']} at {s['url']} "
+                                       "(Ctrl-C stops)")))(served)
         if open_browser and _has_display():
             webbrowser.open(url)
         elif open_browser:
@@ -63,7 +67,9 @@ def _has_display() -> bool:
 def _forever() -> None:
     import threading
 
-    threading.Event().wait()
+    never = threading.Event()
+    while not never.wait(0.2):  # wakes, so a signal handed to this thread is raised here
+        pass
 
 
 def view_query(eye: Sequence[float] | None = None, target: Sequence[float] | None = None,
