@@ -92,8 +92,9 @@ def test_a_command_of_our_own_gets_the_run_and_the_exit_codes():
     assert words.stdout == "all good\n" and seen[-1].progress
     bad = CliRunner().invoke(probe, ["--fail", "--json"])
     assert bad.exit_code == 1 and not seen[-1].progress
-    assert json.loads(bad.stdout)["error"] == {"message": "error: no such cloud",
-                                               "file": "a.usda", "prim": "/World/c"}
+    assert json.loads(bad.stdout)["error"] == {"message": "error: a.usda: /World/c: no such "
+                                               "cloud", "file": "a.usda", "prim": "/World/c"}
+    assert bad.stderr == "cloudbake: error: a.usda: /World/c: no such cloud\n"
 
 
 def test_bench_lists_its_registry():
