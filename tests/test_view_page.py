@@ -136,13 +136,12 @@ def test_overlay_names_the_frames_the_manifest_blends(bake):
 def test_missing_image_is_reported_on_the_page_and_console(bake, tmp_path):
     import shutil
 
-    from cloudbake.view.app import prepare
-    from cloudbake.view.browser import browser_page
-    from cloudbake.view.server import serving
+    from cloudbake.view.app import prepare, served_page
+
     copy = shutil.copytree(bake, tmp_path / "bake")
     table = prepare(copy)  # checked while the image was there
     (copy / "cumulus" / "atlas.png").unlink()
-    with serving(table) as address, browser_page(address + QUERY, (320, 240)) as page:
+    with served_page(table, QUERY, (320, 240)) as page:
         state = page.state()
         banner = page.page.inner_text("#error")
         visible = page.page.is_visible("#error")

@@ -77,10 +77,7 @@ def linear_premultiplied(image: Path, alpha: str) -> np.ndarray:
 @contextmanager
 def page_over(folder: Path, query: str = "", size=(320, 240), skybox=None, wait=True):
     """A served bake and headless Chromium on it (cloudbake.view.browser.Page)."""
-    from cloudbake.view.app import prepare
-    from cloudbake.view.browser import browser_page
-    from cloudbake.view.server import serving
+    from cloudbake.view.app import prepare, served_page
 
-    with serving(prepare(folder, skybox)) as address, \
-            browser_page(address + query, size, wait=wait) as page:
+    with served_page(prepare(folder, skybox), query, size, wait=wait) as page:
         yield page

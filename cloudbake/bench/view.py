@@ -70,15 +70,12 @@ def instanced_bake(cloud: Path, count: int, out: Path) -> tuple[Path, np.ndarray
 
 
 def _fps(folder: Path, centre: np.ndarray, half_width: float) -> tuple[float, str]:
-    from cloudbake.view.app import prepare, view_query
-    from cloudbake.view.browser import browser_page
-    from cloudbake.view.server import serving
+    from cloudbake.view.app import prepare, served_page, view_query
 
     # From the grid's south side, above it, every cloud in a 60° view.
     eye = centre + np.array([0.0, 1.2 * half_width + 500.0, 2.2 * half_width + 2000.0])
     query = view_query(eye, centre, 60.0)
-    with serving(prepare(folder)) as address, \
-            browser_page(address + query, SIZE, extra_args=UNCAPPED) as page:
+    with served_page(prepare(folder), query, SIZE, extra_args=UNCAPPED) as page:
         start = page.page.evaluate("() => window.cloudbake.frames") + WARMUP_FRAMES
         page.page.wait_for_function(f"() => window.cloudbake.frames >= {start}")
         return _window_fps(page.page), page.version

@@ -6,7 +6,8 @@ import os
 import sys
 import tempfile
 import webbrowser
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from urllib.parse import urlencode, urlsplit
 
@@ -16,7 +17,7 @@ from cloudbake.atlas.images import read_image, write_rgba8
 from cloudbake.errors import CloudbakeError
 from cloudbake.output import staged_file
 from cloudbake.view.bake_folder import read_bake_folder
-from cloudbake.view.browser import browser_page
+from cloudbake.view.browser import Page, browser_page
 from cloudbake.view.server import routes, serving, sky_faces
 
 
@@ -29,6 +30,16 @@ def prepare(folder: str | Path, skybox: str | Path | None = None,
         raise CloudbakeError("this bake has no six-way maps, so --sun has nothing to relight "
                              "(bake it with --maps six-way)", file=str(folder))
     return routes(bake, sky_faces(skybox))
+
+
+@contextmanager
+def served_page(table: dict, query: str = "", size: tuple[int, int] = (1280, 720), *,
+                wait: bool = True, extra_args: tuple[str, ...] = ()) -> Iterator[Page]:
+    """The page of `table` (prepare's routes) served on 127.0.0.1 and open in headless
+    Chromium at `query` and `size`; the browser and the server are gone after the block."""
+    with serving(table) as address, browser_page(address + query, size, wait=wait,
+                                                 extra_args=extra_args) as page:
+        yield page
 
 
 def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None,
@@ -93,7 +104,7 @@ def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
     bake is six-way; no server is left running."""
     table = prepare(folder, skybox, sun)
     query = view_query(eye, target, fov, sun, still=1)
-    with serving(table) as address, browser_page(address + query, size) as page:
+    with served_page(table, query, size) as page:
         state = page.state()
         if state["state"] != "ready":
             raise CloudbakeError(state["error"] or "the page did not load", file=str(folder))
