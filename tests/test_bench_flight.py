@@ -14,7 +14,7 @@ from cloudbake.bench.flight import (
     flight_views,
 )
 from cloudbake.bench.flight_report import format_flight_table
-from cloudbake.fly.render import cloud_bounds
+from cloudbake.fly.layer import cloud_bounds
 from cloudbake.fly.view import sphere_visible
 
 

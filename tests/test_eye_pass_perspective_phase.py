@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cloudbake.fly.render import cloud_bounds, facing_camera
+from cloudbake.fly.layer import cloud_bounds
+from cloudbake.fly.modes import facing_camera
 from cloudbake.fly.view import FlyView
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass

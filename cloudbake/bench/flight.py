@@ -15,8 +15,10 @@ import numpy as np
 from cloudbake.fly.atlas import AtlasDrawer
 from cloudbake.fly.flight import timed_frame
 from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
+from cloudbake.fly.layer import eye_lits
+from cloudbake.fly.modes import FrameStats
 from cloudbake.fly.path import NEAR_FRACTION, generated_views
-from cloudbake.fly.render import FlyRenderer, FrameStats
+from cloudbake.fly.render import FlyRenderer
 from cloudbake.fly.skybox import SkyboxDrawer
 from cloudbake.fly.view import FlyView
 from cloudbake.generate import cumulus_arrays, sun
@@ -25,7 +27,6 @@ from cloudbake.gl.target import FloatTarget
 from cloudbake.progress import Progress, ProgressBar
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.shade import shade
 from cloudbake.sky import procedural_faces
 
 SWEEP_DEG = (0.03, 0.0625, 0.125, 0.25, 0.5, 1.0, 2.0)
@@ -90,13 +91,13 @@ def flight_views(bounds, frames: int, size: tuple[int, int], step_m: float,
                     60.0, *size, near, 1e5) for x in offsets]
 
 
-def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
+def _baked(ctx, field: list[Cloud], folder: Path, params: ModelParams) -> AtlasDrawer:
     from cloudbake.bake import bake_stage
     from cloudbake.config import BakeOptions
     from cloudbake.usd.write import write_points_stage
 
     write_points_stage(folder / "field.usda", field, [sun()])
-    options = replace(BakeOptions(), frames=12, max_atlas=2048, format=("exr",))
+    options = replace(BakeOptions(), frames=12, max_atlas=2048, format=("exr",), model=params)
     bake_stage(str(folder / "field.usda"), str(folder / "bake"), options)
     return AtlasDrawer(ctx, folder / "bake", field)
 
@@ -104,22 +105,25 @@ def _baked(ctx, field: list[Cloud], folder: Path) -> AtlasDrawer:
 def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 2000,
                  frames: int = 192, step_m: float = 12.0, spacing: float = 1000.0,
                  size: tuple[int, int] = SIZE, sweep=SWEEP_DEG, speeds=SPEED_STEPS_M,
-                 pool_clouds: int = 500, show_progress: bool = False) -> dict:
+                 pool_clouds: int = 500, model: ModelParams | None = None,
+                 show_progress: bool = False) -> dict:
     """Rows per mode, per swept tolerance and per speed (`speeds`: metres per frame; the
     one equal to `step_m` is the main flight's row), the pop on screen-impostor frames, and
     the pool's figures on `pool_clouds` clouds. Every frame of every mode is timed as
     `cloudbake fly` times it (timed_frame: the procedural sky included); with
-    `show_progress`, a bar counts the frames drawn in every mode."""
+    `show_progress`, a bar counts the frames drawn in every mode. `model`: the shading
+    model (None: the default), shaded and drawn as `cloudbake fly` does (eye_lits)."""
     load_at_start = os.getloadavg()[0]
     ctx = shared_context()
     field = flight_field(clouds, particles, spacing=spacing, across=FIELD_ACROSS)
-    lits = [shade(ctx, c, [sun()], ModelParams()).lit for c in field]
+    params = model or ModelParams()
+    lits = eye_lits(ctx, field, [sun()], params)
     tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
     bar = ProgressBar(flight_steps(frames, len(tolerances), speeds, step_m), "flying",
                       show_progress)
     try:
-        rows = _flights(ctx, field, particles, lits, tolerances, frames, step_m, spacing,
-                        size, speeds, bar)
+        rows = _flights(ctx, field, particles, lits, params, tolerances, frames, step_m,
+                        spacing, size, speeds, bar)
     finally:
         bar.close()
     return {**rows, "pool": bench_pool(pool_clouds, size),
@@ -130,11 +134,11 @@ def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 20
             "cores": os.cpu_count()}
 
 
-def _flights(ctx, field: list[Cloud], particles: int, lits, tolerances, frames: int,
-             step_m: float, spacing: float, size: tuple[int, int], speeds,
+def _flights(ctx, field: list[Cloud], particles: int, lits, params: ModelParams, tolerances,
+             frames: int, step_m: float, spacing: float, size: tuple[int, int], speeds,
              progress: Progress) -> dict:
     """The main flight in every mode and tolerance, then the other speeds' flights."""
-    clouds, params = len(field), ModelParams()
+    clouds = len(field)
 
     def renderer(tolerance=DEFAULT_TOLERANCE_DEG, **kwargs) -> FlyRenderer:
         return FlyRenderer(ctx, field, [sun()], lits, params, *size, tolerance, **kwargs)
@@ -142,7 +146,7 @@ def _flights(ctx, field: list[Cloud], particles: int, lits, tolerances, frames: 
     with tempfile.TemporaryDirectory() as tmp:
         renderers = {t: renderer(t) for t in tolerances}
         renderers[MIPMAPPED] = renderer(mipmaps=True)  # the road not taken, measured
-        renderers["atlas"] = renderer(atlas=_baked(ctx, field, Path(tmp)))
+        renderers["atlas"] = renderer(atlas=_baked(ctx, field, Path(tmp), params))
     reference_renderer = renderers[DEFAULT_TOLERANCE_DEG]
     views = flight_views(reference_renderer.bounds, frames, size, step_m, spacing)
     runs = {key: _Run(clouds) for key in ["direct", *renderers]}
@@ -275,8 +279,9 @@ def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
     one screen/2-sized texture per cloud (what no pool and no culling would hold)."""
     ctx = shared_context()
     field = flight_field(count, 40, seed=11)
-    lits = [shade(ctx, c, [sun()], ModelParams()).lit for c in field]
-    renderer = FlyRenderer(ctx, field, [sun()], lits, ModelParams(), *size, 0.125)
+    lits = eye_lits(ctx, field, [sun()], ModelParams())
+    renderer = FlyRenderer(ctx, field, [sun()], lits, ModelParams(), *size,
+                           DEFAULT_TOLERANCE_DEG)
     try:
         peak_out = 0
         for view in generated_views("orbit", renderer.bounds, frames, *size, 60.0):

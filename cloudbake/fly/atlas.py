@@ -12,21 +12,25 @@ import numpy as np
 from cloudbake.atlas.images import read_image
 from cloudbake.atlas.runtime import frame_rects, layout_from_manifest
 from cloudbake.errors import CloudbakeError
-from cloudbake.fly.quads import UVS, camera_vertex_shader
-from cloudbake.gl.shaders import build_program, load_shader
+from cloudbake.fly.quads import QuadDrawer, square_corners
 from cloudbake.scene import Cloud
 from cloudbake.views.camera import frame_up, view_basis
+
+
+def check_baked(bake_dir: str | Path, clouds: list[Cloud]) -> None:
+    """Refuse a `--bake` folder that lacks a cloud's atlas.json and atlas.exr (before any work)."""
+    for cloud in clouds:
+        folder = Path(bake_dir) / cloud.name
+        if not ((folder / "atlas.json").is_file() and (folder / "atlas.exr").is_file()):
+            raise CloudbakeError("no atlas.json and atlas.exr here (a `cloudbake bake` output "
+                                 "folder holds one per cloud)", file=str(folder))
 
 
 class BakedCloud:
     """One cloud's atlas texture, layout and frame rectangles."""
 
     def __init__(self, ctx: moderngl.Context, folder: Path):
-        manifest_path = folder / "atlas.json"
-        if not (manifest_path.is_file() and (folder / "atlas.exr").is_file()):
-            raise CloudbakeError("no atlas.json and atlas.exr here (a `cloudbake bake` output "
-                                 "folder holds one per cloud)", file=str(folder))
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+        manifest = json.loads((folder / "atlas.json").read_text(encoding="utf-8"))
         self.layout = layout_from_manifest(manifest)
         self.rects = frame_rects(manifest)
         bounds = manifest["cloudbake"]["bounds"]
@@ -53,37 +57,21 @@ class AtlasDrawer:
     """Every cloud's baked atlas, drawn as a camera-facing quad 2R across through its centre."""
 
     def __init__(self, ctx: moderngl.Context, bake_dir: str | Path, clouds: list[Cloud]):
-        self.ctx = ctx
-        folder = Path(bake_dir)
-        self.baked = [BakedCloud(ctx, folder / cloud.name) for cloud in clouds]
-        self.program = build_program(ctx, vertex_shader=camera_vertex_shader("uv", "vec2"),
-                                   fragment_shader=load_shader(__file__, "atlas.frag.glsl"))
-        self.buffer = ctx.buffer(reserve=4 * 5 * 4)
-        self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
+        check_baked(bake_dir, clouds)
+        self.baked = [BakedCloud(ctx, Path(bake_dir) / cloud.name) for cloud in clouds]
+        self.quads = QuadDrawer(ctx, "atlas.frag.glsl", samplers=("atlas",))
 
     def draw(self, fbo: moderngl.Framebuffer, index: int, eye: np.ndarray,
              view_projection: np.ndarray) -> None:
-        baked = self.baked[index]
+        baked, program = self.baked[index], self.quads.program
         rects, weights, basis = baked.blend(eye)
-        right, up = basis[0] * baked.radius, basis[1] * baked.radius
-        c = baked.centre - eye
-        corners = np.array([c - right - up, c + right - up, c - right + up, c + right + up])
-        self.buffer.write(np.hstack([corners, UVS]).astype("f4").tobytes())
-        self.program["view_projection"].write(view_projection.T.astype("f4").tobytes())
-        self.program["rects"].write(rects.astype("f4").tobytes())
-        self.program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
-        self.program["atlas_size"].value = tuple(float(s) for s in baked.size)
-        fbo.use()
-        self.ctx.disable(moderngl.DEPTH_TEST)
-        self.ctx.enable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        baked.texture.use(0)
-        self.program["atlas"].value = 0
-        self.vao.render(moderngl.TRIANGLE_STRIP)
+        program["rects"].write(rects.astype("f4").tobytes())
+        program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
+        program["atlas_size"].value = tuple(float(s) for s in baked.size)
+        corners = square_corners(baked.centre - eye, basis, baked.radius)
+        self.quads.draw(fbo, [baked.texture], corners, view_projection)
 
     def release(self) -> None:
         for baked in self.baked:
             baked.texture.release()
-        self.vao.release()
-        self.buffer.release()
-        self.program.release()
+        self.quads.release()

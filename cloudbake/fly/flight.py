@@ -13,19 +13,20 @@ import numpy as np
 from cloudbake import __version__
 from cloudbake.atlas.images import png_pixels, write_rgba8
 from cloudbake.errors import CloudbakeError
-from cloudbake.fly.atlas import AtlasDrawer
+from cloudbake.fly.atlas import AtlasDrawer, check_baked
 from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
+from cloudbake.fly.layer import cloud_bounds, eye_lits
+from cloudbake.fly.modes import FrameStats
 from cloudbake.fly.path import PATHS, generated_views
-from cloudbake.fly.render import MODES, FlyRenderer, FrameStats, cloud_bounds
+from cloudbake.fly.render import MODES, FlyRenderer
 from cloudbake.fly.skybox import SkyboxDrawer
-from cloudbake.fly.video import VideoWriter
+from cloudbake.fly.video import VideoWriter, check_video_size
 from cloudbake.fly.view import FlyView
 from cloudbake.gl.context import renderer_info, shared_context
 from cloudbake.gl.target import FloatTarget
 from cloudbake.output import staged_directory, write_json
 from cloudbake.progress import ProgressBar
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.shade import shade
 from cloudbake.sky import procedural_faces, read_faces
 from cloudbake.usd.camera import camera_views
 from cloudbake.usd.objects import ObjectTrack
@@ -44,7 +45,8 @@ COLUMNS = ("frame", "time_code", "seconds", "updates", "screen_impostors", "spli
 
 @dataclass(frozen=True)
 class FlyOptions:
-    """Everything `cloudbake fly` takes besides INPUT and OUT."""
+    """Everything `cloudbake fly` takes besides INPUT and OUT, checked when it is made (a bad
+    option is a CloudbakeError before any cloud is shaded or baked)."""
 
     mode: str = "dynamic"
     frames: int | None = None  #: None: one per time code of the camera, else DEFAULT_FRAMES
@@ -59,6 +61,9 @@ class FlyOptions:
     check: bool = False
     model: ModelParams = field(default_factory=ModelParams)
 
+    def __post_init__(self) -> None:
+        self.validate()
+
     def validate(self) -> None:
         if self.mode not in MODES:
             raise CloudbakeError(f"unknown mode {self.mode!r} (one of {', '.join(MODES)})")
@@ -69,6 +74,8 @@ class FlyOptions:
         if min(self.size) < 2 or not (0.0 < self.fov < 180.0) or not self.tolerance > 0.0:
             raise CloudbakeError("--size needs both sides ≥ 2, --fov in (0, 180), "
                                  "--tolerance > 0")
+        if self.video:
+            check_video_size(*self.size)
 
 
 def flight_views(input_path: str, bounds, options: FlyOptions,
@@ -86,17 +93,21 @@ def flight_views(input_path: str, bounds, options: FlyOptions,
 
 def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool = False,
               show_progress: bool = False) -> dict:
-    """Fly through the stage's clouds; write OUT/frames, flight.mp4, flight.csv, report.json."""
+    """Fly through the stage's clouds; write OUT/frames, flight.mp4, flight.csv, report.json.
+    Every input is checked (stage, skybox, camera, --bake folder, OUT) before any cloud is
+    shaded or baked."""
     options.validate()
     scene = read_stage(input_path)
-    ctx = shared_context()
     faces = read_faces(options.skybox) if options.skybox else procedural_faces()
-    lits = [shade(ctx, cloud, scene.lights, options.model).eye_lit for cloud in scene.clouds]
+    track = ObjectTrack(input_path)
+    camera, times, views = flight_views(input_path, [cloud_bounds(c) for c in scene.clouds],
+                                        options, track.times)
+    if options.mode == "atlas" and options.bake is not None:
+        check_baked(options.bake, scene.clouds)
     with staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging:
+        ctx = shared_context()
+        lits = eye_lits(ctx, scene.clouds, scene.lights, options.model)
         atlas = _atlas(ctx, input_path, scene, options, staging)
-        track = ObjectTrack(input_path)
-        camera, times, views = flight_views(input_path, [cloud_bounds(c) for c in scene.clouds],
-                                            options, track.times)
         renderer = FlyRenderer(ctx, scene.clouds, scene.lights, lits, options.model,
                                *options.size, options.tolerance, track.at(times[0]), atlas)
         try:

@@ -1,6 +1,6 @@
-"""Drawing impostor textures: a quad through the cloud centre facing the capture eye, or the
-whole screen (README, "Flying through the clouds"). Blending is premultiplied
-(ONE, ONE_MINUS_SRC_ALPHA), as SkyWorks's impostor material sets it."""
+"""Drawing impostor textures: a quad through the cloud centre facing the capture eye (or the
+viewer, for a baked atlas), or the whole screen (README, "Flying through the clouds").
+Blending is premultiplied (ONE, ONE_MINUS_SRC_ALPHA), as SkyWorks's impostor material sets it."""
 
 from __future__ import annotations
 
@@ -32,6 +32,12 @@ def quad_corners(centre: np.ndarray, basis: np.ndarray, distance: float,
     """(4, 3) corners of the plane through the centre that the capture frustum covers:
     half-size d·tan(asin(R/d)) = R·d/√(d² − R²)."""
     half = radius * distance / math.sqrt(max(distance * distance - radius * radius, 1e-300))
+    return square_corners(centre, basis, half)
+
+
+def square_corners(centre: np.ndarray, basis: np.ndarray, half: float) -> np.ndarray:
+    """(4, 3) corners, in triangle-strip order, of the square 2·`half` across through
+    `centre` in the plane of basis rows 0 (right) and 1 (up)."""
     right, up = basis[0] * half, basis[1] * half
     return np.array([centre - right - up, centre + right - up, centre - right + up,
                      centre + right + up])
@@ -46,30 +52,36 @@ def camera_vertex_shader(attribute: str, glsl_type: str) -> str:
 
 
 class QuadDrawer:
-    """One program and one small buffer for every impostor quad of a frame."""
+    """One program and one small buffer for every quad a fragment shader of this folder
+    fills: the dynamic impostors (quad.frag.glsl) and the baked atlases (atlas.frag.glsl).
+    `samplers` name the shader's textures, bound to units 0, 1, … in that order."""
 
-    def __init__(self, ctx: moderngl.Context):
-        self.ctx = ctx
+    def __init__(self, ctx: moderngl.Context, fragment_shader: str = "quad.frag.glsl",
+                 samplers: tuple[str, ...] = ("image",)):
+        self.ctx, self.samplers = ctx, samplers
         self.program = build_program(ctx, vertex_shader=camera_vertex_shader("uv", "vec2"),
-                                   fragment_shader=load_shader(__file__, "quad.frag.glsl"))
+                                   fragment_shader=load_shader(__file__, fragment_shader))
         self.buffer = ctx.buffer(reserve=4 * 5 * 4)
         self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
 
-    def draw(self, fbo: moderngl.Framebuffer, texture: moderngl.Texture, corners: np.ndarray,
-             view_projection: np.ndarray) -> None:
-        """Blend `texture` over `fbo` on the quad `corners` (positions relative to the eye)."""
+    def draw(self, fbo: moderngl.Framebuffer, textures: list[moderngl.Texture],
+             corners: np.ndarray, view_projection: np.ndarray) -> None:
+        """Blend `textures` (one per sampler) over `fbo` on the quad `corners` (positions
+        relative to the eye); the shader's other uniforms are the caller's to set."""
         self.buffer.write(np.hstack([corners, UVS]).astype("f4").tobytes())
         self.program["view_projection"].write(view_projection.T.astype("f4").tobytes())
         fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        texture.use(0)  # its own filter and wrap: the pool sets them (render.py)
-        self.program["image"].value = 0
+        for unit, (sampler, texture) in enumerate(zip(self.samplers, textures, strict=True)):
+            texture.use(unit)  # its own filter and wrap: the pool or the loader sets them
+            self.program[sampler].value = unit
         self.vao.render(moderngl.TRIANGLE_STRIP)
 
-    def draw_screen(self, fbo: moderngl.Framebuffer, texture: moderngl.Texture) -> None:
-        self.draw(fbo, texture, SCREEN_CORNERS, np.eye(4))
+    def draw_screen(self, fbo: moderngl.Framebuffer, textures: list[moderngl.Texture]) -> None:
+        """Blend `textures` over the whole of `fbo` (a screen impostor)."""
+        self.draw(fbo, textures, SCREEN_CORNERS, np.eye(4))
 
     def release(self) -> None:
         self.vao.release()

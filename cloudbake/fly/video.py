@@ -13,6 +13,13 @@ FPS = 24
 _BITEXACT = {"fflags": "+bitexact"}
 
 
+def check_video_size(width: int, height: int) -> None:
+    """H.264 in yuv420p halves the chroma both ways: refuse an odd side."""
+    if width % 2 or height % 2:
+        raise CloudbakeError(f"H.264 needs an even frame size, not {width}x{height} "
+                             "(use --size with even numbers, or --no-video)")
+
+
 class VideoWriter:
     """Append (height, width, 3) uint8 sRGB frames; close() finishes the file."""
 
@@ -22,9 +29,7 @@ class VideoWriter:
         except ImportError:  # pragma: no cover - av is a dependency; a broken install
             raise CloudbakeError("writing flight.mp4 needs PyAV (pip install av), or pass "
                                  "--no-video") from None
-        if width % 2 or height % 2:
-            raise CloudbakeError(f"H.264 needs an even frame size, not {width}x{height} "
-                                 "(use --size with even numbers, or --no-video)")
+        check_video_size(width, height)
         self._container = av.open(str(path), mode="w", options=_BITEXACT)
         self._stream = self._container.add_stream("libx264", rate=fps)
         self._stream.width, self._stream.height = width, height
