@@ -180,3 +180,65 @@ def test_click_locks_the_pointer_and_the_mouse_looks(bake):
     # 50 px right and 20 px up at the page's 0.0025 rad per pixel (controls.js)
     assert after["yaw"] - before["yaw"] == pytest.approx(-50 * 0.0025, abs=TOL.float64_far)
     assert after["pitch"] - before["pitch"] == pytest.approx(20 * 0.0025, abs=TOL.float64_far)
+
+
+# The live listeners the page's modules (/static/, /three/) added, by the stack that added them:
+# every add/removeEventListener goes through these wrappers, installed before any script.
+LISTENER_LEDGER = r"""
+(() => {
+  const live = [];
+  const add = EventTarget.prototype.addEventListener;
+  const remove = EventTarget.prototype.removeEventListener;
+  const capture = (o) => Boolean(typeof o === "boolean" ? o : o?.capture);
+  const find = (t, type, l, o) => live.findIndex((e) => e.target === t && e.type === type
+    && e.listener === l && e.capture === capture(o));
+  EventTarget.prototype.addEventListener = function (type, listener, options) {
+    const ours = /\/(static|three)\//.test(new Error().stack);
+    if (ours && listener && find(this, type, listener, options) < 0) {
+      live.push({ target: this, type, listener, capture: capture(options) });
+    }
+    return add.call(this, type, listener, options);
+  };
+  EventTarget.prototype.removeEventListener = function (type, listener, options) {
+    const at = find(this, type, listener, options);
+    if (at >= 0) live.splice(at, 1);
+    return remove.call(this, type, listener, options);
+  };
+  const name = (t) => (t === window ? "window" : t === document ? "document"
+    : t.id || t.tagName?.toLowerCase() || t.constructor.name);
+  window.liveListeners = () => live.map((e) => `${name(e.target)}:${e.type}`).sort();
+})();
+"""
+
+
+def test_dispose_removes_every_listener_the_page_added(bake):
+    with page_over(bake, QUERY) as page:
+        page.page.add_init_script(LISTENER_LEDGER)
+        page.page.reload()
+        page.page.wait_for_function("() => window.cloudbake.frames > 3")
+        before = page.page.evaluate("() => window.liveListeners()")
+        mouse = page.page.mouse
+        mouse.move(160, 120)
+        mouse.down()
+        mouse.move(200, 120, steps=4)  # a drag turns the camera while the controls listen
+        mouse.up()
+        turned = _camera(page)
+        page.page.evaluate("() => window.cloudbake.dispose()")
+        after = page.page.evaluate("() => window.liveListeners()")
+        frames = page.page.evaluate("() => window.cloudbake.frames")
+        mouse.down()
+        mouse.move(300, 60, steps=4)  # the same drag, and keys, once disposed: nothing
+        mouse.up()
+        page.page.keyboard.down("w")
+        page.page.wait_for_timeout(300)
+        page.page.keyboard.up("w")
+        still = _camera(page)
+        errors = list(page.errors)
+    for wanted in ("window:keydown", "window:keyup", "window:blur", "window:mouseup",
+                   "window:resize", "view:mousedown", "view:mousemove"):
+        assert wanted in before
+    assert turned["yaw"] < 0
+    assert after == []
+    assert still["yaw"] == turned["yaw"] and still["position"] == turned["position"]
+    assert still["frames"] == frames  # the frame loop stopped
+    assert errors == []

@@ -2,12 +2,7 @@
 // atlas.png through createImageBitmap (no premultiplication, no colour conversion), atlas.exr
 // (linear, premultiplied half floats) through three.js's EXRLoader.
 import * as THREE from "three";
-
-async function fetchOk(url) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`${url}: image not found (HTTP ${response.status})`);
-  return response;
-}
+import { fetchOk } from "./fetch.js";
 
 function filtered(texture) {
   texture.flipY = false;  // rects count rows from the image's top
@@ -21,7 +16,7 @@ function filtered(texture) {
 }
 
 async function pngTexture(url) {
-  const bitmap = await createImageBitmap(await (await fetchOk(url)).blob(), {
+  const bitmap = await createImageBitmap(await (await fetchOk(url, "image")).blob(), {
     premultiplyAlpha: "none", colorSpaceConversion: "none", imageOrientation: "from-image",
   });
   return filtered(new THREE.Texture(bitmap));
@@ -30,7 +25,7 @@ async function pngTexture(url) {
 async function exrTexture(url) {
   const { EXRLoader } = await import("/three/examples/jsm/loaders/EXRLoader.js");
   const loader = new EXRLoader().setDataType(THREE.HalfFloatType);
-  const exr = loader.parse(await (await fetchOk(url)).arrayBuffer());
+  const exr = loader.parse(await (await fetchOk(url, "image")).arrayBuffer());
   // EXRLoader stores the bottom row first; put the top row first, as for the PNG.
   const row = exr.width * 4;
   const data = new exr.data.constructor(exr.data.length);

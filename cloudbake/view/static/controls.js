@@ -9,6 +9,8 @@ const MOVES = {
   KeyA: [0, -1], ArrowLeft: [0, -1], KeyD: [0, 1], ArrowRight: [0, 1],
 };
 
+// Its listeners follow three.js's PointerLockControls: bound once, added by connect(),
+// removed by disconnect(); dispose() disconnects.
 export class Controls {
   constructor(canvas, camera, speed) {
     this.camera = camera;
@@ -17,15 +19,48 @@ export class Controls {
     this.fast = false;
     this.dragging = false;
     this.mouse = null;  // last cursor position in the canvas, for picking
-    window.addEventListener("keydown", (e) => this.key(e, true));
-    window.addEventListener("keyup", (e) => this.key(e, false));
-    window.addEventListener("blur", () => this.held.clear());
-    canvas.addEventListener("mousedown", () => {
+    this.domElement = null;
+    this._onKeyDown = (e) => this.key(e, true);
+    this._onKeyUp = (e) => this.key(e, false);
+    this._onBlur = () => this.held.clear();
+    this._onMouseDown = () => {
       this.dragging = true;
-      canvas.requestPointerLock?.()?.catch?.(() => {});
-    });
-    window.addEventListener("mouseup", () => { this.dragging = false; });
-    canvas.addEventListener("mousemove", (e) => this.look(e, canvas));
+      this.domElement.requestPointerLock?.()?.catch?.(() => {});
+    };
+    this._onMouseUp = () => { this.dragging = false; };
+    this._onMouseMove = (e) => this.look(e, this.domElement);
+    this.connect(canvas);
+  }
+
+  // Keys and buttons on the window (wherever the focus is), the cursor on `element`.
+  connect(element) {
+    if (this.domElement !== null) this.disconnect();
+    this.domElement = element;
+    const view = element.ownerDocument.defaultView;
+    view.addEventListener("keydown", this._onKeyDown);
+    view.addEventListener("keyup", this._onKeyUp);
+    view.addEventListener("blur", this._onBlur);
+    view.addEventListener("mouseup", this._onMouseUp);
+    element.addEventListener("mousedown", this._onMouseDown);
+    element.addEventListener("mousemove", this._onMouseMove);
+  }
+
+  disconnect() {
+    if (this.domElement === null) return;
+    const view = this.domElement.ownerDocument.defaultView;
+    view.removeEventListener("keydown", this._onKeyDown);
+    view.removeEventListener("keyup", this._onKeyUp);
+    view.removeEventListener("blur", this._onBlur);
+    view.removeEventListener("mouseup", this._onMouseUp);
+    this.domElement.removeEventListener("mousedown", this._onMouseDown);
+    this.domElement.removeEventListener("mousemove", this._onMouseMove);
+    this.domElement = null;
+    this.held.clear();  // a key held at the time would otherwise move the camera for ever
+    this.dragging = false;
+  }
+
+  dispose() {
+    this.disconnect();
   }
 
   key(event, down) {

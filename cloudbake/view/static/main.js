@@ -8,6 +8,7 @@ import { FirstPersonCamera } from "./camera.js";
 import { Controls } from "./controls.js";
 import { atlasTexture } from "./atlas.js";
 import { blendFrames } from "./blend.js";
+import { fetchOk } from "./fetch.js";
 import { impostorMesh } from "./impostor.js";
 import { cloudRecords } from "./manifest.js";
 import { Overlay, pickCloud } from "./overlay.js";
@@ -17,12 +18,6 @@ import { Sun, bakeSun, sunPanel } from "./sun.js";
 import { View } from "./view.js";
 
 const api = window.cloudbake;  // made by index.html, so that a module error is reported too
-
-async function fetchOk(url, kind) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`${url}: ${kind} not found (HTTP ${response.status})`);
-  return response;
-}
 
 async function checkedTexture(url, maxTextureSize) {
   const texture = await atlasTexture(`/${url}`);
@@ -100,8 +95,10 @@ async function boot() {
   renderer.autoClear = false;
   const { meshes, lights } = await loadImpostors(scene, renderer.capabilities.maxTextureSize);
   const sun = new Sun(meshes, { ...bakeSun(lights), ...angles(params.get("sun")) });
-  window.addEventListener("keydown", (e) => sun.key(e));
-  if (sun.relightable && !still) sunPanel(document.getElementById("sun"), sun);
+  const sunKey = (e) => sun.key(e);
+  window.addEventListener("keydown", sunKey);
+  const closePanel = sun.relightable && !still ? sunPanel(document.getElementById("sun"), sun)
+    : () => {};
   const { camera: firstPerson, speed } = startCamera(meshes, params);
   const camera = new THREE.PerspectiveCamera(Number(params.get("fov") ?? 60), 1, 1, 1e7);
   const view = new View(renderer, camera, await skyMesh(scene), meshes);
@@ -122,6 +119,7 @@ async function boot() {
     api.frames += 1;
   };
   const fallback = { cos: scene.up_fallback_cos, up: scene.fallback_up };
+  let looping = null;  // the pending animation frame; null once disposed (or still)
   Object.assign(api, {
     clouds: meshes.map((m) => m.userData.cloud.name),
     speed,
@@ -135,6 +133,18 @@ async function boot() {
     setSun: (change) => sun.set(change),
     probe: (index, direction, background) =>
       probeImpostor(renderer, meshes[index], direction, fallback, background),
+    // Stop drawing and remove every listener the page added (three.js's dispose pattern).
+    dispose: () => {
+      cancelAnimationFrame(looping);
+      looping = null;
+      controls.dispose();
+      window.removeEventListener("keydown", sunKey);
+      window.removeEventListener("resize", resize);
+      closePanel();
+      view.dispose();
+      renderer.dispose();  // and three.js's own listeners on the canvas
+      api.state = "disposed";
+    },
   });
   api.state = "ready";
   if (still) {
@@ -147,9 +157,9 @@ async function boot() {
   const loop = (now) => {
     frame(now, fixed ? 1 / 60 : Math.min(0.1, (now - last) / 1000));
     last = now;
-    requestAnimationFrame(loop);
+    if (looping !== null) looping = requestAnimationFrame(loop);
   };
-  requestAnimationFrame(loop);
+  looping = requestAnimationFrame(loop);
 }
 
 boot().catch(fail);

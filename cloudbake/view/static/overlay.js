@@ -4,19 +4,25 @@
 import * as THREE from "three";
 import { blendFrames } from "./blend.js";
 
+// Reused by every pick: nothing is allocated per cloud or per frame.
+const ndc = new THREE.Vector2();
+const ray = new THREE.Raycaster();
+const sphere = new THREE.Sphere();
+const hit = new THREE.Vector3();
+
 // The nearest cloud whose bounding sphere the ray through pixel `mouse` hits.
 export function pickCloud(meshes, camera, mouse, size) {
   if (!mouse) return null;
-  const ndc = new THREE.Vector2((2 * mouse[0]) / size[0] - 1, 1 - (2 * mouse[1]) / size[1]);
-  const ray = new THREE.Raycaster();
+  ndc.set((2 * mouse[0]) / size[0] - 1, 1 - (2 * mouse[1]) / size[1]);
   ray.setFromCamera(ndc, camera);
   let best = null;
   let bestDistance = Infinity;
   for (const mesh of meshes) {
     const cloud = mesh.userData.cloud;
-    const sphere = new THREE.Sphere(new THREE.Vector3(...cloud.centre), cloud.radius);
-    const hit = ray.ray.intersectSphere(sphere, new THREE.Vector3());
-    const distance = hit ? hit.distanceTo(ray.ray.origin) : Infinity;
+    sphere.center.fromArray(cloud.centre);
+    sphere.radius = cloud.radius;
+    const distance = ray.ray.intersectSphere(sphere, hit) ? hit.distanceTo(ray.ray.origin)
+      : Infinity;
     if (distance < bestDistance) [best, bestDistance] = [cloud, distance];
   }
   return best;

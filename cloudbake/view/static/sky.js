@@ -1,5 +1,6 @@
 // The skybox: /sky.rgba (six faces side by side, RGBA8) on a full-screen pass (sky.frag.glsl).
 import * as THREE from "three";
+import { fetchOk } from "./fetch.js";
 import { shaderSource } from "./shaders.js";
 
 export function fullscreenGeometry() {
@@ -9,8 +10,7 @@ export function fullscreenGeometry() {
 }
 
 export async function skyMesh(scene) {
-  const response = await fetch(`/${scene.sky.url}`);
-  if (!response.ok) throw new Error(`/${scene.sky.url}: HTTP ${response.status}`);
+  const response = await fetchOk(`/${scene.sky.url}`, "skybox");
   const size = scene.sky.size;
   const pixels = new Uint8Array(await response.arrayBuffer());
   const faces = new THREE.DataTexture(pixels, 6 * size, size, THREE.RGBAFormat);
@@ -35,9 +35,11 @@ export async function skyMesh(scene) {
   return mesh;
 }
 
+const rotation = new THREE.Matrix4();  // reused by every frame
+
 // The view ray of each pixel depends only on the camera's rotation and projection.
 export function updateSky(mesh, camera) {
-  const rotation = new THREE.Matrix4().extractRotation(camera.matrixWorldInverse);
+  rotation.extractRotation(camera.matrixWorldInverse);
   mesh.material.uniforms.inverseViewProjection.value
     .multiplyMatrices(camera.projectionMatrix, rotation).invert();
 }

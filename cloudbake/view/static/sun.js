@@ -82,7 +82,8 @@ function hex(colour) {
     .toString(16).padStart(2, "0")).join("");
 }
 
-// The panel's sliders and colour picker (`element`, built here), kept in step with the sun.
+// The panel's sliders and colour picker (`element`, built here), kept in step with the sun;
+// the function it returns removes the panel's listeners.
 export function sunPanel(element, sun) {
   const rows = [
     ["azimuth", "azimuth °", 0, 360, 1],
@@ -90,22 +91,24 @@ export function sunPanel(element, sun) {
     ["intensity", "intensity", 0, 4, 0.05],
   ];
   const inputs = {};
+  const listening = [];
   for (const [key, label, min, max, step] of rows) {
     const row = element.appendChild(document.createElement("label"));
     row.append(label + " ");
     const input = row.appendChild(document.createElement("input"));
     Object.assign(input, { type: "range", min, max, step, name: key });
-    input.addEventListener("input", () => sun.set({ [key]: Number(input.value) }));
+    listening.push([input, () => sun.set({ [key]: Number(input.value) })]);
     inputs[key] = input;
   }
   const row = element.appendChild(document.createElement("label"));
   row.append("colour ");
   const picker = row.appendChild(document.createElement("input"));
   Object.assign(picker, { type: "color", name: "colour" });
-  picker.addEventListener("input", () => {
+  listening.push([picker, () => {
     const channels = [1, 3, 5].map((i) => parseInt(picker.value.slice(i, i + 2), 16) / 255);
     sun.set({ colour: channels.map(srgbDecode) });
-  });
+  }]);
+  for (const [input, listener] of listening) input.addEventListener("input", listener);
   const show = (state) => {
     for (const key of Object.keys(inputs)) inputs[key].value = state[key];
     picker.value = hex(state.colour);
@@ -113,4 +116,8 @@ export function sunPanel(element, sun) {
   sun.listeners.push(show);
   show(sun.state());
   element.hidden = false;
+  return () => {
+    for (const [input, listener] of listening) input.removeEventListener("input", listener);
+    sun.listeners.splice(sun.listeners.indexOf(show), 1);
+  };
 }

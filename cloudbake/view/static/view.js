@@ -14,6 +14,13 @@ export class View {
     this.scene = new THREE.Scene();
     this.scene.add(sky, ...impostors);
     this.frustum = new THREE.Frustum();
+    this.viewProjection = new THREE.Matrix4();
+    // One bounding sphere per cloud, made once: the frame loop only reads them.
+    this.byDistance = impostors.map((mesh, index) => ({
+      mesh, index, distance: 0,
+      sphere: new THREE.Sphere(new THREE.Vector3(...mesh.userData.cloud.centre),
+        mesh.userData.cloud.radius),
+    }));
     this.target = null;
   }
 
@@ -42,20 +49,21 @@ export class View {
 
   order() {
     const eye = this.camera.position;
-    this.frustum.setFromProjectionMatrix(new THREE.Matrix4().multiplyMatrices(
+    this.frustum.setFromProjectionMatrix(this.viewProjection.multiplyMatrices(
       this.camera.projectionMatrix, this.camera.matrixWorldInverse));
-    const sphere = new THREE.Sphere();
-    const far = [];
-    for (const mesh of this.impostors) {
-      const cloud = mesh.userData.cloud;
-      sphere.set(new THREE.Vector3(...cloud.centre), cloud.radius);
-      mesh.visible = this.frustum.intersectsSphere(sphere);
-      far.push([sphere.center.distanceToSquared(eye), mesh]);
+    for (const item of this.byDistance) {
+      item.mesh.visible = this.frustum.intersectsSphere(item.sphere);
+      item.distance = item.sphere.center.distanceToSquared(eye);
     }
-    far.sort((a, b) => b[0] - a[0]);
-    far.forEach(([, mesh], i) => { mesh.renderOrder = i; });
-    // What this frame draws, in order (reported to the headless driver).
-    this.drawn = far.filter(([, m]) => m.visible).map(([, m]) => m.userData.cloud.name);
+    // Farthest first; equal distances in the clouds' order.
+    this.byDistance.sort((a, b) => b.distance - a.distance || a.index - b.index);
+    this.byDistance.forEach((item, i) => { item.mesh.renderOrder = i; });
+  }
+
+  // What the last frame drew, in order (reported to the headless driver).
+  get drawn() {
+    return this.byDistance.filter((item) => item.mesh.visible)
+      .map((item) => item.mesh.userData.cloud.name);
   }
 
   draw() {
@@ -67,5 +75,11 @@ export class View {
     this.renderer.render(this.scene, this.camera);
     this.renderer.setRenderTarget(null);
     this.renderer.render(this.outputScene, this.outputCamera);
+  }
+
+  dispose() {
+    this.target?.dispose();
+    this.output.geometry.dispose();
+    this.output.material.dispose();
   }
 }
