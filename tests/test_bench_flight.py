@@ -5,17 +5,30 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cloudbake.atlas.images import png_pixels, read_image
 from cloudbake.bench.flight import (
     DESCENT_DEG,
     FIELD_ACROSS,
     bench_flight,
     flight_field,
+    flight_lits,
     flight_target,
     flight_views,
 )
 from cloudbake.bench.flight_report import format_flight_table
+from cloudbake.fly.flight import FlyOptions, fly_stage, timed_frame
+from cloudbake.fly.flight import flight_views as fly_flight_views
+from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG
 from cloudbake.fly.layer import cloud_bounds
+from cloudbake.fly.render import FlyRenderer
+from cloudbake.fly.skybox import SkyboxDrawer
 from cloudbake.fly.view import sphere_visible
+from cloudbake.generate import sun
+from cloudbake.gl.target import FloatTarget
+from cloudbake.shading.model import ModelParams
+from cloudbake.sky import procedural_faces
+from cloudbake.usd.read import read_stage
+from cloudbake.usd.write import write_points_stage
 
 
 def test_flight_descends_from_outside_into_a_field_mostly_in_view():
@@ -102,3 +115,39 @@ def test_bench_flight_rows(monkeypatch):
     assert speeds[0]["seconds_per_frame"] > speeds[0]["cloud_seconds_per_frame"] > 0.0
     table = format_flight_table(result)
     assert "pop" in table and "speed 3 m/frame" in table
+
+
+OCTAVES = ModelParams.named("octaves")
+
+
+def test_bench_flight_draws_what_fly_draws_for_the_octaves_model(ctx, tmp_path):
+    """bench --flight shades its field as `cloudbake fly` does: for a model whose eye pass
+    sums K octave rows per light, its direct frames are fly's frames (the PNGs fly wrote)."""
+    usda = tmp_path / "field.usda"
+    write_points_stage(usda, flight_field(4, 80, spacing=300.0), [sun()])
+    options = FlyOptions(mode="direct", frames=2, size=(48, 32), video=False, model=OCTAVES)
+    fly_stage(str(usda), str(tmp_path / "fly"), options)
+    clouds = read_stage(str(usda)).clouds  # the field as fly read it (float32 in USD)
+    renderer = FlyRenderer(ctx, clouds, [sun()], flight_lits(ctx, clouds, OCTAVES), OCTAVES,
+                           *options.size, DEFAULT_TOLERANCE_DEG)
+    sky, final = SkyboxDrawer(ctx, procedural_faces()), FloatTarget(ctx, *options.size)
+    try:
+        _, _, views = fly_flight_views(str(usda), renderer.bounds, options)
+        for k, view in enumerate(views):
+            timed_frame(renderer, sky, final, view, "direct")
+            ours = png_pixels(final.read()).astype(int)
+            flown = np.rint(read_image(tmp_path / "fly" / "frames" / f"frame_{k:04d}.png")
+                            * 255).astype(int)
+            assert np.array_equal(ours, flown)
+            assert (ours != np.rint(ours.mean())).any()  # a picture, not a flat fill
+    finally:
+        for thing in (renderer, sky, final):
+            thing.release()
+
+
+def test_bench_flight_runs_every_mode_for_the_octaves_model():
+    result = bench_flight(clouds=4, particles=30, frames=2, size=(32, 18), sweep=(0.125,),
+                          speeds=(12.0,), pool_clouds=4, model=OCTAVES)
+    modes = {row["mode"]: row for row in result["modes"]}
+    assert modes["direct"]["mean_rms_vs_direct"] == 0.0
+    assert modes["atlas"]["mean_rms_vs_direct"] > 0.0  # baked with the same model, drawn

@@ -9,6 +9,7 @@ from cloudbake.fly.render import FlyRenderer
 from cloudbake.generate import sun
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
+from cloudbake.tolerances import TOL
 from tests.clouds import cumulus_cloud
 from tests.fly_views import view
 
@@ -85,3 +86,33 @@ def test_passing_through_the_cloud_does_not_pop(renderer):
     assert len(inside) > 20  # the path does go through the cloud
     assert max(inside) < 0.01
     assert worst < 0.01
+
+
+@pytest.mark.parametrize("mode", ["direct", "dynamic"])
+def test_every_mode_lays_the_near_cloud_over_the_far_one(ctx, mode):
+    """The painter loop, the same for every mode: the frame of two clouds on the view axis is
+    the near cloud's frame alone over the far one's (premultiplied over, in numpy), which holds
+    only when the far cloud is drawn first."""
+    clouds = []
+    for seed, z, size in ((2, -400.0, 100.0), (3, -900.0, 400.0)):
+        cloud = cumulus_cloud(300, seed=seed, size=size)
+        cloud.positions += np.array([0.0, 0.0, z]) - cloud.bounding_sphere()[0]
+        clouds.append(cloud)
+    params = ModelParams()
+    lits = [shade(ctx, c, [sun()], params).lit for c in clouds]
+    frames = []
+    for keep in ([0, 1], [0], [1]):
+        made = FlyRenderer(ctx, [clouds[k] for k in keep], [sun()], [lits[k] for k in keep],
+                           params, 160, 90, 0.125)
+        try:
+            made.render(view((0.0, 0.0, 0.0)), mode)
+            frames.append(made.read().astype(np.float64))
+        finally:
+            made.release()
+    both, near, far = frames
+    overlap = (near[..., 3] > 0.05) & (far[..., 3] > 0.05)
+    assert overlap.sum() > 100  # the near cloud does cover part of the far one
+    over = near + (1.0 - near[..., 3:4]) * far
+    assert np.abs(both - over).max() < TOL.eye_pass_atol
+    under = far + (1.0 - far[..., 3:4]) * near  # the wrong order is told apart
+    assert np.abs(both - under)[overlap].max() > 100 * TOL.eye_pass_atol

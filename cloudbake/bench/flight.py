@@ -61,6 +61,11 @@ def flight_field(count: int, particles: int, seed: int = 7, spacing: float = 100
     return clouds
 
 
+def flight_lits(ctx, field: list[Cloud], params: ModelParams) -> list[np.ndarray]:
+    """The field under the benchmark's sun, shaded as `cloudbake fly` shades (eye_lits)."""
+    return eye_lits(ctx, field, [sun()], params)
+
+
 def flight_target(bounds, spacing: float = 1000.0):
     """The cloud the flight passes through: the larger of the nearest row's two middle ones."""
     near_x = min(b.centre[0] for b in bounds)
@@ -117,7 +122,7 @@ def bench_flight(*, clouds: int = FIELD_ACROSS * FIELD_ROWS, particles: int = 20
     ctx = shared_context()
     field = flight_field(clouds, particles, spacing=spacing, across=FIELD_ACROSS)
     params = model or ModelParams()
-    lits = eye_lits(ctx, field, [sun()], params)
+    lits = flight_lits(ctx, field, params)
     tolerances = sorted(set(sweep) | {DEFAULT_TOLERANCE_DEG})
     bar = ProgressBar(flight_steps(frames, len(tolerances), speeds, step_m), "flying",
                       show_progress)
@@ -279,7 +284,7 @@ def bench_pool(count: int, size: tuple[int, int], frames: int = 24) -> dict:
     one screen/2-sized texture per cloud (what no pool and no culling would hold)."""
     ctx = shared_context()
     field = flight_field(count, 40, seed=11)
-    lits = eye_lits(ctx, field, [sun()], ModelParams())
+    lits = flight_lits(ctx, field, ModelParams())
     renderer = FlyRenderer(ctx, field, [sun()], lits, ModelParams(), *size,
                            DEFAULT_TOLERANCE_DEG)
     try:

@@ -1,4 +1,5 @@
-"""An object inside a cloud splits it: back half, object, front half (runtime spec)."""
+"""fly/objects.py: an object inside a cloud splits it: back half, object, front half (runtime
+spec), the object read from USD as a box at its centre."""
 
 from __future__ import annotations
 
