@@ -1,4 +1,5 @@
-"""A UsdGeom.Camera's samples, lens, up axis and units; the generated paths."""
+"""usd/camera.py for fly: a UsdGeom.Camera's samples, lens, up axis and units (the
+generated paths: test_fly_path.py)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,7 @@ import pytest
 from pxr import Gf, Usd, UsdGeom
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.fly.path import generated_views
-from cloudbake.tolerances import TOL
 from cloudbake.usd.camera import camera_views
-from tests.fly_views import bounds
 
 
 def _stage(path, up="Z", mpu=0.01):
@@ -54,18 +52,3 @@ def test_frames_option_resamples_evenly(tmp_path):
 def test_a_named_prim_that_is_not_a_camera_is_an_error(tmp_path):
     with pytest.raises(CloudbakeError, match="/World.*no UsdGeom.Camera"):
         camera_views(_stage(tmp_path / "c.usda"), "/World", None, 160, 90)
-
-
-def test_through_path_passes_through_the_largest_cloud():
-    clouds = [bounds((0, 0, -100.0), 10.0), bounds((50, 20, -300.0), 40.0)]
-    views = generated_views("through", clouds, 21, 160, 90, 60.0)
-    distances = [np.linalg.norm(v.eye - clouds[1].centre) for v in views]
-    assert min(distances) < TOL.float64_far and distances[0] > clouds[1].radius
-    assert distances[-1] > clouds[1].radius
-
-
-def test_orbit_looks_at_the_field():
-    clouds = [bounds((0, 0, 0.0), 10.0), bounds((40, 0, 0.0), 10.0)]
-    for v in generated_views("orbit", clouds, 8, 160, 90, 60.0):
-        to_centre = np.array([20.0, 0, 0]) - v.eye
-        assert np.allclose(v.forward, to_centre / np.linalg.norm(to_centre))
