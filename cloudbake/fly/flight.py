@@ -95,8 +95,7 @@ def fly_stage(input_path: str, out: str, options: FlyOptions, *, overwrite: bool
               show_progress: bool = False) -> dict:
     """Fly through the stage's clouds; write OUT/frames, flight.mp4, flight.csv, report.json.
     Every input is checked (stage, skybox, camera, --bake folder, OUT) before any cloud is
-    shaded or baked."""
-    options.validate()
+    shaded or baked (`options` checked itself when it was made)."""
     scene = read_stage(input_path)
     faces = read_faces(options.skybox) if options.skybox else procedural_faces()
     track = ObjectTrack(input_path)
