@@ -86,8 +86,9 @@ def _maps(ctx, param, value):
     if value is None:
         return None
     maps = [v.strip() for v in value.split(",") if v.strip()]
-    if not maps or any(m != "six-way" for m in maps) or len(set(maps)) != len(maps):
-        raise click.BadParameter(f"{value!r}: expected six-way", ctx, param)
+    if not maps or any(m not in ("six-way", "depth") for m in maps) or len(set(maps)) != len(maps):
+        raise click.BadParameter(f"{value!r}: expected six-way, depth or six-way,depth", ctx,
+                                 param)
     return maps
 
 
@@ -231,8 +232,8 @@ def bake_output_options(func):
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
         option("--maps", callback=_maps, metavar="LIST",
-                     help="Relightable maps beside the colour atlas: six-way (README, "
-                     "Relightable frames)."),
+                     help="Maps beside the colour atlas: six-way (README, Relightable frames), "
+                     "depth (README, Depth maps)."),
         option("--maps-method", type=click.Choice(["fast", "exact"]),
                      show_default=BakeOptions.maps_method,
                      help="Six-way lights: interpolated light passes (fast) or six per frame."),

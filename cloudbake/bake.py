@@ -90,7 +90,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
         log.debug("%s", describe_plan(cloud, plan, options))
     timings["read_and_plan"] = time.perf_counter() - started
     ctx = shared_context()
-    passes = 2 if options.maps else 1  # the six-way maps draw every frame once more
+    passes = 2 if "six-way" in options.maps else 1  # the six-way maps draw every frame again
     bar = ProgressBar(passes * sum(len(p.atlas.cells()) for p in plans), "baking", show_progress)
     try:
         with (staged_directory(out, overwrite=overwrite, inputs=[input_path]) as staging,
@@ -107,7 +107,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 last = early + submit_cloud(result, options, writes, LATE_WRITERS)
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
-                results.append(replace(result, image=None, display=None, maps={}, half=None))
+                results.append(replace(result, image=None, display=None, maps={}, half=None,
+                                       depth=None))
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -139,10 +140,11 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
-    image, half = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
-                                        options.model, plan.layout, plan.atlas,
-                                        options.supersample, progress,
-                                        half=writes_own_exr(options, packed))
+    image, half, depth = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
+                                               options.model, plan.layout, plan.atlas,
+                                               options.supersample, progress,
+                                               half=writes_own_exr(options, packed),
+                                               depth="depth" in options.maps)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
     folder = staging / cloud.name
@@ -150,10 +152,10 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     manifest = cloud_manifest(cloud, plan, scene, options)
     result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
                          lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
-                         half=half)
+                         half=half, depth=depth)
     early = [writes.submit(writer, result, options) for writer in EARLY_WRITERS]
     maps = {}
-    if options.maps:
+    if "six-way" in options.maps:
         t2 = time.perf_counter()
         maps = render_sixway(ctx, cloud, options.model, plan.layout, plan.atlas,
                              route=options.maps_method, method=options.method,

@@ -53,7 +53,7 @@ class BakeOptions:
     alpha: str = "straight"
     method: str = "exact"
     pack: bool = False
-    maps: tuple[str, ...] = ()  #: relightable maps to bake beside the colour atlas ("six-way")
+    maps: tuple[str, ...] = ()  #: maps to bake beside the colour atlas ("six-way", "depth")
     maps_method: str = "fast"  #: how the six-way maps' lights are computed: fast or exact
     default_radius: float = 0.5
     exposure: float | str = "auto"  #: "auto" or a factor for the PNG, preview and glTF colours

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from cloudbake import __version__
+from cloudbake.atlas.depth import depth_section
 from cloudbake.atlas.manifest import build_manifest, rounded
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
 from cloudbake.atlas.sixway import sixway_section
@@ -32,9 +33,13 @@ def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOpt
         alpha=options.alpha, formats=options.format, supersample=options.supersample,
         source_up_axis=scene.up_axis, source_meters_per_unit=scene.meters_per_unit,
     )
-    if options.maps:
-        manifest["cloudbake"]["maps"] = sixway_section(options.format, options.alpha,
-                                                       options.maps_method)
+    maps = {}
+    if "six-way" in options.maps:
+        maps.update(sixway_section(options.format, options.alpha, options.maps_method))
+    if "depth" in options.maps:
+        maps.update(depth_section(options.format))
+    if maps:
+        manifest["cloudbake"]["maps"] = maps
     return manifest
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cloudbake.atlas.depth import depth_jobs
 from cloudbake.atlas.exposure import Exposure, expose
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
@@ -57,6 +58,8 @@ class CloudResult:
     display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
     #: `image` as float16, read back by the GL (atlas.exr's values; None: the writer rounds)
     half: np.ndarray | None = None
+    #: --maps depth: (H, W) float32 depth in radii, tiled like `image` (atlas/depth.py)
+    depth: np.ndarray | None = None
 
     @property
     def factor(self) -> float:
@@ -150,12 +153,20 @@ def write_cloud_sixway_exr(result: CloudResult, options: BakeOptions) -> dict:
     return {}
 
 
+def write_cloud_depth(result: CloudResult, options: BakeOptions) -> dict:
+    if result.depth is not None and not result.packed:
+        for job in depth_jobs(result.folder, result.depth, options.format):
+            job()
+    return {}
+
+
 #: The writers of each cloud's folder, longest first: its atlas files one by one (so that the
-#: PNG and the EXR encode side by side), the six-way maps' (with --maps), the preview, the
+#: PNG and the EXR encode side by side), the six-way and depth maps' (with --maps), the preview, the
 #: manifest and the glb.
 CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_sixway_png, write_cloud_exr,
-                                     write_cloud_sixway_exr, write_cloud_preview,
-                                     write_cloud_atlas_json, write_cloud_glb)
+                                     write_cloud_sixway_exr, write_cloud_depth,
+                                     write_cloud_preview, write_cloud_atlas_json,
+                                     write_cloud_glb)
 #: The writers that need the atlas alone (not its maps, exposure or manifest): the bake submits
 #: them as soon as the atlas is read back; LATE_WRITERS once the rest is known.
 EARLY_WRITERS: tuple[Writer, ...] = (write_cloud_exr,)
@@ -193,6 +204,7 @@ class PackedAtlas:
         self.image = np.zeros((packing.height, packing.width, 4), dtype=np.float32)
         self.manifests: list[dict] = []
         self.maps: dict[str, np.ndarray] = {}  #: --maps: each map packed like `image`
+        self.depth: np.ndarray | None = None  #: --maps depth, packed like `image`
         self.regions: list[tuple[int, int, int, int]] = []
         self.factors: list[float] = []
 
@@ -203,6 +215,10 @@ class PackedAtlas:
         for name, image in result.maps.items():
             packed = self.maps.setdefault(name, np.zeros_like(self.image))
             packed[y : y + h, x : x + w] = image
+        if result.depth is not None:
+            if self.depth is None:
+                self.depth = np.zeros(self.image.shape[:2], dtype=np.float32)
+            self.depth[y : y + h, x : x + w] = result.depth
         self.manifests.append(result.manifest)
         self.regions.append((x, y, w, h))
         self.factors.append(result.factor)
@@ -226,6 +242,8 @@ class PackedAtlas:
         jobs = atlas_jobs(staging, self.image, manifest, options, self._display())
         if self.maps:
             jobs += sixway_jobs(staging, self.maps, options.format, options.alpha)
+        if self.depth is not None:
+            jobs += depth_jobs(staging, self.depth, options.format)
         for job in jobs:
             if writes is None:
                 job()

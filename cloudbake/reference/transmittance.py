@@ -40,6 +40,21 @@ def alpha_image(
     cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.ndarray, size: int
 ) -> np.ndarray:
     """(size, size) float64 alpha of the splats at each pixel centre, row 0 at the top."""
+    return _composite(cloud, params, direction, up, size, depth=False)[0]
+
+
+def alpha_and_depth_image(
+    cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.ndarray, size: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha, Σ depth·weight), each (size, size) float64: the weight of splat k at a pixel
+    is what it adds to the alpha there, s_k · Π_(j in front of k)(1 − s_j), and its depth
+    its centre's along `direction` in bounding radii (spec/impostors.md, "Depth and parallax
+    blending"); the depth map is the sum over alpha where alpha > 0."""
+    return _composite(cloud, params, direction, up, size, depth=True)
+
+
+def _composite(cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.ndarray,
+               size: int, *, depth: bool) -> tuple[np.ndarray, np.ndarray | None]:
     centre, radius = cloud.bounding_sphere()
     basis = view_basis(direction, up)
     projected = (cloud.positions - centre) @ basis[:2].T  # float64, centre subtracted first
@@ -48,7 +63,14 @@ def alpha_image(
     pixel = 2.0 * radius / size
     transmittance = np.ones((size, size))
     peaks = peak_opacity(cloud, params)
-    for k in np.flatnonzero(peaks > 0.0):
+    along = (cloud.positions - centre) @ basis[2] / radius
+    weighted = np.zeros((size, size)) if depth else None
+    # Front to back: the eye pass's back-to-front order (stable) reversed, so that
+    # `transmittance` is what lies in front of k.
+    order = np.flatnonzero(peaks > 0.0)
+    if depth:
+        order = order[np.argsort(along[order], kind="stable")][::-1]
+    for k in order:
         (x, y), r_k = projected[k], float(cloud.radii[k])
         # Pixel index windows holding every centre within r_k of the particle.
         j0, j1 = _window(x - r_k, x + r_k, radius, pixel, size)
@@ -58,8 +80,12 @@ def alpha_image(
         dx = columns[j0:j1 + 1] - x
         dy = rows[i0:i1 + 1] - y
         f = np.sqrt(dy[:, None] ** 2 + dx[None, :] ** 2) / r_k
-        transmittance[i0:i1 + 1, j0:j1 + 1] *= 1.0 - peaks[k] * splat_profile(f)
-    return 1.0 - transmittance
+        s_k = peaks[k] * splat_profile(f)
+        window = (slice(i0, i1 + 1), slice(j0, j1 + 1))
+        if depth:
+            weighted[window] += along[k] * s_k * transmittance[window]
+        transmittance[window] *= 1.0 - s_k
+    return 1.0 - transmittance, weighted
 
 
 def _window(a: float, b: float, radius: float, pixel: float, size: int) -> tuple[int, int]:

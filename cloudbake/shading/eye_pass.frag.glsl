@@ -9,7 +9,11 @@ in vec2 corner;                 // perspective-correct: a billboard at an angle 
 noperspective in vec2 corner;
 #endif
 flat in vec4 colour_opacity;
-#ifdef SIXWAY
+#ifdef DEPTH
+flat in float depth;            // the splat centre's depth along the view axis, in radii
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 frag_depth;  // (depth·s, 0, 0, s): the opacity-weighted depth
+#elif defined(SIXWAY)
 flat in vec4 negative;
 layout(location = 0) out vec4 frag;
 layout(location = 1) out vec4 frag_negative;  // the six-way negative map (shading/sixway)
@@ -26,6 +30,10 @@ void main() {
     // min() instead of discard: the kernel is 0 at f = 1, and adding 0 leaves the texel as it was.
     float f = min(length(corner), 1.0);
     frag = colour_opacity * ((2.0 * f - 3.0) * f * f + 1.0);
+#ifdef DEPTH
+    // The same ONE, ONE_MINUS_SRC_ALPHA blend as the colour: Σ depth_k·s_k·T_front(k) (spec/impostors.md).
+    frag_depth = vec4(depth * frag.a, 0.0, 0.0, frag.a);
+#endif
 #ifdef SIXWAY
     frag_negative = negative * ((2.0 * f - 3.0) * f * f + 1.0);
 #endif

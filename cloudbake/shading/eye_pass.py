@@ -65,7 +65,8 @@ class EyePass:
     defines: dict = {}
 
     def __init__(self, ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
-                 lit: np.ndarray, params: ModelParams, *, bare: bool = False):
+                 lit: np.ndarray, params: ModelParams, *, bare: bool = False,
+                 depth: bool = False):
         octaves = octave_count(params)
         if len(lights) * octaves > MAX_LIGHTS:
             many = f"{len(lights)}" + (f" (× {octaves} octaves)" if octaves > 1 else "")
@@ -105,6 +106,8 @@ class EyePass:
         self._row_uniforms = {"row_dir": row_directions(self._light_dirs, params),
                               "row_term": row_terms(params, len(self._light_dirs))}
         self.bare = bare
+        if depth:  # a second attachment: the opacity-weighted depth (atlas/depth.py)
+            self.defines = {**self.defines, "DEPTH": 1}
         self._indices = None
         self._draws: dict[str, tuple[moderngl.Program, moderngl.VertexArray]] = {}
         if bare:  # the bare floor: an instanced quad per particle
@@ -193,6 +196,8 @@ class EyePass:
             self._set(program, "view_projection", camera.view_projection.T.astype("f4").tobytes())
             self._set(program, "right", tuple(float(v) for v in camera.right))
             self._set(program, "up", tuple(float(v) for v in camera.up))
+            self._set(program, "towards_viewer", tuple(float(v) for v in camera.back))
+            self._set(program, "inv_radius", 1.0 / self.radius if self.radius > 0 else 0.0)
             if phases is not None:
                 self._set(program, "phases", phases)
             if kind == "perspective":

@@ -51,6 +51,11 @@ noperspective out vec2 corner;  // orthographic: w = 1, nothing to correct
 #endif
 #endif
 flat out vec4 colour_opacity;   // premultiplied: (C_k·a, a)
+#ifdef DEPTH
+uniform vec3 towards_viewer;    // the camera's axis, cloud → viewer (orthographic frames only)
+uniform float inv_radius;       // 1 / the bounding radius: depth in radii
+flat out float depth;           // signed from the plane through the centre, + towards the viewer
+#endif
 #ifdef SIXWAY
 // Six-way maps (shading/sixway): Ambient holds two vec4s per particle, its six unit lights this
 // frame, premultiplied: [2k] = (+x, +y, +z, a) out as colour_opacity, [2k + 1] = (-x, -y, -z, a).
@@ -71,6 +76,9 @@ void main() {
 #endif
 #endif
     vec4 cr = centre_radius[k];
+#ifdef DEPTH
+    depth = dot(cr.xyz, towards_viewer) * inv_radius;
+#endif
 #ifdef SIXWAY
     colour_opacity = ambient_opacity[2u * k];
     negative = ambient_opacity[2u * k + 1u];

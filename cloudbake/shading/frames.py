@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from cloudbake.atlas.depth import depth_map
 from cloudbake.atlas.images import downsample
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.errors import CloudbakeError
-from cloudbake.gl.context import check_error
+from cloudbake.gl.context import check_error, release_framebuffer
 from cloudbake.gl.target import FloatTarget
 from cloudbake.progress import no_progress
 from cloudbake.scene import Cloud, Light
@@ -31,23 +32,25 @@ def render_atlas(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
     Rendered at `supersample`× the atlas and box-filtered down to it.
     """
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
-                   half=False)[0]
+                   half=False, depth=False)[0]
 
 
 def render_atlas_and_half(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray,
                           params: ModelParams, layout: Layout, atlas: AtlasLayout,
-                          supersample: int = 1, progress=no_progress, half: bool = True
-                          ) -> tuple[np.ndarray, np.ndarray | None]:
+                          supersample: int = 1, progress=no_progress, half: bool = True,
+                          depth: bool = False
+                          ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """render_atlas, and (with `half`) the same atlas as float16 read back by the GL (what
     atlas.exr stores, bit for bit astype(float16)); None without `half` or when supersampled
-    (numpy's box filter makes that atlas)."""
+    (numpy's box filter makes that atlas). With `depth`, the (H, W) depth map of the same
+    draws (atlas/depth.py), else None."""
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
-                   half=half and supersample == 1)
+                   half=half and supersample == 1, depth=depth)
 
 
 def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: ModelParams,
-            layout: Layout, atlas: AtlasLayout, supersample: int, progress, half: bool
-            ) -> tuple[np.ndarray, np.ndarray | None]:
+            layout: Layout, atlas: AtlasLayout, supersample: int, progress, half: bool,
+            depth: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     k = supersample
     scaled = atlas.scaled(k)
     limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
@@ -56,17 +59,35 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
                              f"{limit} px texture limit; lower --supersample, --tile or --frames",
                              prim=cloud.path)
     target = FloatTarget(ctx, scaled.width, scaled.height)
-    eye = EyePass(ctx, cloud, lights, lit, params)
+    eye = EyePass(ctx, cloud, lights, lit, params, depth=depth)
+    # --maps depth: a second, one-channel attachment of the same draws (no second draw).
+    weighted = ctx.texture(target.size, 1, dtype="f4") if depth else None
+    fbo = (ctx.framebuffer(color_attachments=[target.texture, weighted]) if depth
+           else target.fbo)
     try:
-        target.clear()
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
         directions, ups = layout.frame_directions(), frame_ups(layout)
         for row, col in scaled.cells():
-            eye.render(target, scaled.gl_viewport(row, col), directions[row, col], ups[row, col])
+            eye.render(fbo, scaled.gl_viewport(row, col), directions[row, col], ups[row, col])
             progress(1)
         image = target.read_view()  # no flipped copy: the writers take the view as it is
         halves = target.read_view("f2") if half else None
+        sums = _read_weighted(fbo, target.size) if depth else None
         check_error(ctx, f"rendering the frames of {cloud.path}")
     finally:
         eye.release()
+        if depth:
+            release_framebuffer(ctx, fbo, weighted)
         target.release()
-    return (downsample(image, k) if k > 1 else image), halves
+    if k > 1:
+        image = downsample(image, k)
+        sums = None if sums is None else downsample(sums[..., None], k)[..., 0]
+    return image, halves, None if sums is None else depth_map(sums, image[..., 3], atlas)
+
+
+def _read_weighted(fbo, size: tuple[int, int]) -> np.ndarray:
+    """(h, w) float32 Σ depth·weight of the depth attachment, row 0 on top."""
+    pixels = np.empty((size[1], size[0]), dtype=np.float32)
+    fbo.read_into(pixels, attachment=1, components=1, dtype="f4")
+    return np.flipud(pixels)

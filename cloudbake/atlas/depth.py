@@ -1,0 +1,100 @@
+"""The depth map (`--maps depth`): per texel, the opacity-weighted mean depth of its splats.
+
+spec/impostors.md, "Depth and parallax blending": composited front to back, each splat weighs
+T_front · s (what it adds to the texel's alpha); the eye pass accumulates depth · s with the
+colour's own blend (premultiplied, back to front), so the map is that sum over the texel's
+alpha. Depth is along the frame's direction d (cloud → viewer, + towards the viewer), in
+bounding radii from the plane through the centre: the texel at (x, y) ∈ [−1, 1]² of its
+content rect shows the point centre + R·(x·right + y·up + depth·d).
+
+Files, tiled exactly like the colour atlas: depth.exr (half, one channel "Y", the depth
+itself) and depth.png (16-bit grey, [−1, 1] → [0, 65535]). Empty texels hold the push-pull
+dilation of their own cell's filled texels (so a sampler or a parallax step never reads a
+hole, nor another frame's depth); a cell with none holds 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write, dilate
+from cloudbake.atlas.layout import AtlasLayout
+
+DEPTH = "depth"
+#: The manifest's one line on what +depth means, for engines (and cloudbake/textures).
+DIRECTION_RULE = ("+depth points towards the viewer: along the frame's direction d (cloud → "
+                  "viewer), the opposite of the six-way basis' z (back); the texel at (x, y) "
+                  "∈ [-1, 1]² of the content rect (x right, y up) shows the point centre + "
+                  "R·(x·right + y·up + depth·d), R the bounding radius")
+DEFINITION = ("opacity-weighted mean of the splats' centre depths: each splat weighs "
+              "T_front·s, what it adds to the texel's alpha (spec/impostors.md)")
+EMPTY_RULE = ("texels of alpha ≤ 0.5/255 hold the push-pull dilation of their own cell's "
+              "filled texels (never another frame's); a cell with none holds 0")
+PNG_ENCODING = "code = round((depth + 1) / 2 × 65535), depth = code / 65535 × 2 − 1"
+
+
+def depth_map(weighted: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout) -> np.ndarray:
+    """(H, W) float32 depth in radii from the eye pass's Σ depth·weight and the atlas' alpha;
+    empty texels dilated within their cell."""
+    alpha = np.asarray(alpha, dtype=np.float32)
+    filled = alpha > _EMPTY_ALPHA
+    depth = np.where(filled, np.asarray(weighted, dtype=np.float32)
+                     / np.where(filled, alpha, 1.0), 0.0).astype(np.float32)
+    np.clip(depth, -1.0, 1.0, out=depth)  # rounding only: every centre lies in the sphere
+    for row, col in atlas.cells():
+        x, y, w, h = atlas.cell_rect(row, col)
+        cell = (slice(y, y + h), slice(x, x + w))
+        depth[cell] = dilate(depth[cell][..., None], filled[cell])[..., 0]
+    return depth
+
+
+def depth_section(formats: Sequence[str]) -> dict:
+    """The manifest's `maps.depth` entry (cloudbake.maps, beside six-way)."""
+    images = {}
+    if "exr" in formats:
+        images["depth.exr"] = {"pixel_type": "half", "channels": ["Y"], "encoding": "linear",
+                               "color_space": "linear"}
+    if "png" in formats:
+        images["depth.png"] = {"bits": 16, "channels": ["Y"], "encoding": PNG_ENCODING,
+                               "color_space": "linear"}
+    return {DEPTH: {"images": images, "units": "bounding radii", "range": [-1.0, 1.0],
+                    "direction": DIRECTION_RULE, "definition": DEFINITION,
+                    "empty": EMPTY_RULE}}
+
+
+def png_codes(depth: np.ndarray) -> np.ndarray:
+    """(H, W, 1) uint16 of depth.png."""
+    scaled = (np.clip(np.asarray(depth, dtype=np.float64), -1.0, 1.0) + 1.0) * (65535.0 / 2.0)
+    return np.rint(scaled).astype(np.uint16)[..., None]
+
+
+def decode_png(codes: np.ndarray) -> np.ndarray:
+    """depth in radii from depth.png's codes (uint16, or OIIO's 0..1 floats of them)."""
+    codes = np.asarray(codes)
+    unit = codes / 65535.0 if codes.dtype == np.uint16 else codes.astype(np.float64)
+    return unit * 2.0 - 1.0
+
+
+def write_depth_exr(folder: Path, depth: np.ndarray) -> None:
+    _write(folder / "depth.exr", np.asarray(depth, dtype=np.float32)[..., None], "half",
+           {"compression": "zip", "oiio:ColorSpace": "linear"})
+
+
+def write_depth_png(folder: Path, depth: np.ndarray) -> None:
+    _write(folder / "depth.png", png_codes(depth), "uint16",
+           {"oiio:ColorSpace": "linear", **_PNG_ATTRIBUTES})
+
+
+def depth_jobs(folder: Path, depth: np.ndarray, formats: Sequence[str]
+               ) -> list[Callable[[], object]]:
+    """The depth files of one atlas into `folder`, as independent jobs."""
+    jobs: list[Callable[[], object]] = []
+    if "png" in formats:
+        jobs.append(partial(write_depth_png, folder, depth))
+    if "exr" in formats:
+        jobs.append(partial(write_depth_exr, folder, depth))
+    return jobs
