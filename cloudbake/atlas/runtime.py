@@ -1,8 +1,9 @@
 """The engine side in numpy: an impostor for any view direction from an atlas and its manifest
 (README, "Output"), the way engines draw it.
 
-Like Amplify Impostors without parallax offsets: the grid cell's triangle holding the view's
-grid coordinate gives three frames and barycentric weights; their content rects are blended.
+Like Amplify Impostors: the grid cell's triangle holding the view's grid coordinate gives
+three frames and barycentric weights; their content rects are blended, as they are, or (given
+the depth map) each reprojected into the view through its depth first (atlas/parallax.py).
 A packed manifest (`--pack`) holds several clouds: name the one to draw with `cloud=`.
 """
 
@@ -13,6 +14,8 @@ from collections.abc import Callable
 import numpy as np
 
 from cloudbake.atlas.manifest import is_packed, packed_cloud
+from cloudbake.atlas.parallax import PARALLAX_STEPS, reprojected, target_basis
+from cloudbake.views.camera import view_basis
 from cloudbake.views.layouts import Layout, make_layout
 
 
@@ -69,17 +72,43 @@ def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarra
 
 
 def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
-                cloud: str | None = None) -> np.ndarray:
+                cloud: str | None = None, depth: np.ndarray | None = None,
+                steps: int = PARALLAX_STEPS) -> np.ndarray:
     """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
 
     `atlas` is (H, W, 4) float as stored (blending is linear in whatever it holds: use the
     EXR, or decoded PNG values, for physically meaningful blends). `cloud`: which cloud of a
-    packed manifest (see cloud_section).
+    packed manifest (see cloud_section). `depth`: the depth atlas as read from depth.exr,
+    (H, W) or (H, W, 1) radii: each frame is then reprojected into the view through it
+    (atlas/parallax.py, `steps` fixed-point steps) in the view's own basis; without it, the
+    frames are blended as they are.
     """
     rects = frame_rects(manifest, cloud)
     atlas = np.asarray(atlas)
-    return blend_view(manifest, direction, lambda rc: frame_image(atlas, rects[rc]),
-                      cloud).astype(np.float32)
+    if depth is None:
+        return blend_view(manifest, direction, lambda rc: frame_image(atlas, rects[rc]),
+                          cloud).astype(np.float32)
+    depth = np.asarray(depth)
+    depth = depth[..., 0] if depth.ndim == 3 else depth
+    if depth.shape[:2] != atlas.shape[:2]:
+        raise ValueError(f"the depth atlas is {depth.shape[1]}×{depth.shape[0]}, the colour "
+                         f"atlas {atlas.shape[1]}×{atlas.shape[0]}: they must be tiled alike")
+    bases = frame_bases(manifest, cloud)
+    view = target_basis(np.asarray(direction, dtype=np.float64))
+    size = next(iter(rects.values()))[2]
+
+    def seen(rc: tuple[int, int]) -> np.ndarray:
+        return reprojected(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]), view,
+                           bases[rc], size, steps)
+    return blend_view(manifest, direction, seen, cloud).astype(np.float32)
+
+
+def frame_bases(manifest: dict, cloud: str | None = None) -> dict[tuple[int, int], np.ndarray]:
+    """(row, col) → (3, 3) rows right, up, direction of each frame, from its recorded
+    direction and up (views/camera.view_basis)."""
+    return {(r["row"], r["col"]): view_basis(np.asarray(r["direction"], dtype=np.float64),
+                                             np.asarray(r["up"], dtype=np.float64))
+            for r in cloud_section(manifest, cloud)["frames"]}
 
 
 def blend_view(manifest: dict, direction: np.ndarray,

@@ -1,0 +1,87 @@
+"""Parallax blending (spec/impostors.md, "Depth and parallax blending"): each blended frame is
+reprojected into the target view through its depth map before the weights apply.
+
+The target view v is the orthographic picture of the bounding sphere seen from v, in v's own
+basis (views/camera.view_basis with frame_up(v)), as the direct render that judges it. A pixel
+at (x, y) ∈ [−1, 1]² (radii) is the ray Q(t) = x·right_v + y·up_v + t·v. For a frame f
+(right_f, up_f, d_f), the ray meets f's plane at depth z (Q · d_f = z) at frame coordinates
+
+    (x_f, y_f) = A·(x, y) + b·(z − c·(x, y)) / (v · d_f),
+    A = [[right_v·right_f, up_v·right_f], [right_v·up_f, up_v·up_f]],
+    b = (v·right_f, v·up_f), c = (right_v·d_f, up_v·d_f).
+
+The steps are IMP's (xraxra/IMP, Assets/IMP/Shaders/ImposterCommon.cginc): ImposterVertex's
+VirtualPlaneUV intersects the view ray with the frame's plane through the centre (z = 0), and
+ImposterSample reads the frame's depth there and shifts the uv by the frame-local ray times
+that depth. Taken as a fixed point z_(k+1) = depth_f(x_f(z_k)) from z_0 = 0, PARALLAX_STEPS
+times (IMP stops after one), as parallax occlusion mapping refines its guess; the colour is
+read at x_f(z_K). Every read is bilinear on the frame's texel centres, clamped to its content
+rect, so no step reads another frame. The same steps are in view/static/impostor.frag.glsl.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cloudbake.views.camera import frame_up, view_basis
+
+#: Depth reads per frame before the colour is read (z_1 … z_K).
+PARALLAX_STEPS = 2
+#: The smallest v · d_f used: a frame seen edge-on from v shifts to its rim, never to ∞.
+MIN_COSINE = 1e-3
+
+
+def pixel_grid(size: int) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) of each pixel centre of a size × size view in radii, row 0 at the top."""
+    centres = -1.0 + (np.arange(size) + 0.5) * (2.0 / size)
+    return np.meshgrid(centres, -centres)
+
+
+def target_basis(direction: np.ndarray) -> np.ndarray:
+    """(3, 3) rows right, up, v of the target view (cloud → viewer `direction`)."""
+    return view_basis(direction, frame_up(direction))
+
+
+def frame_map(view: np.ndarray, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                            np.ndarray, float]:
+    """(A, b, c, v·d_f) of the module's formula for target basis `view`, frame basis `frame`."""
+    a = frame[:2] @ view[:2].T  # rows: frame right, up; columns: view right, up
+    return a, frame[:2] @ view[2], view[:2] @ frame[2], max(float(frame[2] @ view[2]),
+                                                            MIN_COSINE)
+
+
+def bilinear(image: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """image (h, w, C) at frame coordinates (x, y) ∈ [−1, 1] (y up), bilinear on the texel
+    centres, clamped to the image: (…, C) float64."""
+    h, w = image.shape[:2]
+    px = np.clip((x + 1.0) * (0.5 * w) - 0.5, 0.0, w - 1.0)
+    py = np.clip((1.0 - y) * (0.5 * h) - 0.5, 0.0, h - 1.0)
+    x0 = np.minimum(np.floor(px).astype(np.int64), max(w - 2, 0))
+    y0 = np.minimum(np.floor(py).astype(np.int64), max(h - 2, 0))
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    fx, fy = (px - x0)[..., None], (py - y0)[..., None]
+    src = np.asarray(image, dtype=np.float64)
+    top = src[y0, x0] * (1.0 - fx) + src[y0, x1] * fx
+    bottom = src[y1, x0] * (1.0 - fx) + src[y1, x1] * fx
+    return top * (1.0 - fy) + bottom * fy
+
+
+def reprojected(frame: np.ndarray, depth: np.ndarray, view: np.ndarray, basis: np.ndarray,
+                size: int, steps: int = PARALLAX_STEPS) -> np.ndarray:
+    """(size, size, C) float64: `frame` (its content, (h, w, C)) seen from the target view
+    `view` through its `depth` ((h, w) radii), frame basis `basis` (rows right, up, d_f)."""
+    a, b, c, cosine = frame_map(view, basis)
+    x, y = pixel_grid(size)
+    planar_x = a[0, 0] * x + a[0, 1] * y  # A·(x, y): where the ray crosses the view plane
+    planar_y = a[1, 0] * x + a[1, 1] * y
+    height = c[0] * x + c[1] * y          # that crossing's depth along d_f
+    depth = np.asarray(depth, dtype=np.float64).reshape(depth.shape[0], depth.shape[1], 1)
+
+    def at(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = (z - height) / cosine
+        return planar_x + b[0] * t, planar_y + b[1] * t
+
+    z = np.zeros_like(x)
+    for _ in range(steps):
+        z = bilinear(depth, *at(z))[..., 0]
+    return bilinear(frame, *at(z))
