@@ -32,6 +32,7 @@ TINY = sweep.SweepPlan(
     bake=(("frames", sweep.BakeSetting(4, 32)), ("frames", sweep.BakeSetting(16, 32)),
           ("tile", sweep.BakeSetting(4, 64))),
     particles=150, views=4, display=64, oracle_light_buffer=128, repeats=1, radiance=False,
+    parallax=(4,), parallax_tile=64,  # at 16 px of content the tile, not the angle, decides
 )
 TIME_COLUMNS = {"seconds", "time_ratio", "radiance_seconds"}
 _RESULTS: dict[str, sweep.SweepResult] = {}
@@ -89,6 +90,7 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert stages.count("light pass") == len(TINY.light)
     assert stages.count("bake") == len(TINY.bake)
     assert stages.count("eye pass") == 2
+    assert stages.count("parallax") == len(TINY.parallax)
     rows = _by_setting(tiny)
     # Exact and readback equal the recurrence at their own L; slices miss in-slice shadows.
     assert rows["exact L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
@@ -100,6 +102,12 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     # More frames: a closer impostor at random views, in colour and in alpha.
     assert rows["N16 t32"]["recon_rel_rms"] < rows["N4 t32"]["recon_rel_rms"]
     assert rows["N16 t32"]["alpha_mean_abs"] < rows["N4 t32"]["alpha_mean_abs"]
+    # Parallax: closer than the plain blend of the same frames, in alpha and in colour.
+    for n in TINY.parallax:
+        parallax, plain = rows[f"N{n} t64 parallax"], rows[f"N{n} t64"]
+        assert parallax["alpha_rel_rms"] < plain["alpha_rel_rms"]
+        assert parallax["recon_rel_rms"] < plain["recon_rel_rms"]
+    assert any(n.startswith("parallax: frames for alpha") for n in tiny.notes)
     # A bigger tile: a closer frame where the runtime shows one frame alone.
     assert rows["N4 t64"]["frame_rel_rms"] < rows["N4 t32"]["frame_rel_rms"]
     for row in tiny.rows:
@@ -117,7 +125,9 @@ def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
         rows = list(reader)
     assert [r["setting"] for r in rows] == [r["setting"] for r in tiny.rows]
     wanted = {"light pass": ["light_rel_rms", "light_max_rel_same_L"],
-              "bake": ["recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
+              "bake": ["recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs",
+                       "alpha_rel_rms"],
+              "parallax": ["recon_rel_rms", "alpha_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
               "eye pass": ["alpha_mean_abs", "alpha_max_abs"]}
     for row in rows:
         for column in wanted[row["stage"]]:
@@ -212,5 +222,5 @@ def test_cli_bench_accuracy_quick_writes_csv_and_says_why_radiance_is_empty(ctx,
     assert "radiance not measured" in result.output and "not in" in result.output
     with (out / "accuracy.csv").open(newline="", encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
-    assert len(rows) == len(TINY.light) + len(TINY.bake) + 2
+    assert len(rows) == len(TINY.light) + len(TINY.bake) + len(TINY.parallax) + 2
     assert not (out / "light_pass.csv").exists()  # --accuracy alone runs only the sweep

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cloudbake.atlas.depth import decode_png, depth_map, png_codes
+from cloudbake.atlas.images import dilate
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
@@ -116,3 +117,24 @@ def test_png_codes_span_minus_one_to_one():
     assert codes[..., 0].tolist() == [[0, 32768, 65535, 40959]]  # 1.25 × 32767.5 = 40959.4
     np.testing.assert_allclose(decode_png(codes)[..., 0], depth,
                                atol=1.0 / 65535.0 + TOL.float32)  # half a code step
+
+
+@pytest.mark.parametrize("cell", [8, 12, 7])
+def test_cells_are_dilated_as_the_atlas_dilation_does_one_image(cell):
+    # The batched push-pull of every cell against images.dilate run on each cell alone.
+    atlas = AtlasLayout(3, 2, cell, 1)
+    rng = np.random.default_rng(cell)
+    alpha = np.where(rng.uniform(size=(atlas.height, atlas.width)) < 0.8, 0.0,
+                     rng.uniform(0.1, 1.0, (atlas.height, atlas.width))).astype(np.float32)
+    alpha[:cell, :cell] = 0.0  # one empty cell
+    weighted = (alpha * rng.uniform(-1, 1, alpha.shape)).astype(np.float32)
+    got = depth_map(weighted, alpha, atlas)
+    filled = alpha > 0.5 / 255.0
+    raw = np.where(filled, weighted / np.where(filled, alpha, 1.0), 0.0).astype(np.float32)
+    for row, col in atlas.cells():
+        x, y, w, h = atlas.cell_rect(row, col)
+        cell_filled = filled[y:y + h, x:x + w]
+        want = (dilate(raw[y:y + h, x:x + w, None], cell_filled)[..., 0] if cell_filled.any()
+                else np.zeros((h, w)))
+        np.testing.assert_allclose(got[y:y + h, x:x + w], want, rtol=TOL.float32,
+                                   atol=TOL.float32)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write, dilate
+from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write
 from cloudbake.atlas.layout import AtlasLayout
 
 DEPTH = "depth"
@@ -45,11 +45,35 @@ def depth_map(weighted: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout) -> np
     depth = np.where(filled, np.asarray(weighted, dtype=np.float32)
                      / np.where(filled, alpha, 1.0), 0.0).astype(np.float32)
     np.clip(depth, -1.0, 1.0, out=depth)  # rounding only: every centre lies in the sphere
-    for row, col in atlas.cells():
-        x, y, w, h = atlas.cell_rect(row, col)
-        cell = (slice(y, y + h), slice(x, x + w))
-        depth[cell] = dilate(depth[cell][..., None], filled[cell])[..., 0]
-    return depth
+    if filled.all():
+        return depth
+    c = atlas.cell
+    # Every cell at once: (rows · cols, cell, cell), dilated within itself.
+    cells = depth.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
+    mask = filled.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
+    out = _push_pull(cells, mask)
+    return np.ascontiguousarray(out.reshape(atlas.rows, atlas.cols, c, c).swapaxes(1, 2)
+                                .reshape(depth.shape))
+
+
+def _push_pull(values: np.ndarray, filled: np.ndarray) -> np.ndarray:
+    """(n, h, w) values where filled, elsewhere the mean of the filled texels of the smallest
+    2^k block around them that has any (images.dilate's push-pull, per cell); 0 in a cell
+    with none."""
+    n, h, w = values.shape
+    if h == 1 and w == 1 or filled.all():
+        return np.where(filled, values, 0.0).astype(np.float32)
+    weight = np.zeros((n, h + h % 2, w + w % 2), dtype=np.float32)
+    weight[:, :h, :w] = filled
+    weighted = np.zeros_like(weight)
+    weighted[:, :h, :w] = np.where(filled, values, 0.0)
+    sums = (weighted[:, 0::2, 0::2] + weighted[:, 0::2, 1::2] + weighted[:, 1::2, 0::2]
+            + weighted[:, 1::2, 1::2])
+    counts = (weight[:, 0::2, 0::2] + weight[:, 0::2, 1::2] + weight[:, 1::2, 0::2]
+              + weight[:, 1::2, 1::2])
+    coarse = _push_pull(sums / np.maximum(counts, 1.0), counts > 0)
+    pulled = np.repeat(np.repeat(coarse, 2, axis=1), 2, axis=2)[:, :h, :w]
+    return np.where(filled, values, pulled).astype(np.float32)
 
 
 def depth_section(formats: Sequence[str]) -> dict:

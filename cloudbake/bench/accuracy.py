@@ -19,8 +19,6 @@ Times vary from run to run; errors do not (seeded directions, deterministic rend
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -31,15 +29,17 @@ from cloudbake.atlas.images import downsample
 from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.bench.errors import radiance_errors, relative_rms
+from cloudbake.bench.parallax import format_parallax_table, parallax_notes, parallax_rows
 from cloudbake.bench.sweep import (
-    COLUMNS,
     FULL,
     RADIANCE_NOTE,
     LightSetting,
     SweepPlan,
     SweepResult,
+    best_of,
     frame_sample,
     light_base,
+    sweep_row,
     view_directions,
 )
 from cloudbake.config import BakeOptions
@@ -86,21 +86,6 @@ def alpha_oracle(cloud: Cloud, params: ModelParams, direction: np.ndarray, size:
     return fine.reshape(size, s, size, s).mean(axis=(1, 3)) if s > 1 else fine
 
 
-def _best_of(repeats: int, run: Callable[[], object]) -> tuple[object, float]:
-    best, result = np.inf, None
-    for _ in range(max(1, repeats)):
-        started = time.perf_counter()
-        result = run()
-        best = min(best, time.perf_counter() - started)
-    return result, best
-
-
-def _row(stage: str, knob: str, setting: str, timed: str, seconds: float, **values) -> dict:
-    row = dict.fromkeys(COLUMNS)
-    row.update(stage=stage, knob=knob, setting=setting, timed=timed, seconds=seconds, **values)
-    return row
-
-
 def _light_values(ctx, cloud: Cloud, lights: list[Light], setting: LightSetting,
                   repeats: int, params: ModelParams | None = None) -> tuple[np.ndarray, float]:
     """((n_lights, n) I_k of every light, best seconds for all the lights' passes)."""
@@ -110,7 +95,7 @@ def _light_values(ctx, cloud: Cloud, lights: list[Light], setting: LightSetting,
         return np.stack([light_pass(ctx, cloud, light, params, setting.method,
                                     slices=setting.slices or 1).transmittance
                          for light in lights])
-    values, seconds = _best_of(repeats, run)
+    values, seconds = best_of(repeats, run)
     return values, seconds
 
 
@@ -129,7 +114,7 @@ def light_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan) -> list[
                                                           ModelParams(light_buffer=size))
                                      for light in lights])
         exact = same_l[size]
-        rows.append(_row(
+        rows.append(sweep_row(
             "light pass", knob, setting.label, f"light pass ({len(cloud)} particles)", seconds,
             method=setting.method, light_buffer=size, slices=setting.slices,
             light_rel_rms=relative_rms(values, reference),
@@ -175,7 +160,7 @@ def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge
     for s in (1, REFERENCE_SUPERSAMPLE):
         deltas, seconds = [], []
         for i, d in enumerate(judge.directions):
-            image, took = _best_of(plan.repeats, lambda d=d, s=s: direct_frame(
+            image, took = best_of(plan.repeats, lambda d=d, s=s: direct_frame(
                 ctx, eye, d, plan.display, s))
             if s == REFERENCE_SUPERSAMPLE:
                 judge.keep(d, image)
@@ -185,9 +170,9 @@ def eye_rows(ctx, cloud: Cloud, eye: EyePass, params: ModelParams, judge: _Judge
             seconds.append(took)
         delta = np.stack(deltas)
         label = f"direct {plan.display}px" + (f" ss{s}" if s > 1 else "")
-        rows.append(_row("eye pass", "supersample", label, "one direct frame", min(seconds),
-                         supersample=s, alpha_mean_abs=float(delta.mean()),
-                         alpha_max_abs=float(delta.max())))
+        rows.append(sweep_row("eye pass", "supersample", label, "one direct frame",
+                              min(seconds), supersample=s, alpha_mean_abs=float(delta.mean()),
+                              alpha_max_abs=float(delta.max())))
     return rows
 
 
@@ -203,7 +188,7 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
         if index == 0:  # untimed: the first bake of a run measured slower than its repeats
             render_atlas(ctx, cloud, scene.lights, shaded.lit, options.model,
                          cloud_plan.layout, cloud_plan.atlas, options.supersample)
-        atlas, seconds = _best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
+        atlas, seconds = best_of(plan.repeats, lambda o=options, p=cloud_plan: render_atlas(
             ctx, cloud, scene.lights, shaded.lit, o.model, p.layout, p.atlas, o.supersample))
         manifest = cloud_manifest(cloud, cloud_plan, scene, options)
         shown = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
@@ -215,7 +200,7 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                               plan.seed + 2)
         at_frames = [resample_linear(reconstruct(atlas, manifest, d), plan.display)
                      for d in frames]
-        rows.append(_row(
+        rows.append(sweep_row(
             "bake", knob, setting.label,
             f"render_atlas ({setting.frames}×{setting.frames} frames)", seconds,
             method="exact", frames=setting.frames, tile=setting.tile,
@@ -224,7 +209,8 @@ def bake_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan,
                                        np.stack([judge.direct(d) for d in judge.directions])),
             frame_rel_rms=relative_rms(np.stack(at_frames),
                                        np.stack([judge.direct(d) for d in frames])),
-            alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max())))
+            alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max()),
+            alpha_rel_rms=relative_rms(np.stack(shown)[..., 3], np.stack(judge.alpha))))
     return rows
 
 
@@ -265,9 +251,10 @@ def radiance_measurements(ctx, plan: SweepPlan, cache_dir: str | Path | None
     for name, params in plan.models:
         params = replace(params, light_buffer=base.light_buffer)
         values = _radiance(ctx, references, cloud, lights, base, params, plan.repeats)
-        models.append(_row("model", "model option", name, f"light pass ({len(cloud)} particles)",
-                           values["radiance_seconds"], method=base.method,
-                           light_buffer=base.light_buffer, **values))
+        models.append(sweep_row("model", "model option", name,
+                                f"light pass ({len(cloud)} particles)",
+                                values["radiance_seconds"], method=base.method,
+                                light_buffer=base.light_buffer, **values))
     return by_label, models, None
 
 
@@ -302,6 +289,7 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
         judge = _judge(ctx, cloud, eye, params, plan)
         rows += eye_rows(ctx, cloud, eye, params, judge, plan)
         rows += bake_rows(ctx, cloud, lights, plan, judge, shaded)
+        rows += parallax_rows(ctx, cloud, lights, plan, judge, shaded)
     finally:
         eye.release()
     notes = [
@@ -311,7 +299,7 @@ def accuracy_sweep(plan: SweepPlan = FULL, *, cache_dir: str | Path | None = Non
         f"at {FRAME_SAMPLES} seeded frame directions) vs a direct eye-pass render "
         f"(ss{REFERENCE_SUPERSAMPLE}), both at {plan.display} px; x: seconds of render_atlas",
         f"alpha: vs the numpy transmittance through the kernels (reference/transmittance.py), "
-        f"ss{REFERENCE_SUPERSAMPLE} box filter",
+        f"ss{REFERENCE_SUPERSAMPLE} box filter", *parallax_notes(rows),
     ]
     if plan.radiance:
         radiance, models, why = radiance_measurements(ctx, plan, cache_dir)
@@ -346,4 +334,5 @@ def format_accuracy_table(result: SweepResult) -> str:
             f"{num(r['alpha_mean_abs'], '.2e'):>9} "
             f"{num(r['alpha_max_abs'], '.2e'):>9} {num(r['radiance_rel_rms_scaled'], '.3f'):>9} "
             f"{num(r['radiance_rel_rms'], '.3f'):>10}")
+    lines += format_parallax_table(result.rows)
     return "\n".join(lines + [f"note: {n}" for n in result.notes])

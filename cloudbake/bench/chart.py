@@ -21,7 +21,7 @@ LOG_SPAN = 10.0
 #: Small enough for the README (≤ 150 KB), large enough to read the labels.
 FIGSIZE, DPI = (11.0, 12.5), 72
 MARKERS = {"exact": "o", "slices": "^", "readback": "s", "frames": "o", "tile": "s",
-           "supersample": "D", "model option": "*"}
+           "supersample": "D", "model option": "*", "parallax": "P"}
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,8 @@ PANELS = (
     Panel("per-particle light vs the oracle recurrence (reference/light_pass.py)", ("light pass",),
           "seconds", "light_rel_rms", "light pass seconds (sweep cloud)",
           "relative RMS of I_k vs oracle at the finest L"),
-    *(Panel(title, ("bake",), "seconds", y, "seconds to render the atlas frames", ylabel)
+    *(Panel(title, ("bake", "parallax"), "seconds", y, "seconds to render the atlas frames",
+            ylabel)
       for title, y, ylabel in BAKE_PANELS),
     Panel("radiance vs Mitsuba 3 path tracer, held-out clouds (tests/references)", ("model",),
           "radiance_seconds", "held_out_rel_rms",

@@ -6,7 +6,8 @@ SweepResult.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +23,7 @@ COLUMNS = (
     "radiance_seconds", "radiance_rel_rms", "radiance_rel_rms_scaled",
     "radiance_rel_rms_view_scaled", "exposure_scale",
     "pt_alpha_mean_abs", "pt_alpha_max_abs",
-    "held_out_rel_rms", "held_out_flip",
+    "held_out_rel_rms", "held_out_flip", "alpha_rel_rms",
 )
 
 
@@ -66,6 +67,10 @@ class SweepPlan:
     views: int = 24  #: random view directions judging each bake
     display: int = 256  #: px across an impostor as shown (reconstruction vs direct)
     oracle_light_buffer: int = 1024
+    #: Frame counts baked again with the depth map and judged with parallax (bench/parallax.py),
+    #: at this tile (the frames knob's rows of the same N and tile are the plain ones).
+    parallax: tuple[int, ...] = ()
+    parallax_tile: int = 128
     repeats: int = 3  #: each time is the best of this many runs
     radiance: bool = True
     #: Every model on the committed references' held-out third (bench/radiance_report.py).
@@ -105,6 +110,7 @@ FULL = SweepPlan(
     ),
     repeats=5,  # best of 5: steadier on a shared machine
     held_out=True,
+    parallax=(4, 8, 16, 24),
 )
 QUICK = SweepPlan(
     "quick",
@@ -112,6 +118,8 @@ QUICK = SweepPlan(
     bake=_bake_knobs(BakeSetting(8, 64), (4, 8, 16), (32, 64, 128), (1, 2)),
     views=8,
     repeats=2,
+    parallax=(4, 8, 16),
+    parallax_tile=64,
 )
 
 
@@ -119,6 +127,23 @@ RADIANCE_NOTE = (
     "radiance: the eye pass of benchmarks/render_references.py's cloud (4 views, 64 px, ss4) "
     "vs Mitsuba 3 volpath of its voxelised kernels (HG g = 0.85, albedo 0.9, default sun, no "
     "sky), relative RMS per view after one least-squares exposure per setting")
+
+
+def best_of(repeats: int, run: Callable[[], object]) -> tuple[object, float]:
+    """(run's result, its best seconds over `repeats` runs)."""
+    best, result = np.inf, None
+    for _ in range(max(1, repeats)):
+        started = time.perf_counter()
+        result = run()
+        best = min(best, time.perf_counter() - started)
+    return result, best
+
+
+def sweep_row(stage: str, knob: str, setting: str, timed: str, seconds: float, **values) -> dict:
+    """One row: COLUMNS, None where a value does not apply."""
+    row = dict.fromkeys(COLUMNS)
+    row.update(stage=stage, knob=knob, setting=setting, timed=timed, seconds=seconds, **values)
+    return row
 
 
 def light_base(plan: SweepPlan) -> LightSetting:
