@@ -80,6 +80,8 @@ def test_no_read_outside_a_frames_rect_and_no_nan(name):
         got = reconstruct(image, manifest, d, depth=depth[..., None])
         assert np.isfinite(got).all(), d
         assert got[..., 3].min() >= 0.0 and got[..., 3].max() <= 1.0 + TOL.float32
+        finer = reconstruct(image, manifest, d, depth=depth, size=3 * got.shape[0])
+        assert finer.shape == (3 * got.shape[0],) * 2 + (4,) and np.isfinite(finer).all()
 
 
 def _two_splats(ctx):

@@ -73,15 +73,16 @@ def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarra
 
 def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
                 cloud: str | None = None, depth: np.ndarray | None = None,
-                steps: int = PARALLAX_STEPS) -> np.ndarray:
+                steps: int = PARALLAX_STEPS, size: int | None = None) -> np.ndarray:
     """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
 
     `atlas` is (H, W, 4) float as stored (blending is linear in whatever it holds: use the
     EXR, or decoded PNG values, for physically meaningful blends). `cloud`: which cloud of a
     packed manifest (see cloud_section). `depth`: the depth atlas as read from depth.exr,
     (H, W) or (H, W, 1) radii: each frame is then reprojected into the view through it
-    (atlas/parallax.py, `steps` fixed-point steps) in the view's own basis; without it, the
-    frames are blended as they are.
+    (atlas/parallax.py, `steps` fixed-point steps) in the view's own basis, sampled at
+    `size` × `size` pixel centres (default: the frames' content), as an engine samples the
+    frames per screen pixel; without it, the frames are blended as they are.
     """
     rects = frame_rects(manifest, cloud)
     atlas = np.asarray(atlas)
@@ -95,7 +96,7 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
                          f"atlas {atlas.shape[1]}×{atlas.shape[0]}: they must be tiled alike")
     bases = frame_bases(manifest, cloud)
     view = target_basis(np.asarray(direction, dtype=np.float64))
-    size = next(iter(rects.values()))[2]
+    size = size or next(iter(rects.values()))[2]
 
     def seen(rc: tuple[int, int]) -> np.ndarray:
         return reprojected(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]), view,

@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 
-from cloudbake.atlas.preview import resample_linear
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.bench.errors import relative_rms
 from cloudbake.bench.sweep import SweepPlan, best_of, sweep_row
@@ -39,8 +38,10 @@ def parallax_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan, judge
             render_atlas_and_half(ctx, cloud, lights, shaded.lit, o.model, p.layout, p.atlas,
                                   half=False, depth=True)))
         manifest = cloud_manifest(cloud, p, scene, options)
-        shown = np.stack([resample_linear(reconstruct(atlas, manifest, d, depth=depth),
-                                          plan.display) for d in judge.directions])
+        # Sampled per displayed pixel, as an engine samples the frames (the plain rows'
+        # bilinear magnification is that same per-pixel sampling for unshifted frames).
+        shown = np.stack([reconstruct(atlas, manifest, d, depth=depth, size=plan.display)
+                          for d in judge.directions])
         alpha = np.abs(shown[..., 3] - np.stack(judge.alpha))
         rows.append(sweep_row(
             STAGE, STAGE, f"N{n} t{plan.parallax_tile} parallax",
