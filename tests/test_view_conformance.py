@@ -11,6 +11,7 @@ import pytest
 from clouds import random_directions
 from view_page import linear_premultiplied, page_over, require_browser, tiny_bake
 
+from cloudbake.atlas.images import read_image
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
 from cloudbake.tolerances import TOL
 
@@ -26,6 +27,9 @@ CASES = {
     "exr-only": dict(layout="octahedral", format=["exr"]),
     "packed-premultiplied": dict(kind="field", particles=400, pack=True, alpha="premultiplied"),
 }
+#: Every case again with a depth map: the page's parallax (parallax.glsl) against
+#: reconstruct(depth=) (atlas/parallax.py).
+CASES.update({f"{name}-depth": dict(case, maps=["depth"]) for name, case in list(CASES.items())})
 
 
 def _directions(seed: int) -> np.ndarray:
@@ -50,6 +54,14 @@ def bakes(tmp_path_factory):
     return {name: tiny_bake(root / name, **case) for name, case in CASES.items()}
 
 
+def _depth(path, manifest):
+    """The depth atlas the page reads (depth.exr), None without --maps depth."""
+    sections = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
+    if not all("depth" in s.get("maps", {}) for s in sections):
+        return None
+    return read_image(path.parent / "depth.exr")
+
+
 def _manifests(bake):
     paths = [bake / "atlas.json"] if (bake / "atlas.json").is_file() \
         else sorted(bake.glob("*/atlas.json"))
@@ -68,6 +80,7 @@ def test_page_impostors_equal_reconstruct(bakes, case):
             images = manifest["cloudbake"]["images"]
             image_name = "atlas.png" if "atlas.png" in images else "atlas.exr"
             atlas = linear_premultiplied(path.parent / image_name, images[image_name]["alpha"])
+            depth = _depth(path, manifest)
             clouds = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
             for section in clouds:
                 name = section["cloud"]["name"]
@@ -77,7 +90,7 @@ def test_page_impostors_equal_reconstruct(bakes, case):
                                              [index, d.tolist()])
                     n = got["size"]
                     image = np.asarray(got["pixels"], dtype=np.float64).reshape(n, n, 4)
-                    want = reconstruct(atlas, manifest, d, cloud=name)
+                    want = reconstruct(atlas, manifest, d, cloud=name, depth=depth)
                     assert want.shape == image.shape
                     _same_blend(page.page.evaluate("([i, d]) => window.cloudbake.blend(i, d)",
                                                    [index, d.tolist()]),

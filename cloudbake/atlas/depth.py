@@ -23,6 +23,7 @@ import numpy as np
 
 from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.errors import CloudbakeError
 
 DEPTH = "depth"
 #: The manifest's one line on what +depth means, for engines (and cloudbake/textures).
@@ -74,6 +75,28 @@ def _push_pull(values: np.ndarray, filled: np.ndarray) -> np.ndarray:
     coarse = _push_pull(sums / np.maximum(counts, 1.0), counts > 0)
     pulled = np.repeat(np.repeat(coarse, 2, axis=1), 2, axis=2)[:, :h, :w]
     return np.where(filled, values, pulled).astype(np.float32)
+
+
+def check_depth_file(file: Path, manifest: dict) -> str:
+    """`file`'s name, once it is there and an image of the manifest's atlas size (else one
+    CloudbakeError naming it): what a runtime that reads the depth map checks first."""
+    import OpenImageIO as oiio
+
+    if not file.is_file():
+        raise CloudbakeError("the manifest declares this depth map, which is missing (bake "
+                             "with --maps depth again, or remove cloudbake.maps.depth)",
+                             file=str(file))
+    size = manifest["meta"]["size"]
+    image = oiio.ImageInput.open(str(file))
+    if image is None:
+        raise CloudbakeError(f"cannot read the depth map: {oiio.geterror()}", file=str(file))
+    spec = image.spec()
+    image.close()
+    if (spec.width, spec.height) != (size["w"], size["h"]):
+        raise CloudbakeError(f"the depth map is {spec.width}×{spec.height}, the atlas "
+                             f"{size['w']}×{size['h']}: it must be tiled as the atlas is "
+                             "(bake them together)", file=str(file))
+    return file.name
 
 
 def depth_section(formats: Sequence[str]) -> dict:

@@ -9,13 +9,17 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from cloudbake.atlas.depth import check_depth_file
 from cloudbake.atlas.images import read_image
-from cloudbake.atlas.runtime import frame_rects, layout_from_manifest
+from cloudbake.atlas.runtime import frame_bases, frame_rects, layout_from_manifest
 from cloudbake.errors import CloudbakeError
 from cloudbake.fly.quads import UVS, camera_vertex_shader
 from cloudbake.gl.shaders import build_program, load_shader
 from cloudbake.scene import Cloud
 from cloudbake.views.camera import frame_up, view_basis
+
+#: The parallax steps' GLSL, shared with the page (cloudbake/view/static/parallax.glsl).
+PARALLAX_GLSL = Path(__file__).resolve().parent.parent / "view" / "static" / "parallax.glsl"
 
 
 class BakedCloud:
@@ -39,14 +43,35 @@ class BakedCloud:
         levels = int(manifest["cloudbake"]["tile"]["mip_levels"])
         self.texture.build_mipmaps(0, max(levels - 1, 0))
         self.texture.filter = moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR
+        self.bases = frame_bases(manifest)
+        self.depth = _depth_texture(ctx, folder, manifest)  # None: the plain blend
 
-    def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(3, 4) rects, (3,) weights and the quad's basis for a viewer at `eye`."""
+    def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(3, 4) rects, (3,) weights, the quad's basis and (3, 3, 3) the frames' bases for a
+        viewer at `eye`."""
         direction = eye - self.centre
         direction = direction / np.linalg.norm(direction)
         nodes, weights = self.layout.blend_frames(direction[None])
         rects = np.array([self.rects[(int(row), int(col))] for col, row in nodes[0]], float)
-        return rects, weights[0], view_basis(direction, frame_up(direction))
+        bases = np.array([self.bases[(int(row), int(col))] for col, row in nodes[0]])
+        return rects, weights[0], view_basis(direction, frame_up(direction)), bases
+
+
+def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict
+                   ) -> moderngl.Texture | None:
+    """depth.exr as a one-channel texture where the manifest declares a depth map."""
+    if "depth" not in manifest["cloudbake"].get("maps", {}):
+        return None
+    check_depth_file(folder / "depth.exr", manifest)
+    pixels = read_image(folder / "depth.exr")
+    return ctx.texture((pixels.shape[1], pixels.shape[0]), 1,
+                       np.ascontiguousarray(pixels[..., 0], dtype="f4").tobytes(), dtype="f4")
+
+
+def _fragment_shader() -> str:
+    """atlas.frag.glsl with the page's parallax.glsl after its #version line (one twin)."""
+    version, _, rest = load_shader(__file__, "atlas.frag.glsl").partition("\n")
+    return "\n".join([version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest])
 
 
 class AtlasDrawer:
@@ -57,14 +82,14 @@ class AtlasDrawer:
         folder = Path(bake_dir)
         self.baked = [BakedCloud(ctx, folder / cloud.name) for cloud in clouds]
         self.program = build_program(ctx, vertex_shader=camera_vertex_shader("uv", "vec2"),
-                                   fragment_shader=load_shader(__file__, "atlas.frag.glsl"))
+                                   fragment_shader=_fragment_shader())
         self.buffer = ctx.buffer(reserve=4 * 5 * 4)
         self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
 
     def draw(self, fbo: moderngl.Framebuffer, index: int, eye: np.ndarray,
              view_projection: np.ndarray) -> None:
         baked = self.baked[index]
-        rects, weights, basis = baked.blend(eye)
+        rects, weights, basis, bases = baked.blend(eye)
         right, up = basis[0] * baked.radius, basis[1] * baked.radius
         c = baked.centre - eye
         corners = np.array([c - right - up, c + right - up, c - right + up, c + right + up])
@@ -73,6 +98,13 @@ class AtlasDrawer:
         self.program["rects"].write(rects.astype("f4").tobytes())
         self.program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
         self.program["atlas_size"].value = tuple(float(s) for s in baked.size)
+        self.program["parallax"].value = baked.depth is not None
+        if baked.depth is not None:  # rows right, up, direction: GLSL's columns (column-major)
+            self.program["frames"].write(bases.astype("f4").tobytes())
+            self.program["view_basis"].write(basis.astype("f4").tobytes())
+            self.program["depthCode"].value = (1.0, 0.0)
+            baked.depth.use(1)
+            self.program["depth_map"].value = 1
         fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.enable(moderngl.BLEND)
@@ -84,6 +116,8 @@ class AtlasDrawer:
     def release(self) -> None:
         for baked in self.baked:
             baked.texture.release()
+            if baked.depth is not None:
+                baked.depth.release()
         self.vao.release()
         self.buffer.release()
         self.program.release()

@@ -5,7 +5,9 @@ sub-folders that do (one per cloud). Every manifest must pass schemas/manifest.s
 have the image the page reads beside it: `atlas.png` where the bake wrote one (what engines
 ship, decoded by the browser), else `atlas.exr`. A six-way bake (`--maps six-way`, declared in
 `cloudbake.maps`) also has its two maps read: the EXRs where the bake wrote them (half float,
-nothing clipped; the browser would decode a 16-bit PNG to 8 bits), else the PNGs.
+nothing clipped; the browser would decode a 16-bit PNG to 8 bits), else the PNGs; a bake with
+a depth map (`--maps depth`) has it read for parallax blending, depth.exr before depth.png, and
+it must be tiled as the atlas is.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from cloudbake.atlas.depth import check_depth_file
 from cloudbake.atlas.manifest import is_packed, validate_manifest
 from cloudbake.atlas.sixway import NEGATIVE, POSITIVE
 from cloudbake.errors import CloudbakeError
@@ -33,6 +36,8 @@ class Atlas:
     clouds: tuple[str, ...]
     #: The six-way maps (positive, negative) where every cloud of the manifest declares them.
     sixway: tuple[str, str] | None = None
+    #: The depth map (parallax.glsl) where every cloud of the manifest declares one.
+    depth: str | None = None
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,7 @@ class BakeFolder:
     def files(self) -> list[str]:
         """Every file of the bake the page may fetch (relative, forward slashes)."""
         files = {a.manifest for a in self.atlases} | {a.image for a in self.atlases}
+        files |= {a.depth for a in self.atlases if a.depth}
         return sorted(files.union(*(a.sixway or () for a in self.atlases)))
 
     def relightable(self) -> bool:
@@ -104,6 +110,16 @@ def _sixway_images(path: Path, manifest: dict) -> tuple[str, str] | None:
                  for m in (POSITIVE, NEGATIVE))
 
 
+def _depth_image(path: Path, manifest: dict) -> str | None:
+    """The depth map the page reads (EXR preferred), None for a bake without one; it must
+    exist and be the atlas' size."""
+    declared = [s.get("maps", {}).get("depth") for s in _sections(manifest)]
+    if not all(declared):
+        return None
+    name = "depth.exr" if "depth.exr" in declared[0]["images"] else "depth.png"
+    return check_depth_file(path.parent / name, manifest)
+
+
 def _cloud_names(manifest: dict) -> tuple[str, ...]:
     return tuple(s["cloud"]["name"] for s in _sections(manifest))
 
@@ -123,9 +139,11 @@ def read_bake_folder(folder: str | Path) -> BakeFolder:
         rel = path.parent.relative_to(root).as_posix()
         prefix = "" if rel == "." else rel + "/"
         sixway = _sixway_images(path, manifest)
+        depth = _depth_image(path, manifest)
         atlases.append(Atlas(prefix + MANIFEST, prefix + _image(path, manifest),
                              _cloud_names(manifest),
-                             tuple(prefix + n for n in sixway) if sixway else None))
+                             tuple(prefix + n for n in sixway) if sixway else None,
+                             prefix + depth if depth else None))
     return BakeFolder(root, tuple(atlases))
 
 
@@ -134,7 +152,8 @@ def scene_description(bake: BakeFolder, sky_size: int) -> dict:
     return {
         "atlases": [{"manifest": f"bake/{a.manifest}", "image": f"bake/{a.image}",
                      "clouds": list(a.clouds),
-                     "sixway": [f"bake/{m}" for m in a.sixway] if a.sixway else None}
+                     "sixway": [f"bake/{m}" for m in a.sixway] if a.sixway else None,
+                     "depth": f"bake/{a.depth}" if a.depth else None}
                     for a in bake.atlases],
         "sky": {"url": "sky.rgba", "size": sky_size},
         # Frames seen from within this angle of ±Y use the fallback up (views/camera.py).

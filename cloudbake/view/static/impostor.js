@@ -22,13 +22,24 @@ function sixwayUniforms(cloud, maps) {
   };
 }
 
-// maps: { positive, negative } textures of a six-way bake, or null.
-export async function impostorMesh(cloud, atlas, constants, maps = null) {
+// The depth map's uniforms (parallax.glsl): null without one (the plain blend).
+function depthUniforms(depth) {
+  return {
+    parallax: { value: Boolean(depth) },
+    depthMap: { value: depth?.texture ?? null },
+    depthCode: { value: new THREE.Vector2(...(depth?.png ? [2, -1] : [1, 0])) },
+  };
+}
+
+// maps: { positive, negative } textures of a six-way bake, or null; depth: { texture, png }
+// of a bake with a depth map, or null.
+export async function impostorMesh(cloud, atlas, constants, maps = null, depth = null) {
   const relit = Boolean(maps && cloud.sixway);
   const material = new THREE.RawShaderMaterial({
     glslVersion: THREE.GLSL3,
     vertexShader: await shaderSource("impostor.vert.glsl"),
-    fragmentShader: await shaderSource(relit ? "sixway.frag.glsl" : "impostor.frag.glsl"),
+    fragmentShader: await shaderSource("parallax.glsl")
+      + await shaderSource(relit ? "sixway.frag.glsl" : "impostor.frag.glsl"),
     uniforms: {
       centre: { value: new THREE.Vector3(...cloud.centre) },
       radius: { value: cloud.radius },
@@ -46,6 +57,7 @@ export async function impostorMesh(cloud, atlas, constants, maps = null) {
       srgbEncoded: { value: cloud.srgb },
       straightAlpha: { value: cloud.straight },
       ...(relit ? sixwayUniforms(cloud, maps) : {}),
+      ...depthUniforms(depth),
     },
     // Premultiplied alpha, back to front (SkyWorks's drawing rules).
     transparent: true,

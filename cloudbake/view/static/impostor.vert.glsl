@@ -2,7 +2,8 @@
 // the bake oriented its frames (views/camera.py: up = world up projected onto the view
 // plane, a fallback near ±Y). The three frames and weights of the manifest's layout.blend
 // rule are chosen here, once per cloud, from the direction cloud → eye; so is, for six-way
-// relighting (sixway.frag.glsl), the direction towards the sun in each frame's own basis.
+// relighting (sixway.frag.glsl), the direction towards the sun in each frame's own basis; for
+// parallax (parallax.glsl), the frames' nodes and the quad's own basis.
 precision highp float;
 precision highp int;
 
@@ -33,6 +34,12 @@ flat out vec3 vWeights;
 flat out vec3 vLight0;       // towardsSun in frame n's basis: x right, y up, z back
 flat out vec3 vLight1;
 flat out vec3 vLight2;
+flat out ivec2 vNode0;       // the three frames' (col, row), for parallax (parallax.glsl)
+flat out ivec2 vNode1;
+flat out ivec2 vNode2;
+flat out vec3 vViewRight;    // the quad's basis: the target view's right, up, direction
+flat out vec3 vViewUp;
+flat out vec3 vViewDir;
 
 const float PI = 3.141592653589793;
 const float HEMI_MIN_Y = 0.001;
@@ -111,6 +118,12 @@ void main() {
   vRect0 = rectUv(n0);
   vRect1 = rectUv(n1);
   vRect2 = rectUv(n2);
+  vNode0 = n0;
+  vNode1 = n1;
+  vNode2 = n2;
+  vViewRight = right;
+  vViewUp = up;
+  vViewDir = d;
   vLight0 = inFrameBasis(n0, towardsSun);
   vLight1 = inFrameBasis(n1, towardsSun);
   vLight2 = inFrameBasis(n2, towardsSun);

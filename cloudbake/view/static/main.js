@@ -47,8 +47,10 @@ async function loadImpostors(scene, maxTextureSize) {
       ? await Promise.all(entry.sixway.map((url) => checkedTexture(url, maxTextureSize)))
       : [null, null];
     const maps = positive && { positive, negative };
+    const depth = entry.depth && { texture: await checkedTexture(entry.depth, maxTextureSize),
+      png: entry.depth.endsWith(".png") };
     for (const cloud of cloudRecords(manifest, entry.image, entry.sixway?.[0])) {
-      meshes.push(await impostorMesh(cloud, atlas, scene, maps));
+      meshes.push(await impostorMesh(cloud, atlas, scene, maps, depth));
     }
   }
   return { meshes, lights };
