@@ -20,6 +20,7 @@ from cloudbake.gl.context import shared_context
 from cloudbake.output import check_output_file, relative_path, staged_directory, staged_file
 from cloudbake.plan import CloudPlan, describe_plan, plan_cloud, plan_pack
 from cloudbake.progress import ProgressBar, StageLog
+from cloudbake.reconstruction import reconstruction_error
 from cloudbake.records import (
     bake_report,
     cloud_entry,
@@ -104,6 +105,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 t0 = time.perf_counter()
                 writes.wait(last)  # the last cloud's files, written while this one rendered
                 region = {} if packed is None else {"region": packed.add(result)}
+                region.update(result.measured)
                 last = early + submit_cloud(result, options, writes, LATE_WRITERS)
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
@@ -154,6 +156,12 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                          lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
                          half=half, depth=depth)
     early = [writes.submit(writer, result, options) for writer in EARLY_WRITERS]
+    if depth is not None:  # the runtime's error with and without parallax, measured
+        t2 = time.perf_counter()
+        result = replace(result, measured={"reconstruction": reconstruction_error(
+            ctx, cloud, scene.lights, shaded.eye_lit, options.model, plan.layout, image, depth,
+            manifest)})
+        timings[f"{cloud.name}.reconstruction"] = time.perf_counter() - t2
     maps = {}
     if "six-way" in options.maps:
         t2 = time.perf_counter()

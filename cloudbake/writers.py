@@ -60,6 +60,8 @@ class CloudResult:
     half: np.ndarray | None = None
     #: --maps depth: (H, W) float32 depth in radii, tiled like `image` (atlas/depth.py)
     depth: np.ndarray | None = None
+    #: What the bake measured on the atlas for report.json (reconstruction.py), if anything
+    measured: dict = field(default_factory=dict)
 
     @property
     def factor(self) -> float:

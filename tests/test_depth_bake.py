@@ -91,3 +91,14 @@ def test_packed_depth_holds_each_clouds_depth_in_its_region(tmp_path, validate_o
                                       own)
     for cloud in report["clouds"]:  # each cloud's manifest, unpacked, declares its depth
         assert "depth" in unpack_manifest(manifest, cloud["name"])["cloudbake"]["maps"]
+
+
+def test_report_gives_the_measured_reconstruction_error(bakes):
+    report = json.loads((bakes["depth"] / "report.json").read_text())
+    measured = report["clouds"][0]["reconstruction"]
+    assert measured["views"] >= 8
+    # At 3 × 3 frames parallax cuts the error against the direct renders.
+    assert 0.0 < measured["parallax_rel_rms"] < measured["rel_rms"]
+    assert 0.0 < measured["parallax_alpha_rel_rms"] < measured["alpha_rel_rms"]
+    plain = json.loads((bakes["plain"] / "report.json").read_text())
+    assert "reconstruction" not in plain["clouds"][0]  # a bake without depth measures nothing

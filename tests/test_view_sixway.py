@@ -31,6 +31,9 @@ CASES = {
     # the particle-system sprite: one frame, explicit (examples/sixway_sprite.toml)
     "sprite": dict(layout="explicit", frames=None, directions=[[0, 0.2, 1]],
                    maps_method="exact", **SIXWAY),
+    # relit through the depth map (parallax.glsl, relight(depth=))
+    "depth": dict(maps=["six-way", "depth"]),
+    "packed-depth": dict(kind="field", particles=400, pack=True, maps=["six-way", "depth"]),
 }
 VIEWS, SUNS = 6, 4
 COLOUR = [1.3, 0.9, 0.6]
@@ -67,8 +70,10 @@ def _clouds(bake: Path):
     index = 0
     for path, manifest in _manifests(bake):
         positive, negative = _maps(path.parent, manifest)
+        depth = (read_image(path.parent / "depth.exr")
+                 if (path.parent / "depth.exr").is_file() else None)
         for section in manifest["cloudbake"].get("clouds", [manifest["cloudbake"]]):
-            yield index, section["cloud"]["name"], manifest, positive, negative
+            yield index, section["cloud"]["name"], manifest, positive, negative, depth
             index += 1
 
 
@@ -110,7 +115,7 @@ def test_page_relights_as_relight(bakes, case):
     errors, spread = [], []
     with page_over(bake, "?still=1") as page:
         assert page.page.evaluate("() => window.cloudbake.relightable")
-        for index, name, manifest, positive, negative in _clouds(bake):
+        for index, name, manifest, positive, negative, depth in _clouds(bake):
             for k, view in enumerate(random_directions(VIEWS, seed=index, upper=False)):
                 wants = []
                 for _ in range(SUNS):
@@ -119,7 +124,8 @@ def test_page_relights_as_relight(bakes, case):
                     _set_sun(page, azimuth, elevation, intensity=intensity)
                     want = relight(positive, negative, manifest,
                                    -towards_sun(azimuth, elevation),
-                                   np.multiply(COLOUR, intensity), view=view, cloud=name)
+                                   np.multiply(COLOUR, intensity), view=view, cloud=name,
+                                   depth=depth)
                     want = _exposed(want, manifest, name)
                     errors.append((name, k, _rms(_probe(page, index, view), want)))
                     wants.append(want)

@@ -13,7 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.atlas.runtime import blend_view, cloud_section, frame_image, frame_rects
+from cloudbake.atlas.parallax import reprojected, target_basis
+from cloudbake.atlas.runtime import (
+    blend_view,
+    cloud_section,
+    frame_bases,
+    frame_image,
+    frame_rects,
+)
 from cloudbake.shading.sixway.axes import sixway_basis, towards_light
 
 
@@ -43,13 +50,16 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
             light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0), *,
             view: np.ndarray | None = None, frame: tuple[int, int] | None = None,
             ambient: float | None = None, base_colour=(1.0, 1.0, 1.0),
-            cloud: str | None = None) -> np.ndarray:
+            cloud: str | None = None, depth: np.ndarray | None = None) -> np.ndarray:
     """A frame (`frame` = (row, col)) or a reconstructed view (`view`: unit, cloud → viewer)
     of a six-way bake under a light travelling along `light_direction`, premultiplied RGBA.
 
     `ambient` defaults to the bake's own (the manifest's model.ambient); `base_colour` is the
     particles' tint (see relight_frame). The atlases are the
     EXR's values (linear, premultiplied); `cloud`: which cloud of a packed manifest.
+    `depth` (the depth atlas, as reconstruct takes it): a view's frames are relit, then
+    reprojected into it through their depth (atlas/parallax.py; relighting is linear in the
+    maps, so this is also relighting the reprojected maps).
     """
     if (view is None) == (frame is None):
         raise ValueError("give one of view= or frame=")
@@ -66,4 +76,11 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
 
     if frame is not None:
         return one(tuple(frame))
-    return blend_view(manifest, view, one, cloud)
+    if depth is None:
+        return blend_view(manifest, view, one, cloud)
+    depth = np.asarray(depth)
+    depth = depth[..., 0] if depth.ndim == 3 else depth
+    target, frames = target_basis(np.asarray(view, dtype=np.float64)), frame_bases(manifest, cloud)
+    size = next(iter(rects.values()))[2]
+    return blend_view(manifest, view, lambda rc: reprojected(
+        one(rc), frame_image(depth, rects[rc]), target, frames[rc], size), cloud)

@@ -4,16 +4,20 @@
 // colour = T × light colour + ambient × opacity (atlas/relight.py); then the frames blended
 // with their weights exactly as impostor.frag.glsl blends colour, premultiplied linear RGBA
 // out. The maps are linear; the EXRs premultiplied, the PNGs as the manifest says (straight:
-// both maps' colour times positive's alpha, the negative map's own alpha being 0).
-precision highp float;
-precision highp int;
-
+// both maps' colour times positive's alpha, the negative map's own alpha being 0). With a
+// depth map (`parallax`), each frame's maps are read where parallax.glsl (prepended) puts
+// them: relighting is linear in the maps, as atlas/relight.py relights then reprojects.
 uniform highp sampler2D positive;
 uniform highp sampler2D negative;
 uniform bool straightAlpha;
 uniform vec3 lightColour;   // the sun's colour × intensity × the maps' value_scale
 uniform float ambient;      // the bake's model.ambient
 uniform float exposure;     // the cloud's exposure factor (that of its 8-bit outputs)
+uniform bool parallax;
+uniform highp sampler2D depthMap;
+uniform highp sampler2D frameRects;
+uniform highp sampler2D frameDirections;
+uniform highp sampler2D frameUps;
 
 in vec2 vUv;
 flat in vec4 vRect0;
@@ -23,8 +27,19 @@ flat in vec3 vWeights;
 flat in vec3 vLight0;
 flat in vec3 vLight1;
 flat in vec3 vLight2;
+flat in ivec2 vNode0;
+flat in ivec2 vNode1;
+flat in ivec2 vNode2;
+flat in vec3 vViewRight;
+flat in vec3 vViewUp;
+flat in vec3 vViewDir;
 
 out vec4 fragColor;
+
+vec4 relit(vec4 p, vec3 n, vec3 d) {
+  float t = dot(mix(n, p.rgb, step(0.0, d)), d * d);
+  return vec4(exposure * (t * lightColour + ambient * p.a), p.a);
+}
 
 vec4 relitTexel(vec4 rect, vec3 d) {
   // vUv.y = 1 at the quad's top; rect y counts from the atlas' top row.
@@ -35,11 +50,46 @@ vec4 relitTexel(vec4 rect, vec3 d) {
     p.rgb *= p.a;
     n *= p.a;
   }
-  float t = dot(mix(n, p.rgb, step(0.0, d)), d * d);
-  return vec4(exposure * (t * lightColour + ambient * p.a), p.a);
+  return relit(p, n, d);
+}
+
+// Positive's RGBA and negative's RGB of one texel, premultiplied: (p, n.r, n.g, n.b) as a pair.
+void mapsAt(ivec2 texel, out vec4 p, out vec3 n) {
+  p = texelFetch(positive, texel, 0);
+  n = texelFetch(negative, texel, 0).rgb;
+  if (straightAlpha) {
+    p.rgb *= p.a;
+    n *= p.a;
+  }
+}
+
+vec4 relitParallax(ivec2 node, vec3 d) {
+  vec4 rect = texelFetch(frameRects, node, 0);
+  mat3 frame = frameBasis(texelFetch(frameDirections, node, 0).xyz,
+                          texelFetch(frameUps, node, 0).xyz);
+  vec2 f = parallaxCoords(depthMap, rect, frame, mat3(vViewRight, vViewUp, vViewDir),
+                          2.0 * vUv - 1.0);
+  ivec2 a, b;
+  vec2 t;
+  bilinearTexels(rect, f, a, b, t);
+  vec4 p00, p10, p01, p11;
+  vec3 n00, n10, n01, n11;
+  mapsAt(a, p00, n00);
+  mapsAt(ivec2(b.x, a.y), p10, n10);
+  mapsAt(ivec2(a.x, b.y), p01, n01);
+  mapsAt(b, p11, n11);
+  vec4 p = mix(mix(p00, p10, t.x), mix(p01, p11, t.x), t.y);
+  vec3 n = mix(mix(n00, n10, t.x), mix(n01, n11, t.x), t.y);
+  return relit(p, n, d);
 }
 
 void main() {
+  if (parallax) {
+    fragColor = vWeights.x * relitParallax(vNode0, vLight0)
+              + vWeights.y * relitParallax(vNode1, vLight1)
+              + vWeights.z * relitParallax(vNode2, vLight2);
+    return;
+  }
   fragColor = vWeights.x * relitTexel(vRect0, vLight0) + vWeights.y * relitTexel(vRect1, vLight1)
             + vWeights.z * relitTexel(vRect2, vLight2);
 }
