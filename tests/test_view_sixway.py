@@ -142,7 +142,7 @@ def test_page_relights_as_relight(bakes, case):
 def test_a_sun_along_a_frame_axis_shows_that_axis_map(bakes, case):
     """Seen along a frame's own direction, with the sun exactly on one of that frame's six
     axes, the page shows the map channel of that axis × light colour + ambient × opacity."""
-    index, name, manifest, positive, negative = next(_clouds(bakes[case]))
+    index, name, manifest, positive, negative, _ = next(_clouds(bakes[case]))
     section = cloud_section(manifest, name)
     frame = section["frames"][len(section["frames"]) // 2 + 1]
     d = np.array(frame["direction"], dtype=np.float64)
