@@ -68,6 +68,8 @@ class BakeOptions:
             value = getattr(self, f.name)
             if f.name in _ONLY_WITH_MAPS and not self.maps:
                 continue  # a bake without maps reports exactly what it did before they existed
+            if f.name == "maps_method" and "six-way" not in self.maps:
+                continue  # the six-way maps' method: nothing to say of a depth map alone
             if f.name == "view":
                 value = {v.name: getattr(value, v.name) for v in fields(ViewOptions)}
             elif f.name == "model":
