@@ -53,7 +53,7 @@ class BakeOptions:
     alpha: str = "straight"
     method: str = "exact"
     pack: bool = False
-    maps: tuple[str, ...] = ()  #: relightable maps to bake beside the colour atlas ("six-way")
+    maps: tuple[str, ...] = ()  #: maps to bake beside the colour atlas ("six-way", "depth")
     maps_method: str = "fast"  #: how the six-way maps' lights are computed: fast or exact
     default_radius: float = 0.5
     exposure: float | str = "auto"  #: "auto" or a factor for the PNG, preview and glTF colours
@@ -68,6 +68,8 @@ class BakeOptions:
             value = getattr(self, f.name)
             if f.name in _ONLY_WITH_MAPS and not self.maps:
                 continue  # a bake without maps reports exactly what it did before they existed
+            if f.name == "maps_method" and "six-way" not in self.maps:
+                continue  # the six-way maps' method: nothing to say of a depth map alone
             if f.name == "view":
                 value = {v.name: getattr(value, v.name) for v in fields(ViewOptions)}
             elif f.name == "model":

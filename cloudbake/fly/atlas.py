@@ -9,12 +9,17 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from cloudbake.atlas.depth import check_depth_file
 from cloudbake.atlas.images import read_image
-from cloudbake.atlas.runtime import frame_rects, layout_from_manifest
+from cloudbake.atlas.runtime import frame_bases, frame_rects, layout_from_manifest
 from cloudbake.errors import CloudbakeError
 from cloudbake.fly.quads import QuadDrawer, square_corners
+from cloudbake.gl.shaders import load_shader
 from cloudbake.scene import Cloud
 from cloudbake.views.camera import frame_up, view_basis
+
+#: The parallax steps' GLSL, shared with the page (cloudbake/view/static/parallax.glsl).
+PARALLAX_GLSL = Path(__file__).resolve().parent.parent / "view" / "static" / "parallax.glsl"
 
 
 def check_baked(bake_dir: str | Path, clouds: list[Cloud]) -> None:
@@ -43,14 +48,35 @@ class BakedCloud:
         levels = int(manifest["cloudbake"]["tile"]["mip_levels"])
         self.texture.build_mipmaps(0, max(levels - 1, 0))
         self.texture.filter = moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR
+        self.bases = frame_bases(manifest)
+        self.depth = _depth_texture(ctx, folder, manifest)  # None: the plain blend
 
-    def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(3, 4) rects, (3,) weights and the quad's basis for a viewer at `eye`."""
+    def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(3, 4) rects, (3,) weights, the quad's basis and (3, 3, 3) the frames' bases for a
+        viewer at `eye`."""
         direction = eye - self.centre
         direction = direction / np.linalg.norm(direction)
         nodes, weights = self.layout.blend_frames(direction[None])
         rects = np.array([self.rects[(int(row), int(col))] for col, row in nodes[0]], float)
-        return rects, weights[0], view_basis(direction, frame_up(direction))
+        bases = np.array([self.bases[(int(row), int(col))] for col, row in nodes[0]])
+        return rects, weights[0], view_basis(direction, frame_up(direction)), bases
+
+
+def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict
+                   ) -> moderngl.Texture | None:
+    """depth.exr as a one-channel texture where the manifest declares a depth map."""
+    if "depth" not in manifest["cloudbake"].get("maps", {}):
+        return None
+    check_depth_file(folder / "depth.exr", manifest)
+    pixels = read_image(folder / "depth.exr")
+    return ctx.texture((pixels.shape[1], pixels.shape[0]), 1,
+                       np.ascontiguousarray(pixels[..., 0], dtype="f4").tobytes(), dtype="f4")
+
+
+def _fragment_shader() -> str:
+    """atlas.frag.glsl with the page's parallax.glsl after its #version line (one twin)."""
+    version, _, rest = load_shader(__file__, "atlas.frag.glsl").partition("\n")
+    return "\n".join([version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest])
 
 
 class AtlasDrawer:
@@ -59,19 +85,31 @@ class AtlasDrawer:
     def __init__(self, ctx: moderngl.Context, bake_dir: str | Path, clouds: list[Cloud]):
         check_baked(bake_dir, clouds)
         self.baked = [BakedCloud(ctx, Path(bake_dir) / cloud.name) for cloud in clouds]
-        self.quads = QuadDrawer(ctx, "atlas.frag.glsl", samplers=("atlas",))
+        self.quads = QuadDrawer(ctx, samplers=("atlas", "depth_map"),
+                                fragment_source=_fragment_shader())
+        # What the depth sampler holds for a cloud baked without a depth map (never read).
+        self._no_depth = ctx.texture((1, 1), 1, np.zeros(1, "f4").tobytes(), dtype="f4")
 
     def draw(self, fbo: moderngl.Framebuffer, index: int, eye: np.ndarray,
              view_projection: np.ndarray) -> None:
         baked, program = self.baked[index], self.quads.program
-        rects, weights, basis = baked.blend(eye)
+        rects, weights, basis, bases = baked.blend(eye)
         program["rects"].write(rects.astype("f4").tobytes())
         program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
         program["atlas_size"].value = tuple(float(s) for s in baked.size)
+        program["parallax"].value = baked.depth is not None
+        if baked.depth is not None:  # rows right, up, direction: GLSL's columns (column-major)
+            program["frames"].write(bases.astype("f4").tobytes())
+            program["view_basis"].write(basis.astype("f4").tobytes())
+            program["depthCode"].value = (1.0, 0.0)
         corners = square_corners(baked.centre - eye, basis, baked.radius)
-        self.quads.draw(fbo, [baked.texture], corners, view_projection)
+        self.quads.draw(fbo, [baked.texture, baked.depth or self._no_depth], corners,
+                        view_projection)
 
     def release(self) -> None:
         for baked in self.baked:
             baked.texture.release()
+            if baked.depth is not None:
+                baked.depth.release()
+        self._no_depth.release()
         self.quads.release()

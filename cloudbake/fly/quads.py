@@ -57,10 +57,13 @@ class QuadDrawer:
     `samplers` name the shader's textures, bound to units 0, 1, … in that order."""
 
     def __init__(self, ctx: moderngl.Context, fragment_shader: str = "quad.frag.glsl",
-                 samplers: tuple[str, ...] = ("image",)):
+                 samplers: tuple[str, ...] = ("image",), fragment_source: str | None = None):
+        """`fragment_shader` names a file of this folder; `fragment_source`, given, is the
+        shader's text itself (atlas.frag.glsl with the parallax steps put in)."""
         self.ctx, self.samplers = ctx, samplers
+        source = fragment_source or load_shader(__file__, fragment_shader)
         self.program = build_program(ctx, vertex_shader=camera_vertex_shader("uv", "vec2"),
-                                   fragment_shader=load_shader(__file__, fragment_shader))
+                                   fragment_shader=source)
         self.buffer = ctx.buffer(reserve=4 * 5 * 4)
         self.vao = ctx.vertex_array(self.program, [(self.buffer, "3f 2f", "position", "uv")])
 
