@@ -50,7 +50,7 @@ def test_a_baked_cloud_draws_as_the_runtime_reconstructs_it(ctx, baked, offset):
     drawer = AtlasDrawer(ctx, folder, [cloud])
     one = drawer.baked[0]
     eye = one.centre + np.array(offset)
-    rects, weights, basis = one.blend(eye)
+    rects, weights, basis, _ = one.blend(eye)
     content = int(rects[0][2])
     target = FloatTarget(ctx, content)
     try:

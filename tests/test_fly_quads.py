@@ -72,7 +72,7 @@ def test_a_screen_quad_blends_its_texture_over_the_frame(ctx):
     target = FloatTarget(ctx, SIZE)
     try:
         target.clear(under)
-        drawer.draw_screen(target.fbo, [texture])
+        drawer.draw_screen(target.fbo, [texture, texture])  # no parallax: depth unread
         got = target.read()
     finally:
         for thing in (texture, drawer, target):
@@ -111,7 +111,9 @@ def test_each_sampler_reads_its_own_unit(ctx):
     rng = np.random.default_rng(9)
     atlas = _premultiplied(rng, (SIZE, 2 * SIZE))  # two frames side by side
     texture = _texture(ctx, atlas, top_row_first=True)
-    drawer = QuadDrawer(ctx, "atlas.frag.glsl", samplers=("atlas",))
+    from cloudbake.fly.atlas import fragment_shader
+
+    drawer = QuadDrawer(ctx, samplers=("atlas", "depth_map"), fragment_source=fragment_shader())
     target = FloatTarget(ctx, SIZE)
     program = drawer.program
     program["rects"].write(np.array([[SIZE, 0, SIZE, SIZE], [0, 0, SIZE, SIZE],
@@ -120,7 +122,7 @@ def test_each_sampler_reads_its_own_unit(ctx):
     program["atlas_size"].value = (2.0 * SIZE, float(SIZE))
     try:
         target.clear()
-        drawer.draw_screen(target.fbo, [texture])
+        drawer.draw_screen(target.fbo, [texture, texture])  # no parallax: depth unread
         got = target.read()
     finally:
         for thing in (texture, drawer, target):

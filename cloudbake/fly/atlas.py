@@ -73,7 +73,7 @@ def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict
                        np.ascontiguousarray(pixels[..., 0], dtype="f4").tobytes(), dtype="f4")
 
 
-def _fragment_shader() -> str:
+def fragment_shader() -> str:
     """atlas.frag.glsl with the page's parallax.glsl after its #version line (one twin)."""
     version, _, rest = load_shader(__file__, "atlas.frag.glsl").partition("\n")
     return "\n".join([version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest])
@@ -86,7 +86,7 @@ class AtlasDrawer:
         check_baked(bake_dir, clouds)
         self.baked = [BakedCloud(ctx, Path(bake_dir) / cloud.name) for cloud in clouds]
         self.quads = QuadDrawer(ctx, samplers=("atlas", "depth_map"),
-                                fragment_source=_fragment_shader())
+                                fragment_source=fragment_shader())
         # What the depth sampler holds for a cloud baked without a depth map (never read).
         self._no_depth = ctx.texture((1, 1), 1, np.zeros(1, "f4").tobytes(), dtype="f4")
 
