@@ -72,7 +72,7 @@ def test_a_screen_quad_blends_its_texture_over_the_frame(ctx):
     target = FloatTarget(ctx, SIZE)
     try:
         target.clear(under)
-        drawer.draw_screen(target.fbo, [texture, texture])  # no parallax: depth unread
+        drawer.draw_screen(target.fbo, [texture])
         got = target.read()
     finally:
         for thing in (texture, drawer, target):
