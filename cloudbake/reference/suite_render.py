@@ -41,10 +41,15 @@ PHASE, G, MAX_DEPTH = "hg", 0.85, 256
 
 
 def cloud_digest(cloud: Cloud) -> str:
-    """Hex SHA-256 (24 digits) of a cloud's particle arrays (float64 bytes)."""
+    """Hex SHA-256 (24 digits) of a cloud's particle arrays, rounded to float32 first.
+
+    The rounding makes the digest name the cloud rather than one machine's last bits: numpy's
+    transcendental functions (the generators' powers and roots) dispatch on the processor
+    (AVX-512 SVML or not) and may differ in the last bit of a float64 from one to the next.
+    """
     digest = hashlib.sha256()
     for array in (cloud.positions, cloud.radii, cloud.opacity, cloud.density, cloud.albedo):
-        digest.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
+        digest.update(np.ascontiguousarray(array, dtype=np.float32).tobytes())
     return digest.hexdigest()[:24]
 
 
