@@ -7,6 +7,19 @@ import pytest
 from cloudbake.gl.context import shared_context
 
 
+def pytest_addoption(parser):
+    parser.addoption("--untouched", action="store_true",
+                     help="fail, listing them, where a module of cloudbake/ or cli/ was not "
+                          "exercised by the selected tests (tests/touched.py)")
+
+
+def pytest_configure(config):
+    if config.getoption("--untouched"):
+        from tests.touched import Touched
+
+        config.pluginmanager.register(Touched(), "untouched")
+
+
 @pytest.fixture
 def ctx():
     """The GL context; fails the test if a GL error is pending before or after it."""

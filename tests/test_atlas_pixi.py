@@ -7,17 +7,19 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-from clouds import synthetic_manifest
-from node_tools import PIXI_SCRIPT, need_node_package
+import pytest
 
 from cloudbake.atlas.images import write_png
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.manifest import write_manifest
 from cloudbake.views.layouts import make_layout
+from tests.clouds import synthetic_manifest
+from tests.node_tools import PIXI_SCRIPT, need_node_package
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@pytest.mark.slow  # a Node checker (PixiJS)
 def test_pixi_spritesheet_parses_our_manifest(tmp_path):
     node, modules = need_node_package("pixi.js/lib/index.mjs", "the PixiJS loader")
     layout = make_layout("hemi-octahedral", 3)

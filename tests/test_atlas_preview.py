@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-from clouds import synthetic_manifest
 
 from cloudbake.atlas.images import read_image, srgb_encode
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.preview import GAP, VIEW_SIZE, compose_preview, write_preview
 from cloudbake.views.layouts import make_layout
+from tests.clouds import synthetic_manifest
 
 
 def _bake(opaque: bool):

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clouds import random_directions, synthetic_manifest
-from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
 from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
+from tests.clouds import random_directions, synthetic_manifest
+from tests.convergence import ConvergenceCheck
 
 CELL, GUTTER = 4, 1
 

@@ -60,6 +60,7 @@ class _CountingBar:
         self.closed = True
 
 
+@pytest.mark.slow  # heavy: every flight mode timed on a field
 def test_bench_flight_rows(monkeypatch):
     monkeypatch.setattr("cloudbake.bench.flight.ProgressBar", _CountingBar)
     result = bench_flight(clouds=8, particles=30, frames=4, size=(64, 36), sweep=(0.125, 2.0),

@@ -7,6 +7,9 @@ import math
 
 import pytest
 
+# slow: Dask clusters and whole bake processes
+pytestmark = pytest.mark.slow
+
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
 
 

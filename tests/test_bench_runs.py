@@ -40,6 +40,7 @@ def test_light_pass_benchmark_fails_when_the_methods_disagree(ctx, monkeypatch):
         bench_light_pass((200,), ModelParams(light_buffer=64), ctx=ctx)
 
 
+@pytest.mark.slow  # it times a whole `cloudbake bake` process
 def test_bake_benchmark_row(ctx):
     row = bench_bake(particles=300, frames=4, cell=32, repeats=1)
     assert (row["particles"], row["frames"], row["atlas"]) == (300, "4x4", "128x128")

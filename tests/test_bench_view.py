@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 
-from view_page import require_browser, tiny_bake
+import pytest
 
 from cloudbake.atlas.manifest import validate_manifest
 from cloudbake.bench.view import bench_view, format_view_table, instanced_bake
 from cloudbake.view.bake_folder import read_bake_folder
+from tests.view_page import require_browser, tiny_bake
 
 
 def test_instanced_bake_is_a_valid_packed_bake_of_n_clouds(tmp_path):
@@ -23,6 +24,7 @@ def test_instanced_bake_is_a_valid_packed_bake_of_n_clouds(tmp_path):
     assert read_bake_folder(folder).atlases[0].clouds == tuple(c["cloud"]["name"] for c in clouds)
 
 
+@pytest.mark.slow  # headless Chromium
 def test_bench_view_measures_each_count(monkeypatch):
     require_browser()
     import cloudbake.bench.view as view

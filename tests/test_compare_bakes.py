@@ -8,9 +8,9 @@ import shutil
 import numpy as np
 import OpenImageIO as oiio
 import pytest
-from compare_builders import edit_manifest, make_bake, read_float, write_exr
 
 from cloudbake.compare import Thresholds, compare_bakes
+from tests.compare_builders import edit_manifest, make_bake, read_float, write_exr
 
 IMAGES = ("atlas.exr", "atlas.png", "preview.png")
 

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from compare_builders import make_bake, write_png
+
+from tests.compare_builders import make_bake, write_png
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPT = REPO / "examples" / "ci" / "bake_and_compare.sh"
@@ -68,12 +69,14 @@ def run(project: Path, **env: str) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow  # the CI script under bash, with a stand-in `cloudbake` process
 def test_matching_bakes_pass(project):
     result = run(project)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "PASS: 2 assets match golden" in result.stdout
 
 
+@pytest.mark.slow  # the CI script under bash, with a stand-in `cloudbake` process
 def test_changed_bake_fails_and_leaves_diff_images(project):
     write_png(project / "prepared" / "b" / "cumulus" / "atlas.png",
               np.full((24, 24, 4), 255, np.uint8))
@@ -86,6 +89,7 @@ def test_changed_bake_fails_and_leaves_diff_images(project):
     assert "cumulus/atlas.png" in table and table.splitlines()[-1].startswith("FAIL")
 
 
+@pytest.mark.slow  # the CI script under bash, with a stand-in `cloudbake` process
 def test_missing_golden_fails(project):
     shutil.rmtree(project / "golden" / "a")
     result = run(project)
@@ -94,6 +98,7 @@ def test_missing_golden_fails(project):
     assert "REF bake directory missing" in result.stdout
 
 
+@pytest.mark.slow  # the CI script under bash, with a stand-in `cloudbake` process
 def test_golden_without_input_fails(project):
     (project / "clouds" / "b.usda").unlink()
     result = run(project)
@@ -101,6 +106,7 @@ def test_golden_without_input_fails(project):
     assert "b: golden without an input" in result.stdout
 
 
+@pytest.mark.slow  # the CI script under bash, with a stand-in `cloudbake` process
 def test_update_switch_rewrites_goldens(project):
     (project / "clouds" / "c.usda").write_text(str(project / "prepared" / "a"), encoding="utf-8")
     assert run(project).returncode == 1  # c has no golden yet
@@ -130,6 +136,7 @@ def _run_real(project: Path, **env: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.slow  # whole `cloudbake` processes under bash
 def test_the_real_cli_makes_goldens_of_kib_that_then_pass(tmp_path):
     project = _real_project(tmp_path)
     update = _run_real(project, CLOUDBAKE_UPDATE_GOLDENS="1")
@@ -141,6 +148,7 @@ def test_the_real_cli_makes_goldens_of_kib_that_then_pass(tmp_path):
     assert check.returncode == 0, check.stdout + check.stderr
 
 
+@pytest.mark.slow  # whole `cloudbake` processes under bash
 def test_bake_options_pass_through(tmp_path):
     project = _real_project(tmp_path)
     result = _run_real(project, CLOUDBAKE_UPDATE_GOLDENS="1",

@@ -7,7 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from compare_builders import (
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cloudbake.compare import DIFF_GAIN, Thresholds, compare_images, write_diff
+from cloudbake.errors import CloudbakeError
+from cloudbake.tolerances import TOL
+from tests.compare_builders import (
     is_close,
     oracle,
     random_rgba,
@@ -15,12 +21,6 @@ from compare_builders import (
     write_exr,
     write_png,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-from cloudbake.compare import DIFF_GAIN, Thresholds, compare_images, write_diff
-from cloudbake.errors import CloudbakeError
-from cloudbake.tolerances import TOL
 
 FORMATS = ("png", "exr")
 #: Per format: a change under `fail` (one 8-bit step is 0.0039), and one between fail and hardfail.

@@ -7,7 +7,6 @@ import shutil
 
 import numpy as np
 import pytest
-from compare_builders import make_bake, write_png
 
 from cloudbake.compare import (
     BakeVerdict,
@@ -19,6 +18,7 @@ from cloudbake.compare import (
 )
 from cloudbake.errors import CloudbakeError
 from cloudbake.tolerances import TOL
+from tests.compare_builders import make_bake, write_png
 
 
 @pytest.fixture

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from convergence import ConvergenceCheck
+
+from tests.convergence import ConvergenceCheck
 
 
 def test_falling_errors_under_their_bounds_pass():

@@ -58,6 +58,7 @@ def default_bakes(tmp_path_factory):
             for name in ("cumulus", "two_lights")}
 
 
+@pytest.mark.slow  # heavy: the bundled examples baked at the default settings
 @pytest.mark.parametrize("name", ["cumulus", "two_lights"])
 def test_the_bundled_examples_clip_at_most_one_percent(default_bakes, name):
     out, report = default_bakes[name]
@@ -69,6 +70,7 @@ def test_the_bundled_examples_clip_at_most_one_percent(default_bakes, name):
         assert white.mean() < 0.01, "the preview's views are flat white"
 
 
+@pytest.mark.slow  # heavy: the bundled examples baked at the default settings
 def test_two_lights_needed_an_exposure_and_one_light_did_not(default_bakes):
     assert default_bakes["cumulus"][1]["clouds"][0]["exposure"]["factor"] == 1.0
     assert all(c["exposure"]["factor"] < 0.9 for c in default_bakes["two_lights"][1]["clouds"])

@@ -119,6 +119,7 @@ def test_frames_show_the_sky_behind_the_clouds(field, tmp_path):
     assert np.all(pixels[..., 3] == 1.0) and pixels[..., 2].mean() > 0.3  # opaque, blue-ish
 
 
+@pytest.mark.slow  # heavy: a full atlas bake per cloud, then a flight
 def test_atlas_mode_bakes_first_and_stays_near_direct(field, tmp_path):
     out = tmp_path / "atlas"
     result = _fly(field, "-o", out, "--frames", 2, "--size", "96x54", "--mode", "atlas",

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from node_tools import need_node_package
 
 from cloudbake.export import write_glb
 from cloudbake.tolerances import TOL
+from tests.node_tools import need_node_package
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPONENTS = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
@@ -109,6 +109,7 @@ def validator_module() -> Path:
     return modules / "gltf-validator"
 
 
+@pytest.mark.slow  # a Node checker (the Khronos glTF validator)
 @pytest.mark.parametrize(("n", "offset"), [(1, 0.0), (300, 1e5)])
 def test_khronos_validator_reports_no_errors(tmp_path, n, offset):
     module = validator_module()

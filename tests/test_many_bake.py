@@ -10,7 +10,10 @@ import shutil
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from many_support import (
+
+from cloudbake import api
+from cloudbake.schemas import validation_errors
+from tests.many_support import (
     TINY,
     folder_bytes,
     make_assets,
@@ -19,8 +22,8 @@ from many_support import (
     statuses,
 )
 
-from cloudbake import api
-from cloudbake.schemas import validation_errors
+# slow: Dask clusters
+pytestmark = pytest.mark.slow
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
 

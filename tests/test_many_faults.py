@@ -12,7 +12,10 @@ import threading
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from many_support import (
+
+from cloudbake.many import bake_many
+from cloudbake.many.keys import output_key
+from tests.many_support import (
     BIN,
     TINY,
     WAIT_S,
@@ -26,8 +29,8 @@ from many_support import (
     statuses,
 )
 
-from cloudbake.many import bake_many
-from cloudbake.many.keys import output_key
+# slow: Dask clusters and worker processes
+pytestmark = pytest.mark.slow
 
 distributed = pytest.importorskip("distributed", reason="bake-many needs the 'many' extra")
 
@@ -72,7 +75,7 @@ def test_killed_worker_is_restarted_and_the_asset_rebaked_whole(tmp_path):
 
 
 def wait_for_tries(log, count: int) -> list[tuple[str, int]]:
-    from many_support import wait_for
+    from tests.many_support import wait_for
 
     return wait_for(lambda: log_attempts(log)[:count] if len(log_attempts(log)) >= count
                     else None, f"{count} tries in {log}")
@@ -143,7 +146,7 @@ def test_scheduler_going_away_is_a_clear_error_and_a_summary(tmp_path):
 
 
 def wait_until_baked(out, count: int) -> None:
-    from many_support import wait_for
+    from tests.many_support import wait_for
 
     wait_for(lambda: len([p for p in out.glob("c*") if (p / "report.json").exists()]) >= count,
              f"{count} finished bake(s) in {out}")

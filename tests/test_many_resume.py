@@ -11,7 +11,8 @@ import psutil
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from many_support import (
+
+from tests.many_support import (
     BIN,
     folder_bytes,
     kill_tree,
@@ -21,6 +22,9 @@ from many_support import (
     statuses,
     wait_for,
 )
+
+# slow: a whole bake-many process tree
+pytestmark = pytest.mark.slow
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
 

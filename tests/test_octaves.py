@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from clouds import cumulus_cloud
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.gl.target import FloatTarget
@@ -21,6 +20,7 @@ from cloudbake.shading.octaves import octave_phase
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
+from tests.clouds import cumulus_cloud
 
 SUN = default_sun()
 RIM = Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))

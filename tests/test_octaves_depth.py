@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clouds import cumulus_cloud
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.reference.light_pass import light_pass_oracle, through_transmittance_oracle
@@ -18,6 +17,7 @@ from cloudbake.shading.model import MODELS, ModelParams
 from cloudbake.shading.octaves import depth_weights, octave_buffer
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
+from tests.clouds import cumulus_cloud
 
 SUN = default_sun()
 

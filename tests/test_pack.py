@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from clouds import random_directions, rect_inside, rects_overlap
-from node_tools import PIXI_SCRIPT, need_node_package
 
 from cloudbake.atlas.images import read_image
 from cloudbake.atlas.manifest import unpack_manifest
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.config import resolve_options
 from cloudbake.schemas import validation_errors
+from tests.clouds import random_directions, rect_inside, rects_overlap
+from tests.node_tools import PIXI_SCRIPT, need_node_package
 
 ROOT = Path(__file__).resolve().parent.parent
 TWO_LIGHTS = ROOT / "examples" / "two_lights.usda"
@@ -142,6 +142,7 @@ def test_reconstruct_asks_which_cloud_of_a_packed_manifest(bakes):
     assert np.array_equal(by_prim, by_name) and by_name.shape == (48, 48, 4)
 
 
+@pytest.mark.slow  # a Node checker (PixiJS)
 def test_pixi_reads_the_packed_manifest(bakes, tmp_path):
     node, modules = need_node_package("pixi.js/lib/index.mjs", "the PixiJS loader")
     (tmp_path / "load.mjs").write_text(PIXI_SCRIPT)

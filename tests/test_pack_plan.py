@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from clouds import rect_inside, rects_overlap
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -22,6 +21,7 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.plan import plan_cloud, plan_pack
 from cloudbake.tolerances import TOL
 from cloudbake.usd.read import read_stage
+from tests.clouds import rect_inside, rects_overlap
 
 ROOT = Path(__file__).resolve().parent.parent
 TWO_LIGHTS = ROOT / "examples" / "two_lights.usda"

@@ -73,6 +73,7 @@ def _on_a_terminal(*args: str) -> tuple[int, str]:
     return process.wait(timeout=300), b"".join(chunks).decode("utf-8", "replace")
 
 
+@pytest.mark.slow  # a whole CLI process on a pseudo-terminal
 @pytest.mark.parametrize(("command", "label"), [("bake", "baking"), ("shade", "light pass"),
                                               ("generate", "generating")])
 def test_a_progress_bar_on_a_terminal(tmp_path, command, label):
@@ -84,6 +85,7 @@ def test_a_progress_bar_on_a_terminal(tmp_path, command, label):
     assert label in stderr and "100%" in stderr, stderr
 
 
+@pytest.mark.slow  # a whole CLI process on a pseudo-terminal
 def test_compare_shows_a_progress_bar_on_a_terminal(tmp_path):
     out = tmp_path / "o"
     assert bake(tmp_path, "-q").exit_code == 0
@@ -91,6 +93,7 @@ def test_compare_shows_a_progress_bar_on_a_terminal(tmp_path):
     assert code == 0 and "comparing" in stderr and "100%" in stderr, stderr
 
 
+@pytest.mark.slow  # a whole CLI process on a pseudo-terminal
 def test_bench_shows_a_progress_bar_on_a_terminal():
     code, stderr = _on_a_terminal("bench", "--light-pass", "--counts", "200")
     assert code == 0 and "benchmarks" in stderr and "100%" in stderr, stderr

@@ -13,8 +13,6 @@ import math
 
 import numpy as np
 import pytest
-from clouds import random_directions
-from convergence import ConvergenceCheck
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.runtime import reconstruct
@@ -29,6 +27,8 @@ from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
+from tests.clouds import random_directions
+from tests.convergence import ConvergenceCheck
 
 TILE = 64  #: cell texels; the default 8-texel gutter leaves 48 of content
 VIEWS = 20

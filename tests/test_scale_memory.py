@@ -9,7 +9,12 @@ on the development box: ~0.5 KiB per particle, every stage and copy included).
 
 from __future__ import annotations
 
+import pytest
+
 from cloudbake.bench.scale import bake_peak
+
+# slow: whole bake processes, one of a million particles
+pytestmark = pytest.mark.slow
 
 PER_PARTICLE_BYTES = 1024
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from clouds import cumulus_cloud
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -12,6 +11,7 @@ from cloudbake.scene import Cloud, Light, default_sun
 from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import TOL
+from tests.clouds import cumulus_cloud
 
 
 def assert_matches_oracle(ctx, cloud: Cloud, light: Light, params: ModelParams, method: str):

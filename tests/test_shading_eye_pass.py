@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clouds import cumulus_cloud
 
 from cloudbake.reference.eye_pass import eye_pass_oracle
 from cloudbake.scene import Cloud, Light, default_sun
@@ -13,6 +12,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
+from tests.clouds import cumulus_cloud
 
 LIGHTS = [default_sun(), Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))]
 DIRECTIONS = [np.array([0.3, 0.2, 0.9]), np.array([0.0, 1.0, 0.0]), np.array([-0.5, -0.7, 0.1])]

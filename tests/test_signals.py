@@ -41,6 +41,7 @@ def _wait_for_staging(process: subprocess.Popen, parent: Path) -> None:
         time.sleep(0.02)
 
 
+@pytest.mark.slow  # a whole `cloudbake bake` process
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)],
                          ids=["SIGTERM", "SIGINT"])
 def test_a_signal_mid_bake_leaves_nothing_and_keeps_the_previous_output(tmp_path, signum,
@@ -77,6 +78,7 @@ def test_a_signal_during_the_swap_waits_until_the_swap_is_done():
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handlers restored
 
 
+@pytest.mark.slow  # a whole `cloudbake bake` process
 def test_an_ignored_sigint_stays_ignored(tmp_path):
     """A job started with SIGINT ignored (a shell's background job) is not stopped by it."""
     out = tmp_path / "out"

@@ -8,7 +8,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from clouds import cumulus_cloud, random_directions, synthetic_manifest
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.relight import relight, relight_frame
@@ -22,6 +21,7 @@ from cloudbake.shading.sixway.axes import AXES, axis_light_directions, sixway_ba
 from cloudbake.shading.sixway.render import render_sixway
 from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
+from tests.clouds import cumulus_cloud, random_directions, synthetic_manifest
 
 PARAMS = ModelParams()
 LAYOUT = make_layout("octahedral", 4)

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from clouds import cumulus_cloud, synthetic_manifest
 
 from cloudbake.atlas.images import read_image, srgb_encode
 from cloudbake.atlas.layout import AtlasLayout
@@ -24,6 +23,7 @@ from cloudbake.shading.shade import shade
 from cloudbake.shading.sixway.render import render_sixway
 from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
+from tests.clouds import cumulus_cloud, synthetic_manifest
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = ModelParams()

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from convergence import ConvergenceCheck
 
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
@@ -13,6 +12,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
+from tests.convergence import ConvergenceCheck
 
 SUN = Light("sun", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
 

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from convergence import ConvergenceCheck
 
 from cloudbake.atlas.images import read_image
 from cloudbake.config import BakeOptions
@@ -22,6 +21,7 @@ from cloudbake.scene import Scene
 from cloudbake.shading.frames import render_atlas
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
+from tests.convergence import ConvergenceCheck
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 #: 2 × 2 frames of 32 px (24 px content): small enough to render at 4× in a blink.

@@ -6,10 +6,10 @@ import math
 
 import pytest
 from pxr import Sdf, UsdGeom
-from stages import new_stage
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.usd import read_stage
+from tests.stages import new_stage
 
 GOOD = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0), (3.0, 0.0, 0.0)]
 

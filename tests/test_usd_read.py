@@ -6,13 +6,13 @@ import json
 
 import numpy as np
 import pytest
-import stages
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdUtils
-from stages import POINTS, add_points
 
 from cloudbake.scene import default_sun
 from cloudbake.tolerances import TOL
 from cloudbake.usd import describe, read_stage
+from tests import stages
+from tests.stages import POINTS, add_points
 
 
 def new_stage(path, mpu: float = 1.0) -> Usd.Stage:

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 from pxr import Gf, Usd, UsdGeom, UsdLux
-from stages import new_stage
 
 from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage
+from tests.stages import new_stage
 
 LOCAL = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 20.0, 0.0], [3.0, -4.0, 50.0]])
 Z_TO_Y = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pxr import Sdf, Usd, UsdGeom, UsdLux
-from stages import new_stage
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.tolerances import TOL
 from cloudbake.usd import read_stage, write_points_stage, write_shade_layer
+from tests.stages import new_stage
 
 
 def make_input(tmp_path) -> str:

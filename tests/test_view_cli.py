@@ -10,9 +10,9 @@ import threading
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from view_page import require_browser, tiny_bake
 
 from cloudbake.atlas.images import read_image
+from tests.view_page import require_browser, tiny_bake
 
 
 @pytest.fixture(scope="module")
@@ -56,6 +56,7 @@ def test_bad_skybox(bake, tmp_path):
     _fails_cleanly(_view(bake, "--skybox", tmp_path), "skybox face 'px'")
 
 
+@pytest.mark.slow  # headless Chromium
 def test_screenshot_writes_one_view_and_leaves_no_server(bake, tmp_path):
     require_browser()
     out = tmp_path / "view.png"

@@ -8,11 +8,14 @@ import json
 
 import numpy as np
 import pytest
-from clouds import random_directions
-from view_page import linear_premultiplied, page_over, require_browser, tiny_bake
 
 from cloudbake.atlas.runtime import layout_from_manifest, reconstruct
 from cloudbake.tolerances import TOL
+from tests.clouds import random_directions
+from tests.view_page import linear_premultiplied, page_over, require_browser, tiny_bake
+
+# slow: headless Chromium
+pytestmark = pytest.mark.slow
 
 VIEWS = 24
 

@@ -9,11 +9,14 @@ import math
 
 import numpy as np
 import pytest
-from view_page import page_over, require_browser, tiny_bake
 
 from cloudbake.atlas.runtime import layout_from_manifest
 from cloudbake.tolerances import TOL
 from cloudbake.view.app import view_query
+from tests.view_page import page_over, require_browser, tiny_bake
+
+# slow: headless Chromium
+pytestmark = pytest.mark.slow
 
 EYE = (0.0, 1000.0, 4000.0)
 TARGET = (0.0, 1000.0, 0.0)

@@ -10,9 +10,9 @@ import urllib.error
 import urllib.request
 
 import pytest
-from view_page import require_three, tiny_bake
 
 from cloudbake.view import app
+from tests.view_page import require_three, tiny_bake
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +72,7 @@ def test_a_port_in_use_is_one_clear_error(bake):
             app.serve(bake, port=port, open_browser=False, echo=print, wait=lambda: None)
 
 
+@pytest.mark.slow  # a whole `cloudbake view` process
 def test_cli_prints_the_address_and_stops_on_interrupt(bake):
     import signal
     import subprocess

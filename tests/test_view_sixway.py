@@ -13,13 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from clouds import random_directions
-from view_page import page_over, require_browser, tiny_bake, towards_sun
 
 from cloudbake.atlas.images import read_image
 from cloudbake.atlas.relight import relight
 from cloudbake.atlas.runtime import cloud_section, frame_image, frame_rects
 from cloudbake.tolerances import TOL
+from tests.clouds import random_directions
+from tests.view_page import page_over, require_browser, tiny_bake, towards_sun
+
+# slow: headless Chromium
+pytestmark = pytest.mark.slow
 
 SIXWAY = {"maps": ["six-way"]}
 CASES = {

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from view_page import page_over, require_browser, tiny_bake
 
 from cloudbake import sky
 from cloudbake.atlas.images import read_image
 from cloudbake.view.app import view_query
+from tests.view_page import page_over, require_browser, tiny_bake
+
+# slow: headless Chromium
+pytestmark = pytest.mark.slow
 
 SIZE = 48
 #: Looking along each axis; up and down tip the head from facing −Z (pitch stops at 89.9°).

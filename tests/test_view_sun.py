@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from view_page import page_over, require_browser, tiny_bake, towards_sun
 
 from cloudbake.atlas.images import read_image, srgb_decode
 from cloudbake.tolerances import TOL
+from tests.view_page import page_over, require_browser, tiny_bake, towards_sun
 
 QUERY = "?eye=0,1000,4000&target=0,1000,0&step=fixed"
 SHOT = ["--eye", "900,1500,1700", "--target", "150,1200,0", "--size", "160x120"]
@@ -47,6 +47,7 @@ def _press(page, key: str, times: int = 1) -> None:
         page.page.keyboard.press(key)
 
 
+@pytest.mark.slow  # headless Chromium
 def test_the_first_sun_is_the_bake_light_or_the_url(bakes):
     require_browser()
     bake = bakes["six-way"]
@@ -65,6 +66,7 @@ def test_the_first_sun_is_the_bake_light_or_the_url(bakes):
         assert page.errors == []
 
 
+@pytest.mark.slow  # headless Chromium
 def test_keys_turn_and_raise_the_sun_and_relight_the_picture(bakes):
     require_browser()
     with page_over(bakes["six-way"], QUERY + "&sun=10,20") as page:
@@ -83,6 +85,7 @@ def test_keys_turn_and_raise_the_sun_and_relight_the_picture(bakes):
         assert page.errors == []
 
 
+@pytest.mark.slow  # headless Chromium
 def test_the_panel_sets_azimuth_elevation_intensity_and_colour(bakes):
     require_browser()
     with page_over(bakes["six-way"], QUERY) as page:
@@ -106,6 +109,7 @@ def test_the_panel_sets_azimuth_elevation_intensity_and_colour(bakes):
         assert page.errors == []
 
 
+@pytest.mark.slow  # headless Chromium
 def test_a_bake_without_maps_has_no_sun_control_and_says_why(bakes):
     require_browser()
     with page_over(bakes["plain"], QUERY) as page:
@@ -146,6 +150,7 @@ def test_a_bad_sun_is_a_usage_error(bakes, value):
     assert "--sun" in result.stderr and "serving" not in result.stdout
 
 
+@pytest.mark.slow  # headless Chromium
 def test_screenshots_under_two_suns_differ_and_one_sun_repeats_byte_for_byte(bakes, tmp_path):
     require_browser()
     threads = threading.active_count()

@@ -34,6 +34,7 @@ def test_lower_bound_never_exceeds_the_coverage(name):
         assert _coverage_lower_bound(layout, SAMPLES) <= _angular_coverage(layout, SAMPLES)
 
 
+@pytest.mark.slow  # heavy: every grid up to 64 frames measured in full, per tolerance
 @pytest.mark.parametrize("name", ["hemi-octahedral", "octahedral", "latlong"])
 def test_choice_equals_measuring_every_grid(name):
     exact_9 = _angular_coverage(make_layout(name, 9), SAMPLES)

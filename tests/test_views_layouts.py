@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from clouds import random_directions
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.tolerances import TOL
 from cloudbake.views.layouts import make_layout
+from tests.clouds import random_directions
 
 GRID_LAYOUTS = ("hemi-octahedral", "octahedral", "latlong")
 

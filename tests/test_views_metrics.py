@@ -7,8 +7,6 @@ import math
 
 import numpy as np
 import pytest
-from clouds import random_directions
-from convergence import ConvergenceCheck
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.tolerances import TOL
@@ -22,6 +20,8 @@ from cloudbake.views.metrics import (
     evaluate_tile,
     measure_coverage,
 )
+from tests.clouds import random_directions
+from tests.convergence import ConvergenceCheck
 
 
 def _brute_force_coverage(layout, count: int, seed: int) -> float:
