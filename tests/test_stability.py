@@ -170,7 +170,7 @@ def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
     errors = {k: np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
                         - exact).mean() for k in (2, 8, 32)}
     ConvergenceCheck("slices", ceiling=1.0).check(errors)
-    # (One particle per slice is the exact recurrence: tests/test_shading_exact.py.)
+    # (One particle per slice is the exact recurrence: tests/test_shading_light_exact.py.)
 
 
 def test_zero_particles_shade_to_nothing(ctx):

@@ -48,7 +48,7 @@ def build_program(ctx: moderngl.Context, **shaders: str) -> moderngl.Program:
 
     moderngl 5.13 builds a program's members by calling back into Python and does not check
     those calls for an error; a signal raised there as `Interrupted` left it storing NULL in a
-    dict, a SIGSEGV instead of exit 130 (tests/test_signals.py, one run in two in CI).
+    dict, a SIGSEGV instead of exit 130 (tests/test_interrupt.py, one run in two in CI).
     """
     with held():
         return ctx.program(**shaders)

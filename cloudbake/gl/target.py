@@ -48,7 +48,7 @@ class FloatTarget:
         image writers read such a view as it is.
 
         dtype "f2": half floats, converted by the GL as it reads back, the values of numpy's
-        astype(float16) bit for bit (round to nearest even; tests/test_gl_half_readback.py),
+        astype(float16) bit for bit (round to nearest even; tests/test_gl_target.py),
         in a third of numpy's time: what the EXR stores, without converting it on the host.
         """
         pixels = np.empty((self.height, self.width, 4), dtype=np.dtype(dtype))

@@ -20,7 +20,7 @@ PHASES = ("rayleigh", "isotropic", "henyey-greenstein")
 #: small scatter factor; the tiny ambient is the multiple-scattering fill (the references have
 #: no sky light). Its light pass casts no shadow (I = 1 for every particle): with g = 0.8 the
 #: splat colour factor p(0)·scatter = 2.3 is capped at 1 (light/buffer.py), and a splat of
-#: colour 1·I into a buffer of 1 leaves it at 1 (tests/test_model_presets.py).
+#: colour 1·I into a buffer of 1 leaves it at 1 (tests/test_shading_model.py).
 MODELS: dict[str, dict] = {
     "harris": {},
     "calibrated": {"phase": "henyey-greenstein", "g": 0.8, "albedo": 0.09, "ambient": 0.007},

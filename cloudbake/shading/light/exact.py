@@ -24,7 +24,7 @@ float64 oracle to float rounding (tests/test_shading_exact*.py). Particle data i
 image, not an SSBO (README, "Benchmarks"); splat boxes drop the spare row and column
 splat_boxes leaves (blocks.tight_boxes). Device memory is the (5L/4)² image plus one
 48-byte record (rows rounded up to a power of two) and one float per particle: linear in n
-(tests/test_shading_exact_blocks.py).
+(tests/test_shading_light_blocks.py).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@
   once per cloud; each axis light takes I_k per particle from the three grid directions around
   it, with the impostor runtime's own triangle weights (views/layouts.py, blend_frames). Its
   error against the exact route is measured in `cloudbake bench --sixway` and bounded in
-  tests/test_sixway_relight.py (README, "Relightable frames").
+  tests/test_atlas_relight.py (README, "Relightable frames").
 """
 
 from __future__ import annotations

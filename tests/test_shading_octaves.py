@@ -25,7 +25,7 @@ from tests.clouds import cumulus_cloud
 SUN = default_sun()
 RIM = Light("rim", "", np.array([0.6, 0.0, 0.8]), np.array([0.5, 0.4, 0.3]))
 # Harris's forward factor (octave_forward None) and no depth weights (octave_depth None,
-# tests/test_octaves_depth.py) unless a test sets them.
+# tests/test_shading_octaves_depth.py) unless a test sets them.
 OCTAVES = dict(octave_contribution=0.45, octave_extinction=0.55, octave_eccentricity=0.4,
                octave_forward=None, octave_depth=None)
 
