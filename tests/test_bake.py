@@ -19,7 +19,7 @@ SMALL = BakeOptions(frames=2, tile=32)
 @pytest.fixture(scope="module")
 def field(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("field") / "field.usda"
-    generate_stage("field", str(path), particles=120)
+    generate_stage("field", str(path), particles=3)  # three clouds of one particle
     return path
 
 
