@@ -130,7 +130,9 @@ def _sampled_gap_deg(frames: np.ndarray) -> float:
     return math.degrees(math.acos(float(np.clip(best.min(), -1.0, 1.0))))
 
 
-@pytest.mark.parametrize("tolerance", [5.0, 9.5, 15.0, 25.0])
+@pytest.mark.parametrize("tolerance", [
+    pytest.param(5.0, marks=pytest.mark.slow),  # heavy: the largest grid, sampled in full
+    9.5, 15.0, 25.0])
 def test_frames_auto_meets_the_tolerance_with_the_smallest_grid(tolerance):
     cloud = _scene().clouds[0]
     plan = plan_cloud(cloud, BakeOptions(frames="auto", angle_tolerance=tolerance, tile=TILE))

@@ -37,8 +37,10 @@ def _random_cloud(seed: int, n: int = 40) -> tuple[Cloud, np.ndarray]:
     return cloud, rng.uniform(0.0, 1.0, (1, n, 3))
 
 
-@pytest.mark.parametrize(("size", "origin"), [(64, (0, 0)), (256, (3840, 3832)),
-                                              (240, (1000, 2000))])
+@pytest.mark.parametrize(("size", "origin"), [
+    (64, (0, 0)),
+    pytest.param(256, (3840, 3832), marks=pytest.mark.slow),  # heavy: a 4096² float target
+    (240, (1000, 2000))])
 def test_sprites_match_the_reference_anywhere_in_the_atlas(ctx, size, origin):
     sun = default_sun()
     for seed in range(3):

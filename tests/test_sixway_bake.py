@@ -84,6 +84,7 @@ def test_png_maps_are_linear_16_bit_straight(six_way):
     assert not read_image(folder / "sixway_negative.png")[..., 3].any()
 
 
+@pytest.mark.slow  # heavy: two six-way bakes of two clouds, packed and alone
 def test_packed_maps_hold_each_clouds_own(tmp_path):
     packed = _bake(tmp_path / "packed", "two_lights.usda", "--pack")
     alone = _bake(tmp_path / "alone", "two_lights.usda")
