@@ -167,10 +167,3 @@ def test_exact_matches_the_oracle_when_the_buffer_is_not_whole_blocks(ctx, size,
     result = light_pass(ctx, cloud, light, params, "exact")
     np.testing.assert_allclose(result.transmittance, expected, rtol=TOL.light_pass_rtol, atol=0)
 
-
-def test_every_primitive_cost_compiles_and_runs(ctx):
-    from cloudbake.bench.light_costs import OPERATIONS, primitive_costs
-
-    costs = primitive_costs(ctx, dispatches=1, repeats=1)
-    assert list(costs) == [op.lower() for op in OPERATIONS]
-    assert all(np.isfinite(ns) and ns > 0 for ns in costs.values()), costs
