@@ -26,7 +26,7 @@ def test_no_view_given_is_an_empty_query():
 
 @pytest.fixture(scope="module")
 def bake(tmp_path_factory):
-    return tiny_bake(tmp_path_factory.mktemp("app"), particles=100, frames=2)
+    return tiny_bake(tmp_path_factory.mktemp("app"))
 
 
 def test_prepare_routes_the_page_three_js_and_the_bake(bake):

@@ -6,7 +6,11 @@ with the reason (tools/setup.sh --test installs all three).
 
 from __future__ import annotations
 
+import atexit
+import json
 import math
+import shutil
+import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -43,15 +47,32 @@ def require_browser() -> None:
         pytest.skip(str(exc))
 
 
+#: One private bake per set of tiny_bake arguments in this test process.
+_BAKED: dict[str, Path] = {}
+
+
 def tiny_bake(folder: Path, kind: str = "cumulus", particles: int = 300, **bake) -> Path:
-    """A bake of a generated cloud (or field), a few frames of small tiles: seconds."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """A bake of a generated cloud (or field), a few frames of small tiles: seconds.
+
+    `folder` gets the stage and its bake as `bake/`. The same arguments are baked once per test
+    process and copied after that (a bake is byte-identical for the same input and options,
+    tests/test_golden.py), so a test may change its copy freely.
+    """
+    key = json.dumps([kind, particles, bake], sort_keys=True)
+    if key not in _BAKED:
+        _BAKED[key] = _bake_once(kind, particles, bake)
+    shutil.copytree(_BAKED[key], folder, dirs_exist_ok=True)
+    return folder / "bake"
+
+
+def _bake_once(kind: str, particles: int, bake: dict) -> Path:
+    folder = Path(tempfile.mkdtemp(prefix="cloudbake-tiny-bake-"))
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
     stage = folder / f"{kind}.usda"
     api.generate(kind, str(stage), particles=particles, overwrite=True)
     settings = {k: v for k, v in {"frames": 4, "tile": 32, **bake}.items() if v is not None}
-    out = folder / "bake"
-    api.bake(str(stage), str(out), api.options_from(None, {"bake": settings}))
-    return out
+    api.bake(str(stage), str(folder / "bake"), api.options_from(None, {"bake": settings}))
+    return folder
 
 
 def towards_sun(azimuth: float, elevation: float) -> np.ndarray:
