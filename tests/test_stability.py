@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from convergence import ConvergenceCheck
 
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
@@ -13,6 +12,7 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
+from tests.convergence import ConvergenceCheck
 
 SUN = Light("sun", "", np.array([0.0, -1.0, 0.0]), np.ones(3))
 
@@ -170,7 +170,7 @@ def test_slices_error_is_bounded_and_falls_with_more_slices(ctx):
     errors = {k: np.abs(light_pass(ctx, cloud, SUN, params, "slices", slices=k).transmittance
                         - exact).mean() for k in (2, 8, 32)}
     ConvergenceCheck("slices", ceiling=1.0).check(errors)
-    # (One particle per slice is the exact recurrence: tests/test_shading_exact.py.)
+    # (One particle per slice is the exact recurrence: tests/test_shading_light_exact.py.)
 
 
 def test_zero_particles_shade_to_nothing(ctx):

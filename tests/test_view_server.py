@@ -10,9 +10,9 @@ import urllib.error
 import urllib.request
 
 import pytest
-from view_page import require_three, tiny_bake
 
 from cloudbake.view import app
+from tests.view_page import require_three, tiny_bake
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +81,7 @@ def _serving_process(bake, *flags):
     return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+@pytest.mark.slow  # a whole `cloudbake view` process
 @pytest.mark.parametrize("signum, code", [("SIGINT", 130), ("SIGTERM", 143)])
 def test_cli_prints_the_address_and_stops_on_a_signal(bake, signum, code):
     import signal
@@ -101,6 +102,7 @@ def test_cli_prints_the_address_and_stops_on_a_signal(bake, signum, code):
         urllib.request.urlopen(address.group(0), timeout=2)  # the server stopped with it
 
 
+@pytest.mark.slow  # a whole `cloudbake view` process
 def test_cli_json_prints_the_address_as_one_document(bake):
     import signal
 
