@@ -13,6 +13,8 @@ import sys
 import click
 from cloudbake.cli.options import Option
 
+from cloudbake.many import DEFAULT_RECONNECT_S, DEFAULT_TIMEOUT_S
+
 #: `bake` params that bake-many replaces: the input, the output, --json (here: the summary)
 #: and --overwrite (an output is re-baked whenever its key differs; --force re-bakes all).
 _REPLACED = {"input_path", "out", "as_json", "overwrite"}
@@ -35,8 +37,8 @@ class _CountsBar:
     def _text(self) -> str:
         return ", ".join(f"{n} {status}" for status, n in self.counts.items())
 
-    def __call__(self, record: dict) -> None:
-        self.counts[record["status"]] += 1
+    def __call__(self, record) -> None:
+        self.counts[record.status.value] += 1
         if self._bar is not None:
             self._bar.update(1, current_item=record)
 
@@ -63,8 +65,22 @@ def _quiet_dask(verbose: int) -> None:
                 handler.addFilter(lambda record: not record.pathname.startswith(here))
 
 
+def _memory_limit(_ctx, _param, value: str | None) -> str | None:
+    """Dask's own memory limit words: "2GB", "500MiB", "auto", or 0 for none."""
+    if value is None or value == "auto":
+        return value
+    from dask.utils import parse_bytes
+
+    try:
+        parse_bytes(value)
+    except ValueError:
+        raise click.BadParameter(f"{value!r} is not a size (e.g. 2GB, 500MiB, auto, 0)"
+                                 ) from None
+    return value
+
+
 def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_path, quiet,
-         verbose, timings, **kw):
+         verbose, timings, timeout, memory_limit, reconnect, **kw):
     from cloudbake.cli.main import _logging, _options
     from cloudbake.cli.options import overrides
 
@@ -75,6 +91,9 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
     if workers and scheduler:
         raise click.UsageError("--workers sizes the embedded cluster; a --scheduler's cluster "
                                "has its own workers")
+    if memory_limit and scheduler:
+        raise click.UsageError("--memory-limit is the embedded cluster's; a --scheduler's "
+                               "workers have their own (dask worker --memory-limit)")
     _logging(verbose, quiet or as_json)
     _options(config_path, kw)  # a contradiction among the options: a usage error, as in bake
     _quiet_dask(verbose)
@@ -83,6 +102,7 @@ def _run(inputs, out, jobs, workers, scheduler, retries, force, as_json, config_
         summary = bake_many(list(inputs), out, jobs=jobs, config_path=config_path,
                             overrides=overrides(kw), workers=workers, scheduler=scheduler,
                             retries=retries, force=force, record_timings=timings,
+                            timeout=timeout, memory_limit=memory_limit, reconnect=reconnect,
                             on_start=bar.start, on_record=bar)
     finally:
         bar.close()
@@ -113,6 +133,17 @@ def command(bake: click.Command) -> click.Command:
         click.Option(["--retries"], type=click.IntRange(min=0), default=2, show_default=True,
                      metavar="N",
                      help="Tries after the first for an asset that crashes (bad input: none)."),
+        click.Option(["--timeout"], type=click.FloatRange(min=0), default=DEFAULT_TIMEOUT_S,
+                     show_default=True, metavar="S",
+                     help="Seconds one try of an asset may run; then it is stopped (its "
+                          "worker restarted) and tried again. 0: no limit."),
+        click.Option(["--memory-limit"], metavar="SIZE", callback=_memory_limit,
+                     show_default="auto: the machine's memory shared among its cores",
+                     help="Dask's memory limit per worker of the embedded cluster (2GB, "
+                          "500MiB; 0: none); a bake over it is stopped and tried again."),
+        click.Option(["--reconnect"], type=click.FloatRange(min=0),
+                     default=DEFAULT_RECONNECT_S, show_default=True, metavar="S",
+                     help="Seconds to wait for a --scheduler that went away to come back."),
         click.Option(["--force"], is_flag=True, help="Re-bake assets that are up to date."),
         click.Option(["--json", "as_json"], is_flag=True,
                      help="Print the summary (summary.json) on stdout; logs go to stderr."),
@@ -123,5 +154,5 @@ def command(bake: click.Command) -> click.Command:
         help="Bake many USD assets on Dask distributed, one task per asset, each into "
              "OUTROOT/<name>/ exactly as `bake` would; up-to-date outputs are skipped. "
              "INPUT: files, or folders (every .usd/.usda/.usdc/.usdz inside). "
-             "Exit 0 when none failed, 1 otherwise.",
+             "Exit 0 when none failed, 1 otherwise; 130/143 on SIGINT/SIGTERM.",
         short_help="Bake many USD assets on Dask distributed.")

@@ -7,7 +7,6 @@ and atlas/, what is recorded in records.py, what is written in writers.py.
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import time
 from concurrent.futures import Future
@@ -16,6 +15,7 @@ from pathlib import Path
 
 from cloudbake.atlas.exposure import choose_exposure, warn_clipping
 from cloudbake.config import BakeOptions
+from cloudbake.digest import input_digest
 from cloudbake.gl.context import shared_context
 from cloudbake.output import check_output_file, relative_path, staged_directory, staged_file
 from cloudbake.plan import CloudPlan, describe_plan, plan_cloud, plan_pack
@@ -51,10 +51,6 @@ from cloudbake.writers import (
 )
 
 log = logging.getLogger("cloudbake")
-
-
-def input_digest(path: str) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def _read(input_path: str, options: BakeOptions) -> Scene:

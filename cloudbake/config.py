@@ -178,13 +178,21 @@ def _warn_ignored(bake: dict, view: dict, layout: str) -> None:
                     "--tile auto)", given)
 
 
+def merge_layers(config: dict | None, *layers: dict | None) -> dict:
+    """The config document with each layer ({section: {key: value}}) on top in turn; a None
+    value leaves the option to the layer below. `config` is not changed."""
+    merged = copy.deepcopy(config or {})
+    for layer in layers:
+        for section, values in (layer or {}).items():
+            for key, value in values.items():
+                if value is not None:
+                    merged.setdefault(section, {})[key] = value
+    return merged
+
+
 def resolve_options(config: dict | None = None, overrides: dict | None = None) -> BakeOptions:
     """Defaults ← config document ← overrides ({section: {key: value}}, None values ignored)."""
-    merged = copy.deepcopy(config or {})
-    for section, values in (overrides or {}).items():
-        for key, value in values.items():
-            if value is not None:
-                merged.setdefault(section, {})[key] = value
+    merged = merge_layers(config, overrides)
     validate(merged, "config", source="options")
     check_combinations(merged)
     bake = dict(merged.get("bake", {}))

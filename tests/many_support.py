@@ -66,18 +66,6 @@ def wait_for(condition: Callable[[], object], what: str, timeout: float = WAIT_S
     raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
-def log_attempts(log: Path) -> list[tuple[str, int]]:
-    """(worker address, pid) of each try recorded in an asset's log."""
-    if not log.exists():
-        return []
-    tries = []
-    for line in log.read_text(encoding="utf-8").splitlines():
-        if line.startswith("attempt "):  # "attempt N on worker ADDRESS (pid P)"
-            words = line.split()
-            tries.append((words[4], int(words[6].rstrip(")"))))
-    return tries
-
-
 def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))

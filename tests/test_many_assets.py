@@ -12,7 +12,8 @@ from cloudbake import __version__
 from cloudbake.config import BakeOptions, resolve_options
 from cloudbake.errors import CloudbakeError
 from cloudbake.many.assets import collect_assets
-from cloudbake.many.keys import bake_key, file_sha256, layered_options, output_key
+from cloudbake.digest import input_digest
+from cloudbake.many.keys import bake_key, layered_options, output_key
 from cloudbake.schemas import validation_errors
 
 
@@ -106,7 +107,7 @@ def test_layers_win_in_order_and_none_leaves_the_layer_below():
 
 def test_key_changes_with_input_options_and_version(tmp_path):
     stage = _touch(tmp_path / "a.usda", "#usda 1.0\n# one\n")
-    digest = file_sha256(stage)
+    digest = input_digest(stage)
     assert digest == hashlib.sha256(stage.read_bytes()).hexdigest()
     settings = BakeOptions().settings()
     key = bake_key(digest, settings)

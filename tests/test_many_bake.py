@@ -72,6 +72,7 @@ def test_summary_and_logs_say_what_happened(first_run):
         assert record["attempts"] == 1  # bad input too: it is final on the first try
     broken = next(r for r in summary["assets"] if r["name"] == "broken")
     assert "broken.usda" in broken["error"] and "\n" not in broken["error"]
+    assert broken["cause"] == "bad-input" and broken["error"].startswith("bad input: ")
     assert broken["error"] in (out / "logs" / "broken.log").read_text()
     assert not (out / "broken").exists() and staging_left(out) == []
 
@@ -163,7 +164,8 @@ def test_each_record_is_reported_as_it_is_known(first_run):
     summary = bake_many([str(p) for p in first_run["good"]], first_run["out"],
                         overrides={"bake": {"frames": 2, "tile": 32}}, on_start=total.append,
                         on_record=seen.append)
-    assert total == [3] and sorted(seen, key=lambda r: r["name"]) == summary["assets"]
+    assert total == [3]
+    assert [r.document() for r in sorted(seen, key=lambda r: r.name)] == summary["assets"]
 
 
 def test_progress_bar_on_a_terminal_shows_the_counts(first_run):

@@ -17,7 +17,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -75,31 +74,24 @@ def _many_with_a_kill(inputs: list[str], out: Path, options: dict) -> tuple[dict
     """2 workers; the worker running the first bake is SIGKILLed as that bake starts.
     Returns the summary and how long after the start the kill came."""
     from cloudbake.many import bake_many
-    from cloudbake.many.task import ATTEMPT_HEADER
 
-    done: dict = {}
     started = time.perf_counter()
-    thread = threading.Thread(target=lambda: done.update(
-        bake_many(inputs, out, overrides={"bake": options}, workers=2)), daemon=True)
-    thread.start()
-    log = out / "logs" / f"{Path(inputs[0]).stem}.log"
-    killed_at = None
-    while thread.is_alive() and killed_at is None:
-        lines = log.read_text().splitlines() if log.exists() else []
-        header = next((line for line in lines if line.startswith(ATTEMPT_HEADER)), None)
-        if header:  # "attempt 1 on worker ADDRESS (pid P)"
-            os.kill(int(header.rsplit("pid ", 1)[1].rstrip(")")), signal.SIGKILL)
-            killed_at = time.perf_counter() - started
-        time.sleep(0.005)
-    thread.join()
-    return done, killed_at or 0.0
+    killed: list[float] = []
+
+    def kill_first(start) -> None:  # each try's start: (asset, number, worker, pid)
+        if not killed and start.asset == Path(inputs[0]).stem:
+            os.kill(start.pid, signal.SIGKILL)
+            killed.append(time.perf_counter() - started)
+
+    summary = bake_many(inputs, out, overrides={"bake": options}, workers=2, on_try=kill_first)
+    return summary, killed[0] if killed else 0.0
 
 
 def _cluster_start_and_close() -> None:
-    from cloudbake.many.engine import dask_client
+    from cloudbake.many.engine import Engine, Farm
 
-    with dask_client(None, 1, 1) as client:
-        client.submit(sum, [1, 2], pure=False).result()  # a worker is up and answering
+    with Engine(Farm(workers=1), lambda _record: None).connected(allowed_failures=1) as engine:
+        engine.client.submit(sum, [1, 2], pure=False).result()  # a worker is up, answering
 
 
 def _best_times(inputs: list[str], root: Path, repeats: int, options: dict

@@ -2,7 +2,8 @@
 
 A thin layer over `api.bake`: it knows Dask and nothing about GL. Each asset bakes into
 OUTROOT/<name>/ exactly as `cloudbake bake` would; an output whose report carries the asset's
-key is skipped; OUTROOT/summary.json and OUTROOT/logs/<name>.log say what happened.
+key is skipped; OUTROOT/summary.json and OUTROOT/logs/<name>.log say what happened, also
+when a fault or a signal (SIGINT, SIGTERM) ends the run.
 """
 
 from __future__ import annotations
@@ -14,20 +15,23 @@ from pathlib import Path
 
 from cloudbake.config import load_config
 from cloudbake.errors import CloudbakeError
+from cloudbake.interrupt import Interrupted
 from cloudbake.many.assets import collect_assets
-from cloudbake.many.keys import layered_options
-from cloudbake.many.plan import finished, plan_assets
-from cloudbake.many.summary import failed, format_summary, summary_document, write_summary
-from cloudbake.many.task import BakeJob
+from cloudbake.many.keys import layered_options, output_key
+from cloudbake.many.plan import plan_assets
+from cloudbake.many.records import AssetRecord, Cause, Status
+from cloudbake.many.summary import format_summary, summary_document, write_summary
 from cloudbake.output import remove_stale_staging
 
-__all__ = ["bake_many", "format_summary", "MISSING_DASK"]
+__all__ = ["bake_many", "format_summary", "MISSING_DASK", "DEFAULT_TIMEOUT_S",
+           "DEFAULT_RECONNECT_S", "AssetRecord", "Cause", "Status"]
 
 MISSING_DASK = ("bake-many needs Dask distributed: pip install 'cloudbake[many]' "
                 "(or run: bash tools/setup.sh)")
-
-#: Called with each asset's record as soon as its status is known.
-OnRecord = Callable[[dict], None]
+#: Seconds one try of one asset may run (a hero asset on llvmpipe takes minutes, not hours).
+DEFAULT_TIMEOUT_S = 3600.0
+#: Seconds to wait for a scheduler that went away to come back.
+DEFAULT_RECONNECT_S = 60.0
 
 
 def _check_dask() -> None:
@@ -45,24 +49,42 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+def _unfinished(run, cause: Cause, error: str | None) -> AssetRecord:
+    """The record of an asset the run stopped before it was settled: baked if its output is
+    whole (its try finished, its result was lost), else failed with what stopped the run."""
+    if output_key(run.job.output) == run.record.key:
+        return run.record.with_(status=Status.BAKED, attempts=len(run.tries))
+    words = {Cause.INTERRUPTED: f"{error or 'interrupted'} before it finished",
+             Cause.SCHEDULER_LOST: f"scheduler lost: {error}",
+             Cause.NO_CLUSTER: f"not baked: {error}"}
+    return run.record.failed(cause, words[cause], attempts=len(run.tries))
+
+
 def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None,
               config_path: str | None = None, overrides: dict | None = None,
               workers: int | None = None, scheduler: str | None = None, retries: int = 2,
               force: bool = False, record_timings: bool = False,
+              timeout: float | None = DEFAULT_TIMEOUT_S, memory_limit: str | None = None,
+              reconnect: float = DEFAULT_RECONNECT_S,
               on_start: Callable[[int], None] | None = None,
-              on_record: OnRecord | None = None) -> dict:
+              on_record: Callable[[AssetRecord], None] | None = None,
+              on_try: Callable | None = None) -> dict:
     """Bake every asset of `inputs` (files, folders) and `jobs` into OUTROOT/<name>/.
 
     Options: defaults ← `config_path` ← `overrides` (the command line) ← the asset's own
-    (jobs file). Returns the summary, also written to OUTROOT/summary.json whatever happens;
-    `error` in it says what stopped the run (e.g. the scheduler went away). `on_start` is
-    called with the number of assets, then `on_record` with each record as soon as it is final.
+    (jobs file). `timeout` seconds per try (None: none), `memory_limit` per embedded worker
+    (Dask's: "2GB"; None: auto), `reconnect` seconds to wait for a lost scheduler. Returns
+    the summary, also written to OUTROOT/summary.json whatever happens (a signal too, which
+    is then raised on as Interrupted); its `error` says what stopped the run. `on_start` is
+    called with the number of assets, `on_record` with each AssetRecord once it is final,
+    `on_try` with each try's TryStart (asset, number, worker, pid) as it starts.
     """
-    from cloudbake.many.engine import SchedulerUnavailable, dask_client, run_jobs, worker_count
+    from cloudbake.many.cluster import ClusterFailed
+    from cloudbake.many.engine import Engine, Farm, SchedulerUnavailable
 
     _check_dask()
     started = time.perf_counter()
-    on_record = on_record or (lambda _record: None)
+    report = on_record or (lambda _record: None)
     assets = collect_assets(list(inputs), jobs)
     config = load_config(config_path) if config_path else {}
     layered_options(config, overrides or {})  # a bad option fails the run once, here
@@ -72,31 +94,42 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     (root / "logs").mkdir(parents=True, exist_ok=True)
     for asset in assets:  # a killed run's staging, also of assets this run skips as done
         remove_stale_staging(root / asset.name)
-    records, todo = plan_assets(assets, config, overrides or {}, root, force, record_timings,
-                                retries + 1, on_record)
-    engine = {"scheduler": scheduler or "local", "workers": 0, "retries": retries}
-    error = None
+    farm = Farm(scheduler=scheduler, workers=workers or min(len(assets), _cores()),
+                memory_limit=memory_limit, timeout_s=timeout or None, reconnect_s=reconnect)
+    records: dict[str, AssetRecord] = {}
 
-    def collect(job: BakeJob, outcome) -> None:
-        records[job.name] = finished(records[job.name], outcome, job)
-        on_record(records[job.name])
+    def final(record: AssetRecord) -> None:
+        records[record.name] = record
+        report(record)
 
+    engine = Engine(farm, final, on_try)
+    planned, runs = plan_assets(assets, config, overrides or {}, root, force, record_timings,
+                                retries + 1, engine.topic, report)
+    records.update(planned)
+    described = {"scheduler": scheduler or "local", "workers": 0, "retries": retries,
+                 "timeout": farm.timeout_s}
+    error, cause = None, Cause.INTERRUPTED
     try:
-        if todo:
-            count = workers or min(len(todo), _cores())
+        if runs:
             # deaths Dask may blame on one task before failing it (see engine.py)
-            allowed_failures = (retries + 1) * len(todo)
-            with dask_client(scheduler, count, allowed_failures) as client:
-                engine["scheduler"] = str(client.scheduler.address)
-                engine["workers"] = worker_count(client)
-                run_jobs(client, list(todo.values()), retries, collect)
+            with engine.connected(allowed_failures=(retries + 1) * len(runs)):
+                described["scheduler"] = engine.address
+                engine.run(runs)
     except SchedulerUnavailable as exc:
-        error = f"{exc}; the summary lists what was done"
+        error = str(exc)
+        cause = Cause.SCHEDULER_LOST if engine.client is not None else Cause.NO_CLUSTER
+    except ClusterFailed as exc:
+        error, cause = str(exc), Cause.NO_CLUSTER
+    except Interrupted as exc:
+        error = f"interrupted by {exc}"
+        raise
     finally:
-        for name in todo:
-            if records[name]["status"] is None:  # never reported: interrupted or unreachable
-                records[name] = failed(records[name], error or "not finished: interrupted")
-        summary = summary_document(list(records.values()), root, engine,
+        described["workers"] = engine.workers
+        for run in runs:
+            remove_stale_staging(Path(run.job.output))  # a killed bake's: its process is gone
+            if records[run.job.name].status is None:
+                records[run.job.name] = _unfinished(run, cause, error)
+        summary = summary_document(list(records.values()), root, described,
                                    time.perf_counter() - started, error)
         write_summary(root, summary)
     return summary

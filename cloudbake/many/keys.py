@@ -10,25 +10,18 @@ is recognised as up to date too.
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 from pathlib import Path
 
 from cloudbake import __version__
-from cloudbake.config import BakeOptions, resolve_options
+from cloudbake.config import BakeOptions, merge_layers, resolve_options
 
 
 def layered_options(config: dict, *layers: dict) -> BakeOptions:
     """Defaults ← config document ← each layer in turn ({section: {key: value}}; a None
     value leaves the option to the layer below), checked by the config schema once."""
-    merged = copy.deepcopy(config)
-    for layer in layers:
-        for section, values in layer.items():
-            for key, value in values.items():
-                if value is not None:
-                    merged.setdefault(section, {})[key] = value
-    return resolve_options(merged)
+    return resolve_options(merge_layers(config, *layers))
 
 
 def _digest(document: dict) -> str:
@@ -41,14 +34,6 @@ def bake_key(input_sha256: str, settings: dict, version: str = __version__) -> s
     # through JSON, so tuples and lists (options vs a report read back) give the same key
     settings = json.loads(json.dumps(settings, allow_nan=False))
     return _digest({"cloudbake": version, "input_sha256": input_sha256, "settings": settings})
-
-
-def file_sha256(path: str | Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def output_key(folder: str | Path) -> str | None:

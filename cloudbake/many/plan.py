@@ -1,88 +1,78 @@
-"""What bake-many does with each asset before and after its bake: the record it starts with
-and the job to run (or why none is needed), and the record once Dask reports the outcome."""
+"""What bake-many does with each asset before its bake: the record it starts with and the
+job to run, or why none is needed (up to date: skipped; unreadable: failed)."""
 
 from __future__ import annotations
 
+import stat
 from collections.abc import Callable
 from pathlib import Path
 
+from cloudbake.digest import input_digest
 from cloudbake.errors import CloudbakeError
 from cloudbake.many.assets import Asset
-from cloudbake.many.keys import bake_key, file_sha256, layered_options, output_key
-from cloudbake.many.summary import failed, new_record
-from cloudbake.many.task import BakeJob, died_every_try, read_attempts
+from cloudbake.many.keys import bake_key, layered_options, output_key
+from cloudbake.many.records import AssetRecord, Cause, Status
+from cloudbake.many.task import BakeJob
+from cloudbake.many.tasklog import append_line
+from cloudbake.many.tries import AssetRun
+
+
+def _input_key(asset: Asset, options) -> str:
+    """The key of the asset's bake; a CloudbakeError when its input cannot be read."""
+    try:
+        mode = Path(asset.input).stat().st_mode
+        if not stat.S_ISREG(mode):  # a pipe or device would block or never end
+            raise CloudbakeError("not a regular file", file=asset.input)
+        return bake_key(input_digest(asset.input), options.settings())
+    except FileNotFoundError:
+        raise CloudbakeError("input file not found", file=asset.input) from None
+    except OSError as exc:
+        raise CloudbakeError(f"cannot read the input ({exc.strerror})",
+                             file=asset.input) from None
 
 
 def prepare(asset: Asset, config: dict, overrides: dict, outroot: Path, force: bool,
-            record_timings: bool, tries: int) -> tuple[dict, BakeJob | None]:
-    """The asset's record, and the job to run unless it is already final (skipped, failed)."""
-    record = new_record(asset)
+            record_timings: bool, tries: int, topic: str) -> AssetRun | AssetRecord:
+    """The asset's run (job and record), or its record when it is already final."""
+    record = AssetRecord.of(asset)
     try:
         options = layered_options(config, overrides, asset.overrides)
-        record["key"] = bake_key(file_sha256(asset.input), options.settings())
+        record = record.with_(key=_input_key(asset, options))
     except CloudbakeError as exc:
-        return failed(record, str(exc)), None
-    except FileNotFoundError:
-        return failed(record, str(CloudbakeError("input file not found", file=asset.input))), None
-    except OSError as exc:
-        return failed(record, str(CloudbakeError(f"cannot read the input ({exc.strerror})",
-                                                 file=asset.input))), None
+        return record.failed(Cause.BAD_INPUT, f"bad input: {exc}")
     out = outroot / asset.name
     if out.exists():
         existing = output_key(out)
         if existing is None and (not out.is_dir() or any(out.iterdir())):
-            return failed(record, str(CloudbakeError(
+            return record.failed(Cause.BAD_INPUT, "bad input: " + str(CloudbakeError(
                 "exists and is not a cloudbake bake (no readable report.json); move it away",
-                file=str(out)))), None
-        if existing == record["key"] and not force:
-            return dict(record, status="skipped"), None
-    log = outroot / record["log"]
+                file=str(out))))
+        if existing == record.key and not force:
+            return record.with_(status=Status.SKIPPED)
+    log = outroot / record.log
     log.unlink(missing_ok=True)  # the log tells this run's tries
-    return record, BakeJob(name=asset.name, input=asset.input, output=str(out), log=str(log),
-                           options=options, record_timings=record_timings, tries=tries)
-
-
-def finished(record: dict, outcome, job: BakeJob) -> dict:
-    """The record once the task is done: its result, its exception, or None (scheduler lost)."""
-    from distributed import KilledWorker
-
-    tries = read_attempts(job.log)
-    last = {"attempts": len(tries), "worker": tries[-1] if tries else None}
-    if isinstance(outcome, dict):
-        return dict(record, **{k: outcome[k] for k in ("status", "error", "seconds", "worker",
-                                                       "attempts")})
-    if outcome is None and output_key(job.output) == record["key"]:
-        return dict(record, **last, status="baked")  # it finished; its result was lost
-    if outcome is None:
-        return failed(record, "not finished: the Dask scheduler went away", **last)
-    if isinstance(outcome, KilledWorker):
-        return failed(record, died_every_try(len(tries), job.log), **last)
-    return failed(record, f"crashed on each of {len(tries)} tries: {one_line(outcome)}; "
-                  f"see {record['log']}", **last)
-
-
-def one_line(exc: BaseException, limit: int = 300) -> str:
-    """An exception as one line: its type and every argument (a USD error puts the cause in
-    its second), whitespace collapsed, cut at `limit` characters."""
-    text = " ".join(" ".join(str(arg).split()) for arg in exc.args) or str(exc)
-    text = f"{type(exc).__name__}: {text}"
-    return text if len(text) <= limit else text[: limit - 1] + "…"
+    job = BakeJob(name=asset.name, input=asset.input, output=str(out), log=str(log),
+                  options=options, topic=topic, record_timings=record_timings, tries=tries)
+    return AssetRun(job=job, record=record)
 
 
 def plan_assets(assets: list[Asset], config: dict, overrides: dict, outroot: Path,
-                force: bool, record_timings: bool, tries: int,
-                on_record: Callable[[dict], None]) -> tuple[dict[str, dict], dict[str, BakeJob]]:
-    """Every asset's record by name, and the jobs to run; the final ones (skipped, failed
+                force: bool, record_timings: bool, tries: int, topic: str,
+                on_record: Callable[[AssetRecord], None]
+                ) -> tuple[dict[str, AssetRecord], list[AssetRun]]:
+    """Every asset's record by name, and the runs to bake; the final ones (skipped, failed
     before any try) are reported to `on_record` now, a failure also in the asset's log."""
-    records, todo = {}, {}
+    records, runs = {}, []
     for asset in assets:
-        records[asset.name], job = prepare(asset, config, overrides, outroot, force,
-                                           record_timings, tries)
-        if job is not None:
-            todo[asset.name] = job
+        planned = prepare(asset, config, overrides, outroot, force, record_timings, tries,
+                          topic)
+        if isinstance(planned, AssetRun):
+            records[asset.name] = planned.record
+            runs.append(planned)
             continue
-        if records[asset.name]["status"] == "failed":
-            (outroot / records[asset.name]["log"]).write_text(
-                f"ERROR {records[asset.name]['error']}\n", encoding="utf-8")
-        on_record(records[asset.name])
-    return records, todo
+        records[asset.name] = planned
+        if planned.status is Status.FAILED:
+            (outroot / planned.log).unlink(missing_ok=True)
+            append_line(outroot / planned.log, f"ERROR {planned.error}")
+        on_record(planned)
+    return records, runs

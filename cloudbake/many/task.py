@@ -1,29 +1,30 @@
 """The one task bake-many puts on a Dask worker: bake one asset, as `cloudbake bake` would.
 
-Bad input (CloudbakeError) is final: the task returns a failure record instead of raising,
-so Dask's retries apply only to crashes (any other exception, or the worker process dying).
-Each try appends to the asset's log, so the log holds the story of every attempt of the run.
-The bake uses its worker process's one GL context (created on the first bake, kept for the
-process's life); nothing here knows about GL.
+Every try first tells the scheduler it starts (an event on the run's topic, acknowledged
+before the bake begins), so the tries of an asset are counted as data, also those whose
+worker died: a try that finds `tries` starts already recorded does not bake again (Dask
+re-runs a task whose worker died). Bad input and a full disk are final; any other exception
+is returned as a crash for the client to retry. The bake uses its worker process's one GL
+context (made by the first bake, kept for the process's life); nothing here knows about GL.
 """
 
 from __future__ import annotations
 
-import contextlib
+import errno
 import logging
 import os
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
-
-#: Each try's first line in the asset's log; counting them counts the tries of this run.
-ATTEMPT_HEADER = "attempt "
+from cloudbake.many.records import Cause, Status
+from cloudbake.many.tasklog import asset_log
 
 log = logging.getLogger("cloudbake")
+
+#: The OSError numbers of a full disk (or a full quota): a retry would fail the same way.
+DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT})
 
 
 @dataclass(frozen=True)
@@ -35,83 +36,133 @@ class BakeJob:
     output: str
     log: str
     options: BakeOptions
+    topic: str  #: the run's event topic on the scheduler (tries start there)
     record_timings: bool = False
     tries: int = 3  #: the first try and --retries
 
 
-def worker_address() -> str:
-    """This worker's address, or 'local' when not run by a Dask worker."""
+@dataclass(frozen=True)
+class TryStart:
+    """The event a try sends as it starts (msgpack-able as its dict)."""
+
+    asset: str
+    number: int
+    worker: str
+    pid: int
+
+
+@dataclass(frozen=True)
+class TryOutcome:
+    """How one try ended, as the task returns it; `number` 0: no try was left to start."""
+
+    number: int
+    worker: str
+    status: Status
+    cause: Cause | None = None
+    error: str | None = None
+    seconds: float = 0.0
+
+    def event(self) -> dict:
+        """As plain values (an event is msgpack)."""
+        return {"number": self.number, "worker": self.worker, "status": self.status.value,
+                "cause": self.cause.value if self.cause else None, "error": self.error,
+                "seconds": self.seconds}
+
+    @classmethod
+    def of_event(cls, event: dict) -> TryOutcome:
+        cause = event["cause"]
+        return cls(**dict(event, status=Status(event["status"]),
+                          cause=Cause(cause) if cause else None))
+
+
+def _worker():
     from distributed import get_worker
 
     try:
-        return str(get_worker().address)
+        return get_worker()
     except ValueError:
-        return "local"
+        return None
 
 
-def read_attempts(log_path: str | Path) -> list[str]:
-    """The workers of each try recorded in an asset's log, in order."""
-    try:
-        lines = Path(log_path).read_text(encoding="utf-8").splitlines()
-    except OSError:
-        return []
-    return [line.split(" on worker ", 1)[-1].split(" ", 1)[0]
-            for line in lines if line.startswith(ATTEMPT_HEADER)]
+def _start_try(job: BakeJob, worker) -> TryStart | None:
+    """This try's start, recorded on the scheduler; None when `job.tries` have started."""
+    address = str(worker.address) if worker else "local"
+    if worker is None:
+        return TryStart(job.name, 1, address, os.getpid())
+    from distributed import get_client
+
+    client = get_client()
+    earlier = sum(1 for _, event in client.get_events(job.topic)
+                  if isinstance(event, dict) and event.get("asset") == job.name)
+    if earlier >= job.tries:
+        return None
+    start = TryStart(job.name, earlier + 1, address, os.getpid())
+    client.log_event(job.topic, vars(start))  # acknowledged: counted even if we die now
+    return start
 
 
-def died_every_try(tries: int, log_path: str | Path) -> str:
-    return (f"the worker process died during each of its {tries} tries (killed, out of "
-            f"memory or crashed); see {Path(log_path).parent.name}/{Path(log_path).name}")
+def _report(job: BakeJob, worker, outcome: TryOutcome) -> TryOutcome:
+    """The outcome, also sent to the client as an event (acknowledged) before the task
+    returns: the client never has to fetch a result from a worker that may be gone."""
+    if worker is not None:
+        from distributed import get_client
+
+        get_client().log_event(job.topic, {"asset": job.name, "outcome": outcome.event()})
+    return outcome
 
 
-@contextlib.contextmanager
-def _asset_log(path: Path, worker: str) -> Iterator[int]:
-    """The cloudbake logger's INFO lines go to the asset's log for the block; yields the
-    number of this try."""
-    attempt = len(read_attempts(path)) + 1
-    with path.open("a", encoding="utf-8") as stream:
-        stream.write(f"{ATTEMPT_HEADER}{attempt} on worker {worker} (pid {os.getpid()})\n")
-    handler = logging.FileHandler(path, mode="a", encoding="utf-8")
-    handler.setFormatter(logging.Formatter("%(levelname)s %(message)s"))
-    level = log.level
-    log.addHandler(handler)
-    log.setLevel(logging.INFO)
-    try:
-        yield attempt
-    finally:
-        log.setLevel(level)
-        log.removeHandler(handler)
-        handler.close()
+def disk_full(exc: BaseException) -> bool:
+    """Whether `exc`, or an error it was raised from or during, is a full disk."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
-def bake_asset(job: BakeJob) -> dict:
-    """Bake `job.input` into `job.output` (replaced whole); a record of how it went.
+def _one_line(exc: BaseException, limit: int = 300) -> str:
+    """An exception as one line: its type and every argument (a USD error puts the cause in
+    its second), whitespace collapsed, cut at `limit` characters."""
+    text = " ".join(" ".join(str(arg).split()) for arg in exc.args) or str(exc)
+    text = f"{type(exc).__name__}: {text}"
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
-    Raises whatever a crash raises (Dask then retries); returns status "failed" with the
-    one-line error for bad input, and without trying again once `job.tries` tries have
-    started and each died with its worker process.
-    """
+
+def _failure(exc: Exception) -> tuple[Cause, str]:
+    if disk_full(exc):
+        return Cause.DISK_FULL, f"disk full: {exc}"
+    if isinstance(exc, CloudbakeError):
+        return Cause.BAD_INPUT, f"bad input: {exc}"
+    return Cause.CRASHED, _one_line(exc)
+
+
+def bake_asset(job: BakeJob) -> TryOutcome:
+    """Bake `job.input` into `job.output` (replaced whole, staged: never half-written)."""
     from cloudbake import api
 
-    worker = worker_address()
+    worker = _worker()
+    start = _start_try(job, worker)
+    if start is None:
+        return _report(job, worker, TryOutcome(0, str(worker.address), Status.FAILED))
     started = time.perf_counter()
-    earlier = read_attempts(job.log)
-    if len(earlier) >= job.tries:  # every try so far died with its worker (see engine.py)
-        return {"name": job.name, "worker": worker, "attempts": len(earlier), "seconds": 0.0,
-                "status": "failed", "error": died_every_try(len(earlier), job.log)}
-    with _asset_log(Path(job.log), worker) as attempt:
-        record = {"name": job.name, "worker": worker, "attempts": attempt}
+    header = f"attempt {start.number} on worker {start.worker} (pid {start.pid})"
+    with asset_log(job.log, header, on_worker=worker is not None):
         try:
             report = api.bake(job.input, job.output, job.options, overwrite=True,
                               record_timings=job.record_timings)
-        except CloudbakeError as exc:
-            log.error("failed (bad input, not retried): %s", exc)
-            return dict(record, status="failed", error=str(exc),
-                        seconds=time.perf_counter() - started)
-        except Exception:
-            log.exception("crashed; Dask retries it while retries are left")
-            raise
+        except Exception as exc:
+            cause, error = _failure(exc)
+            if cause is Cause.CRASHED:
+                log.exception("crashed; bake-many tries it again while tries are left")
+            else:
+                log.error("%s (final: not tried again)", error)
+            return _report(job, worker, TryOutcome(
+                start.number, start.worker, Status.FAILED, cause, error,
+                time.perf_counter() - started))
         seconds = time.perf_counter() - started
         log.info("baked %d cloud(s) into %s in %.2f s", len(report["clouds"]), job.output,
                  seconds)
-    return dict(record, status="baked", error=None, seconds=seconds)
+    return _report(job, worker, TryOutcome(start.number, start.worker, Status.BAKED,
+                                           seconds=seconds))
