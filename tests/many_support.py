@@ -80,10 +80,12 @@ def kill_tree(process: subprocess.Popen) -> None:
 
 
 @contextlib.contextmanager
-def dask_processes(workers: int = 1, resources: str | None = "render=1") -> Iterator[dict]:
-    """`dask scheduler` and `dask worker` as separate processes on 127.0.0.1; yields
-    {"address", "scheduler", "worker"} (the Popen objects) and kills both afterwards."""
-    port = free_port()
+def dask_processes(workers: int = 1, resources: str | None = "render=1",
+                   port: int | None = None) -> Iterator[dict]:
+    """`dask scheduler` (on `port`, default a free one) and `dask worker` as separate
+    processes on 127.0.0.1; yields {"address", "scheduler", "worker"} (the Popen objects)
+    and kills both afterwards."""
+    port = port or free_port()
     address = f"tcp://127.0.0.1:{port}"
     started: list[subprocess.Popen] = []
     try:

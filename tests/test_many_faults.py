@@ -73,7 +73,7 @@ def test_asset_whose_worker_dies_every_try_fails_after_retries_and_the_rest_fini
     assert statuses(done) == {"c1": "failed", "c2": "baked", "c3": "baked"}
     c1 = next(r for r in done["assets"] if r["name"] == "c1")
     assert c1["attempts"] == 2 == len(killer.killed)  # the first try and --retries 1
-    assert c1["cause"] == "worker-died" and c1["error"].startswith("worker died 2 times; see")
+    assert c1["cause"] == "worker-died" and c1["error"] == "worker died 2 times"
     assert not (out / "c1").exists() and read_summary(out) == done
 
 

@@ -93,7 +93,7 @@ def _start_try(job: BakeJob, worker) -> TryStart | None:
 
     client = get_client()
     earlier = sum(1 for _, event in client.get_events(job.topic)
-                  if isinstance(event, dict) and event.get("asset") == job.name)
+                  if event.get("asset") == job.name and "outcome" not in event)
     if earlier >= job.tries:
         return None
     start = TryStart(job.name, earlier + 1, address, os.getpid())
@@ -112,11 +112,14 @@ def _report(job: BakeJob, worker, outcome: TryOutcome) -> TryOutcome:
 
 
 def disk_full(exc: BaseException) -> bool:
-    """Whether `exc`, or an error it was raised from or during, is a full disk."""
+    """Whether `exc`, or an error it was raised from or during, is a full disk; by its errno,
+    or by the system's words for it where a library gives only text (USD's Tf errors)."""
     seen: set[int] = set()
     while exc is not None and id(exc) not in seen:
         seen.add(id(exc))
         if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:
+            return True
+        if any(os.strerror(number) in str(exc) for number in DISK_FULL_ERRNOS):
             return True
         exc = exc.__cause__ or exc.__context__
     return False
@@ -132,7 +135,7 @@ def _one_line(exc: BaseException, limit: int = 300) -> str:
 
 def _failure(exc: Exception) -> tuple[Cause, str]:
     if disk_full(exc):
-        return Cause.DISK_FULL, f"disk full: {exc}"
+        return Cause.DISK_FULL, f"disk full: {_one_line(exc)}"
     if isinstance(exc, CloudbakeError):
         return Cause.BAD_INPUT, f"bad input: {exc}"
     return Cause.CRASHED, _one_line(exc)

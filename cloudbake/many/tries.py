@@ -58,8 +58,8 @@ class AssetRun:
         ends = [Cause.OUT_OF_MEMORY if t.end is Cause.WORKER_DIED and t.pid in oom_pids
                 else t.end for t in self.tries if t.end is not None]
         if not ends:  # Dask gave up on it while it waited on workers that died
-            return Cause.WORKER_DIED, (f"its worker died before the bake started, on each "
-                                       f"of {self.submissions} tries; see {self.record.log}")
+            return Cause.WORKER_DIED, (f"worker died {self.submissions} times before the bake "
+                                       "started")
         counts: dict[Cause, int] = {}
         for end in ends:
             counts[end] = counts.get(end, 0) + 1
@@ -68,4 +68,4 @@ class AssetRun:
                          for c, n in counts.items())
         crash = next((t.detail for t in reversed(self.tries) if t.end is Cause.CRASHED), None)
         line += f": {crash}" if crash else ""
-        return ends[-1], f"{line}; see {self.record.log}"
+        return ends[-1], line
