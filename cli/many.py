@@ -58,11 +58,24 @@ def _quiet_dask(verbose: int) -> None:
     for name in ["distributed", *logging.root.manager.loggerDict]:  # its config sets children's
         if name == "distributed" or name.startswith("distributed."):  # levels of their own
             logging.getLogger(name).setLevel(level)
-    if not verbose:  # also what it logs under other loggers' names (e.g. asyncio's)
+    if not verbose:  # also what it logs under other loggers' names (asyncio's, tornado's)
         here = os.path.dirname(distributed.__file__)
-        for handler in [*logging.getLogger().handlers, logging.lastResort]:
+
+        def not_dasks(record: logging.LogRecord) -> bool:
+            if record.pathname.startswith(here) or record.name.startswith("distributed"):
+                return False
+            tb = record.exc_info[2] if record.exc_info else None
+            while tb is not None:  # an error raised in Dask's code, logged by another
+                if tb.tb_frame.f_code.co_filename.startswith(here):
+                    return False
+                tb = tb.tb_next
+            return True
+
+        handlers = [*logging.getLogger().handlers, *logging.getLogger("distributed").handlers,
+                    logging.lastResort]
+        for handler in handlers:
             if handler is not None:
-                handler.addFilter(lambda record: not record.pathname.startswith(here))
+                handler.addFilter(not_dasks)
 
 
 def _memory_limit(_ctx, _param, value: str | None) -> str | None:

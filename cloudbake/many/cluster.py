@@ -48,7 +48,8 @@ class EmbeddedCluster:
         self.target = workers
         self._options = {"nthreads": 1, "resources": resources, "dashboard": False,
                          "silence_logs": logging.CRITICAL,
-                         "memory_limit": memory_limit or "auto"}
+                         "memory_limit": memory_limit or "auto",
+                         "preload": ["cloudbake.many.worker_setup"]}
         try:
             with warnings.catch_warnings():  # its HTTP server's "port 8787 is in use"
                 warnings.simplefilter("ignore")
