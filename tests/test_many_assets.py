@@ -10,9 +10,9 @@ import pytest
 
 from cloudbake import __version__
 from cloudbake.config import BakeOptions, resolve_options
+from cloudbake.digest import input_digest
 from cloudbake.errors import CloudbakeError
 from cloudbake.many.assets import collect_assets
-from cloudbake.digest import input_digest
 from cloudbake.many.keys import bake_key, layered_options, output_key
 from cloudbake.schemas import validation_errors
 

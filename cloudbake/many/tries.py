@@ -63,7 +63,7 @@ class AssetRun:
         counts: dict[Cause, int] = {}
         for end in ends:
             counts[end] = counts.get(end, 0) + 1
-        words = {**_WORDS, Cause.TIMED_OUT: f"timed out after {timeout_s:g} s"}
+        words = {**_WORDS, Cause.TIMED_OUT: f"timed out after {timeout_s or 0:g} s"}
         line = "; ".join(f"{words[c]} {n} time{'s' if n > 1 else ''}"
                          for c, n in counts.items())
         crash = next((t.detail for t in reversed(self.tries) if t.end is Cause.CRASHED), None)
