@@ -159,3 +159,9 @@ def test_each_worker_process_keeps_one_gl_context_for_its_life(tmp_path):
     assert statuses(summary) == {"c1": "baked", "c2": "baked", "c3": "baked"}
     (info,) = contexts.values()
     assert info["misses"] == 1 and info["hits"] >= 2  # made by the first bake, then reused
+    out = tmp_path / "out"
+    for name in ("c1", "c2", "c3"):  # one process ran all three: each log has its own lines
+        log = (out / "logs" / f"{name}.log").read_text()
+        assert log.count("attempt ") == 1 and log.count(" baked ") == 1
+        assert f"into {out / name} in" in log
+        assert all(str(out / other) not in log for other in {"c1", "c2", "c3"} - {name})

@@ -137,17 +137,17 @@ class Engine:
             f"{run.submissions}", pure=False, resources=self.resources)
 
     def run(self, runs: list[AssetRun]) -> None:
-        """Bake every run's job; each record final (or None: the scheduler went away)."""
+        """Bake every run's job; each asset's final record goes to `on_record`. Raises
+        SchedulerUnavailable (the scheduler did not come back) or ClusterFailed (no worker
+        could start); what was not settled then is the caller's to record."""
         self.runs = {run.job.name: run for run in runs}
         self.resources = self._resources()
         for run in runs:
             self._submit(run)
         while self.runs:
-            failed = [run for run in self.runs.values() if run.future.status == "error"]
             self._take_events()
-            for run in failed:
-                if run.job.name in self.runs and run.future.status == "error":
-                    self._settle_error(run)
+            for run in [r for r in self.runs.values() if r.future.status == "error"]:
+                self._settle_error(run)
             self._check_timeouts()
             if self.cluster is not None:
                 self.cluster.supervise()
