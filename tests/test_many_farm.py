@@ -144,18 +144,25 @@ def test_workers_killed_while_the_cluster_starts_the_run_goes_on(tmp_path):
     _same_as_bake(tmp_path, out, stages[0], *TINY)
 
 
-def test_a_cluster_that_cannot_start_is_one_line_and_a_summary(tmp_path):
-    """Dask's scratch folder is a file: the cluster's scheduler cannot make its workspace."""
+@pytest.mark.parametrize("fault", ["scratch", "spawn"])
+def test_a_cluster_that_cannot_start_is_one_line_and_a_summary(tmp_path, fault):
+    """scratch: Dask's scratch folder is a file, so its scheduler cannot make its workspace;
+    spawn: Dask's config names no way to start a process, so worker after worker fails."""
     make_assets(tmp_path / "in", 2)
     scratch = tmp_path / "scratch"
     scratch.write_text("a file, not a folder")
+    env, words = {
+        "scratch": ({"DASK_TEMPORARY_DIRECTORY": str(scratch)}, "Not a directory"),
+        "spawn": ({"DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD": "no-such-method"},
+                  "6 worker processes in a row failed to start"),
+    }[fault]
     out = tmp_path / "out"
-    run = Run(tmp_path / "in", "-o", out, *TINY, env={"DASK_TEMPORARY_DIRECTORY": str(scratch)})
+    run = Run(tmp_path / "in", "-o", out, "--workers", 2, *TINY, env=env)
     assert run.finish() == 1
     run.assert_clean_exit()
     last = run.stderr.strip().splitlines()[-1]
     assert last.startswith("cloudbake: error: the embedded Dask cluster could not start: ")
-    assert "Not a directory" in last
+    assert words in last
     summary = _valid(out)
     assert {r["cause"] for r in summary["assets"]} == {"no-cluster"}
     assert all(r["error"] == f"not baked: {summary['error']}" for r in summary["assets"])

@@ -8,6 +8,7 @@ when a fault or a signal (SIGINT, SIGTERM) ends the run.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from collections.abc import Callable
@@ -25,6 +26,8 @@ from cloudbake.output import remove_stale_staging
 
 __all__ = ["bake_many", "format_summary", "MISSING_DASK", "DEFAULT_TIMEOUT_S",
            "DEFAULT_RECONNECT_S", "AssetRecord", "Cause", "Status"]
+
+log = logging.getLogger("cloudbake")
 
 MISSING_DASK = ("bake-many needs Dask distributed: pip install 'cloudbake[many]' "
                 "(or run: bash tools/setup.sh)")
@@ -56,7 +59,7 @@ def _unfinished(run, cause: Cause, error: str | None) -> AssetRecord:
         return run.record.with_(status=Status.BAKED, attempts=len(run.tries))
     words = {Cause.INTERRUPTED: f"{error or 'interrupted'} before it finished",
              Cause.SCHEDULER_LOST: f"scheduler lost: {error}",
-             Cause.NO_CLUSTER: f"not baked: {error}"}
+             Cause.NO_CLUSTER: f"not baked: {error}", Cause.CRASHED: f"not baked: {error}"}
     return run.record.failed(cause, words[cause], attempts=len(run.tries))
 
 
@@ -123,6 +126,12 @@ def bake_many(inputs: list[str], outroot: str | Path, *, jobs: str | None = None
     except Interrupted as exc:
         error = f"interrupted by {exc}"
         raise
+    except Exception as exc:  # Dask's or ours: still one line and a summary, never a traceback
+        log.debug("bake-many stopped", exc_info=True)  # the traceback with -vv
+        error, cause = f"bake-many stopped: {type(exc).__name__}: {exc}", Cause.CRASHED
+        if isinstance(exc, CloudbakeError):
+            raise
+        raise CloudbakeError(error) from None
     finally:
         described["workers"] = engine.workers
         for run in runs:

@@ -32,8 +32,8 @@ class ClusterFailed(Exception):
 def _cause(exc: BaseException) -> str:
     """The innermost reason of a start failure, as one line ("RuntimeError: Nanny failed to
     start" says less than what it was raised from)."""
-    while exc.__cause__ is not None:
-        exc = exc.__cause__
+    while (exc.__cause__ or exc.__context__) is not None:
+        exc = exc.__cause__ or exc.__context__
     return " ".join(f"{type(exc).__name__}: {exc}".split())
 
 
