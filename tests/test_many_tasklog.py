@@ -7,6 +7,8 @@ from __future__ import annotations
 import logging
 import threading
 
+import pytest
+
 from cloudbake.many.tasklog import asset_log
 
 log = logging.getLogger("cloudbake")
@@ -19,7 +21,16 @@ def _bake(path, name: str, lines: int, barrier: threading.Barrier) -> None:
             log.warning("%s line %d", name, number)
 
 
-def test_bakes_side_by_side_keep_their_own_lines(tmp_path):
+@pytest.fixture
+def warnings_shown():
+    """The logger as a command leaves it (level WARNING), put back afterwards."""
+    level = log.level
+    log.setLevel(logging.WARNING)
+    yield
+    log.setLevel(level)
+
+
+def test_bakes_side_by_side_keep_their_own_lines(tmp_path, warnings_shown):
     handlers_before = list(log.handlers)
     level_before = log.level
     barrier = threading.Barrier(2)
@@ -38,5 +49,9 @@ def test_bakes_side_by_side_keep_their_own_lines(tmp_path):
             pass
     added = [h for h in log.handlers if h not in handlers_before]
     assert len(added) <= 1 and log.level == level_before  # once per process, levels kept
+    log.handlers.clear()  # as a command's logging set-up does
+    with asset_log(tmp_path / "d.log", "attempt 1 of d", on_worker=False):
+        log.warning("d after the clear")
+    assert (tmp_path / "d.log").read_text().splitlines()[1] == "WARNING d after the clear"
     log.warning("outside any bake")  # goes to no asset's log
     assert "outside" not in "".join(p.read_text() for p in paths.values())

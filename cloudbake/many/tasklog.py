@@ -9,7 +9,6 @@ logger, so bakes running side by side in one worker (threads) never swap or lose
 from __future__ import annotations
 
 import contextlib
-import functools
 import logging
 from collections.abc import Iterator
 from contextvars import ContextVar
@@ -43,10 +42,12 @@ def append_line(path: Path, line: str) -> bool:
         return False
 
 
-@functools.cache
 def _install(on_worker: bool) -> None:
-    """Once per process: the handler; on a Dask worker also INFO lines recorded, and only
-    in the asset logs (not also on the worker's stderr, the user's terminal)."""
+    """Once per process (again only if someone cleared the logger's handlers): the handler;
+    on a Dask worker also INFO lines recorded, and only in the asset logs (not also on the
+    worker's stderr, the user's terminal)."""
+    if any(isinstance(h, _AssetLogHandler) for h in log.handlers):
+        return
     handler = _AssetLogHandler(logging.INFO)
     handler.setFormatter(logging.Formatter("%(levelname)s %(message)s"))
     log.addHandler(handler)
