@@ -70,6 +70,7 @@ def _connect(address: str, timeout: float):
 @contextlib.contextmanager
 def _embedded(farm: Farm, allowed_failures: int) -> Iterator[EmbeddedCluster]:
     import dask
+    import distributed  # noqa: F401  (its config first: leaving the set would drop it)
 
     with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}):
         cluster = EmbeddedCluster(farm.workers, {RENDER_RESOURCE: 1}, farm.memory_limit)
