@@ -145,7 +145,8 @@ def command(bake: click.Command) -> click.Command:
                      help="Bake on an existing Dask cluster instead of an embedded one."),
         click.Option(["--retries"], type=click.IntRange(min=0), default=2, show_default=True,
                      metavar="N",
-                     help="Tries after the first for an asset that crashes (bad input: none)."),
+                     help="Tries after the first for an asset that crashes, or whose worker "
+                          "dies, times out or runs out of memory (bad input, full disk: none)."),
         click.Option(["--timeout"], type=click.FloatRange(min=0), default=DEFAULT_TIMEOUT_S,
                      show_default=True, metavar="S",
                      help="Seconds one try of an asset may run; then it is stopped (its "

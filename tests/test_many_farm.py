@@ -192,11 +192,7 @@ def test_a_hanging_bake_times_out_and_fails_alone(tmp_path):
 def test_a_bake_over_its_memory_limit_fails_alone(tmp_path):
     """`heavy` bakes 8×8 frames of 256 px (about 680 MB) under Dask's 600 MB worker limit:
     the nanny stops its worker on each try; it fails alone as out of memory."""
-    small = make_assets(tmp_path / "in", 2)
-    heavy = make_assets(tmp_path / "heavy", 1, first_seed=9)[0]
-    jobs = tmp_path / "jobs.toml"
-    jobs.write_text(f'[[asset]]\ninput = "{heavy}"\nname = "heavy"\n[asset.bake]\nframes = 8\n'
-                    'tile = 256\n' + "".join(f'[[asset]]\ninput = "{s}"\n' for s in small))
+    jobs, small = _big_and_two_tiny(tmp_path, "heavy")
     out = tmp_path / "out"
     run = Run("--jobs", jobs, "-o", out, "--workers", 1, "--retries", 1,
               "--memory-limit", "600MB", *TINY)
@@ -209,6 +205,17 @@ def test_a_bake_over_its_memory_limit_fails_alone(tmp_path):
     assert (record["cause"], record["attempts"]) == ("out-of-memory", 2)
     assert record["error"] == "out of memory (over the worker's memory limit) 2 times"
     _same_as_bake(tmp_path, out, small[0], *TINY)
+
+
+def _big_and_two_tiny(tmp_path, name: str):
+    """A jobs file: the asset `name` with 8×8 frames of 256 px (about 680 MB, over 1 MiB out),
+    then two tiny ones (c1, c2, the command line's options); and the tiny stages."""
+    small = make_assets(tmp_path / "in", 2)
+    big = make_assets(tmp_path / name, 1, first_seed=9)[0]
+    jobs = tmp_path / "jobs.toml"
+    jobs.write_text(f'[[asset]]\ninput = "{big}"\nname = "{name}"\n[asset.bake]\nframes = 8\n'
+                    'tile = 256\n' + "".join(f'[[asset]]\ninput = "{s}"\n' for s in small))
+    return jobs, small
 
 
 def _watch(run: Run) -> None:
@@ -296,11 +303,7 @@ def small_disk(tmp_path):
 def test_a_full_disk_fails_the_asset_that_does_not_fit_alone(tmp_path, small_disk):
     """On a 1 MiB disk, 8×8 frames of 256 px do not fit, the tiny bakes do: the big one
     fails alone, at once (a retry would fill the disk again), and leaves nothing behind."""
-    small = make_assets(tmp_path / "in", 2)
-    big = make_assets(tmp_path / "big", 1, first_seed=9)[0]
-    jobs = tmp_path / "jobs.toml"
-    jobs.write_text(f'[[asset]]\ninput = "{big}"\nname = "big"\n[asset.bake]\nframes = 8\n'
-                    'tile = 256\n' + "".join(f'[[asset]]\ninput = "{s}"\n' for s in small))
+    jobs, small = _big_and_two_tiny(tmp_path, "big")
     out = small_disk / "out"
     run = Run("--jobs", jobs, "-o", out, "--workers", 1, *TINY)
     assert run.finish() == 1, run.stderr
