@@ -126,3 +126,26 @@ def test_png_pixels_rejects_unknown_alpha_modes():
 
     with pytest.raises(CloudbakeError):
         png_pixels(_blob_atlas(), alpha="associated")
+
+
+def test_a_short_write_on_a_full_disk_fails_and_says_so(tmp_path):
+    """OIIO's PNG writer returns success on a short write (the disk full): the error is still
+    raised, named as a full disk. A 64 KiB tmpfs (root only; else skipped, saying why)."""
+    import subprocess
+
+    from cloudbake.atlas.images import write_exr, write_png
+    from cloudbake.errors import CloudbakeError
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)],
+                             capture_output=True, text=True)
+    if mounted.returncode:
+        pytest.skip(f"a full disk needs a tmpfs mount (root): {mounted.stderr.strip()}")
+    try:
+        noise = np.random.default_rng(1).random((512, 512, 4), dtype=np.float32)
+        for name, write in (("a.png", write_png), ("b.exr", write_exr)):
+            with pytest.raises(CloudbakeError, match="cannot write image: No space left on"):
+                write(disk / name, noise)
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=True)

@@ -7,7 +7,9 @@ premultiplied by alpha unless a name says otherwise.
 
 from __future__ import annotations
 
+import errno
 import functools
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -274,9 +276,22 @@ def _write(path: Path, pixels: np.ndarray, fmt: str, attributes: dict) -> None:
     if not _contiguous_either_way(pixels):
         pixels = np.ascontiguousarray(pixels)
     ok = out.write_image(pixels)
-    out.close()
-    if not ok:
-        raise CloudbakeError(f"cannot write image: {out.geterror()}", file=str(path))
+    error = out.geterror()  # OIIO's PNG writer reports a short write here only, not in `ok`
+    if not out.close() or not ok or error:
+        raise CloudbakeError(f"cannot write image: {_write_error(path, error)}",
+                             file=str(path))
+
+
+def _write_error(path: Path, error: str) -> str:
+    """OIIO's error, first line; OIIO keeps no errno, so a full disk is told by the folder
+    having no space left at the moment of the failure (bake-many tells it by these words)."""
+    lines = error.strip().splitlines()
+    first = lines[0].strip() if lines else "the writer failed"
+    try:
+        full = os.statvfs(Path(path).parent).f_bavail == 0
+    except OSError:
+        full = False
+    return f"{os.strerror(errno.ENOSPC)} ({first})" if full else first
 
 
 def write_exr(path: str | Path, rgba: np.ndarray) -> None:

@@ -15,7 +15,7 @@ import contextlib
 import logging
 import os
 import warnings
-from concurrent.futures import Future
+from concurrent.futures import Future, wait
 
 import psutil
 
@@ -122,9 +122,10 @@ class EmbeddedCluster:
             await asyncio.gather(*(n.close(timeout=CLOSE_S) for n in self._nannies),
                                  return_exceptions=True)
 
+        wait(self._starting, timeout=CLOSE_S)  # a nanny half started: let it finish, close it
         for started in self._starting:
             with contextlib.suppress(Exception):
-                self._nannies.append(started.result(timeout=CLOSE_S * 3))
+                self._nannies.append(started.result(timeout=0))
         for nanny in self._nannies:
             if nanny.pid:
                 self._pids.add(nanny.pid)
