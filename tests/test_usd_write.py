@@ -166,3 +166,25 @@ def test_points_stage_is_deterministic(tmp_path):
     write_points_stage(tmp_path / "b.usda", clouds, lights, up_axis="Z")
     assert (tmp_path / "a.usda").read_bytes() == (tmp_path / "b.usda").read_bytes()
     assert str(tmp_path) not in (tmp_path / "a.usda").read_text()
+
+
+def test_a_layer_that_cannot_be_written_is_one_clear_error(tmp_path):
+    """On a full disk USD raises its write errors as text (Tf.ErrorException): they become
+    one CloudbakeError naming the file and the system's reason. A 16 KiB tmpfs (root only;
+    else skipped, saying why)."""
+    import subprocess
+
+    from cloudbake.errors import CloudbakeError
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16k", "tmpfs", str(disk)],
+                             capture_output=True, text=True)
+    if mounted.returncode:
+        pytest.skip(f"a full disk needs a tmpfs mount (root): {mounted.stderr.strip()}")
+    try:
+        cloud = Cloud.from_arrays("c", np.random.default_rng(2).random((4000, 3)), 0.1)
+        with pytest.raises(CloudbakeError, match="cannot write the USD layer .*No space left"):
+            write_points_stage(disk / "big.usda", [cloud], [])
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=True)

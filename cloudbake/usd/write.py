@@ -7,10 +7,11 @@ source), so the same input gives byte-identical files.
 
 from __future__ import annotations
 
+import re
 from os import PathLike
 
 import numpy as np
-from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, Vt
+from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdLux, Vt
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.scene import Cloud, Light, Scene
@@ -60,7 +61,13 @@ def _set_primvar(
 
 
 def _export(stage: Usd.Stage, path: str | PathLike) -> None:
-    if not stage.GetRootLayer().Export(str(path)):
+    try:
+        written = stage.GetRootLayer().Export(str(path))
+    except Tf.ErrorException as exc:  # a write that fails (a full disk) is raised as USD text
+        reasons = re.findall(r": '([^']*)'", str(exc)) or [" ".join(str(exc).split())]
+        raise CloudbakeError(f"cannot write the USD layer ({reasons[0]})",
+                             file=str(path)) from None
+    if not written:
         raise OSError(f"{path}: could not be written")
 
 
