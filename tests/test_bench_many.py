@@ -8,6 +8,7 @@ import math
 import pytest
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
+pytestmark = pytest.mark.slow  # Dask clusters and whole CLI processes
 
 
 def test_many_benchmark_row():

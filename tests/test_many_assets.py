@@ -139,6 +139,7 @@ def test_jobs_and_summary_schemas_are_valid_schemas():
     assert validation_errors({"asset": [{"input": "a.usda", "color": 1}]}, "jobs")
 
 
+@pytest.mark.slow  # a whole Python process
 def test_without_dask_bake_many_is_one_line_and_exit_1(tmp_path):
     import subprocess
     import sys

@@ -23,6 +23,7 @@ from cloudbake import api
 from cloudbake.schemas import validation_errors
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
+pytestmark = pytest.mark.slow  # Dask clusters and whole CLI processes
 
 
 def run(*args) -> object:

@@ -29,6 +29,7 @@ from cloudbake.many import bake_many
 from cloudbake.many.keys import output_key
 
 distributed = pytest.importorskip("distributed", reason="bake-many needs the 'many' extra")
+pytestmark = pytest.mark.slow  # Dask clusters and whole CLI processes
 
 
 def alone(tmp_path, stage, *options) -> dict[str, bytes]:

@@ -23,6 +23,7 @@ from many_support import (
 )
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
+pytestmark = pytest.mark.slow  # Dask clusters and whole CLI processes
 
 OPTIONS = ["--frames", "4", "--tile", "64"]
 TRIES = 20
