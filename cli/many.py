@@ -38,8 +38,8 @@ class _CountsBar:
     def _text(self) -> str:
         return ", ".join(f"{n} {status}" for status, n in self.counts.items())
 
-    def __call__(self, record: dict) -> None:
-        self.counts[record["status"]] += 1
+    def __call__(self, record) -> None:
+        self.counts[record.status.value] += 1
         if self._bar is not None:
             self._bar.update(1, current_item=record)
 
@@ -59,20 +59,50 @@ def _quiet_dask(verbose: int) -> None:
     for name in ["distributed", *logging.root.manager.loggerDict]:  # its config sets children's
         if name == "distributed" or name.startswith("distributed."):  # levels of their own
             logging.getLogger(name).setLevel(level)
-    if not verbose:  # also what it logs under other loggers' names (e.g. asyncio's)
+    if not verbose:  # also what it logs under other loggers' names (asyncio's, tornado's)
         here = os.path.dirname(distributed.__file__)
-        for handler in [*logging.getLogger().handlers, logging.lastResort]:
+
+        def not_dasks(record: logging.LogRecord) -> bool:
+            if record.pathname.startswith(here) or record.name.startswith("distributed"):
+                return False
+            tb = record.exc_info[2] if record.exc_info else None
+            while tb is not None:  # an error raised in Dask's code, logged by another
+                if tb.tb_frame.f_code.co_filename.startswith(here):
+                    return False
+                tb = tb.tb_next
+            return True
+
+        handlers = [*logging.getLogger().handlers, *logging.getLogger("distributed").handlers,
+                    logging.lastResort]
+        for handler in handlers:
             if handler is not None:
-                handler.addFilter(lambda record: not record.pathname.startswith(here))
+                handler.addFilter(not_dasks)
+
+
+def _memory_limit(_ctx, _param, value: str | None) -> str | None:
+    """Dask's own memory limit words: "2GB", "500MiB", "auto", or 0 for none."""
+    if value is None or value == "auto":
+        return value
+    from dask.utils import parse_bytes
+
+    try:
+        parse_bytes(value)
+    except ValueError:
+        raise click.BadParameter(f"{value!r} is not a size (e.g. 2GB, 500MiB, auto, 0)"
+                                 ) from None
+    return value
 
 
 def _run(run: Run, inputs, out, jobs, workers, scheduler, retries, force, config_path, timings,
-         **kw):
+         timeout, memory_limit, reconnect, **kw):
     if not inputs and not jobs:
         raise click.UsageError("give INPUT files or folders, or --jobs JOBS.toml")
     if workers and scheduler:
         raise click.UsageError("--workers sizes the embedded cluster; a --scheduler's cluster "
                                "has its own workers")
+    if memory_limit and scheduler:
+        raise click.UsageError("--memory-limit is the embedded cluster's; a --scheduler's "
+                               "workers have their own (dask worker --memory-limit)")
     bake_options(config_path, kw)  # a contradiction among the options: a usage error
     _quiet_dask(run.verbose)
     bar = _CountsBar(enabled=run.progress)
@@ -80,6 +110,7 @@ def _run(run: Run, inputs, out, jobs, workers, scheduler, retries, force, config
         summary = api.bake_many(list(inputs), out, jobs=jobs, config_path=config_path,
                                 overrides=overrides(kw), workers=workers, scheduler=scheduler,
                                 retries=retries, force=force, record_timings=timings,
+                                timeout=timeout, memory_limit=memory_limit, reconnect=reconnect,
                                 on_start=bar.start, on_record=bar)
     finally:
         bar.close()
@@ -104,7 +135,19 @@ def command(bake: click.Command) -> click.Command:
                      help="Bake on an existing Dask cluster instead of an embedded one."),
         click.Option(["--retries"], type=click.IntRange(min=0), default=2, show_default=True,
                      metavar="N",
-                     help="Tries after the first for an asset that crashes (bad input: none)."),
+                     help="Tries after the first for an asset that crashes, or whose worker "
+                          "dies, times out or runs out of memory (bad input, full disk: none)."),
+        click.Option(["--timeout"], type=click.FloatRange(min=0), default=api.MANY_TIMEOUT_S,
+                     show_default=True, metavar="S",
+                     help="Seconds one try of an asset may run; then it is stopped (its "
+                          "worker restarted) and tried again. 0: no limit."),
+        click.Option(["--memory-limit"], metavar="SIZE", callback=_memory_limit,
+                     show_default="auto: the machine's memory shared among its cores",
+                     help="Dask's memory limit per worker of the embedded cluster (2GB, "
+                          "500MiB; 0: none); a bake over it is stopped and tried again."),
+        click.Option(["--reconnect"], type=click.FloatRange(min=0),
+                     default=api.MANY_RECONNECT_S, show_default=True, metavar="S",
+                     help="Seconds to wait for a --scheduler that went away to come back."),
         click.Option(["--force"], is_flag=True, help="Re-bake assets that are up to date."),
     ]
     copied = [p for p in bake.params if p.name not in _REPLACED]
@@ -113,5 +156,5 @@ def command(bake: click.Command) -> click.Command:
         help="Bake many USD assets on Dask distributed, one task per asset, each into "
              "OUTROOT/<name>/ exactly as `bake` would; up-to-date outputs are skipped. "
              "INPUT: files, or folders (every .usd/.usda/.usdc/.usdz inside). "
-             "Exit 0 when none failed, 1 otherwise.",
+             "Exit 0 when none failed, 1 otherwise; 130/143 on SIGINT/SIGTERM.",
         short_help="Bake many USD assets on Dask distributed.")

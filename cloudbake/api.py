@@ -19,10 +19,12 @@ from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG as FLY_TOLERANCE_DEG
 from cloudbake.fly.path import PATHS as FLY_PATHS
 from cloudbake.fly.render import MODES as FLY_MODES
 from cloudbake.generate import KINDS as GENERATOR_KINDS
+from cloudbake.many import DEFAULT_RECONNECT_S as MANY_RECONNECT_S
+from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
 
 __all__ = [
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "options_from", "bake", "shade", "inspect", "compare", "generate",
+    "BENCHMARK_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade", "inspect", "compare", "generate",
     "generate_skybox", "fly", "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
 

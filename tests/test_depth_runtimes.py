@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from cloudbake.cli.main import cli
-from clouds import random_directions
 
 from cloudbake.atlas.depth import write_depth_exr
 from cloudbake.atlas.images import read_image
@@ -25,6 +24,7 @@ from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up, ortho_view_projection
+from tests.clouds import random_directions
 
 
 @pytest.fixture(scope="module")

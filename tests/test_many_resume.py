@@ -27,6 +27,7 @@ from tests.many_support import (
 pytestmark = pytest.mark.slow
 
 pytest.importorskip("distributed", reason="bake-many needs the 'many' extra (Dask distributed)")
+pytestmark = pytest.mark.slow  # Dask clusters and whole CLI processes
 
 OPTIONS = ["--frames", "4", "--tile", "64"]
 TRIES = 20

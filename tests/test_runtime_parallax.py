@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clouds import random_directions, synthetic_manifest
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.runtime import frame_rects, layout_from_manifest, reconstruct
@@ -20,6 +19,7 @@ from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up, view_basis
 from cloudbake.views.layouts import make_layout
+from tests.clouds import random_directions, synthetic_manifest
 
 CELL, GUTTER = 12, 2
 #: Views at the hemi-octahedral rim (on and below the horizon) and at the poles.
