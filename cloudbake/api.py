@@ -24,7 +24,8 @@ from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
 
 __all__ = [
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade", "inspect", "compare", "generate",
+    "BENCHMARK_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade",
+    "inspect", "compare", "generate",
     "generate_skybox", "fly", "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
 
