@@ -14,7 +14,8 @@ from concurrent.futures import Future
 from dataclasses import replace
 from pathlib import Path
 
-from cloudbake.atlas.exposure import choose_exposure, warn_clipping
+from cloudbake.atlas.exposure import Exposure, choose_exposure, warn_clipping
+from cloudbake.atlas.gl_pixels import gl_png_pixels
 from cloudbake.config import BakeOptions
 from cloudbake.gl.context import shared_context
 from cloudbake.output import check_output_file, relative_path, staged_directory, staged_file
@@ -107,7 +108,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 last = early + submit_cloud(result, options, writes, LATE_WRITERS)
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
-                results.append(replace(result, image=None, display=None, maps={}, half=None))
+                results.append(replace(result, image=None, display=None, maps={}, half=None,
+                                       png8=None))
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -139,10 +141,13 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
+    on_gpu: dict = {}  # the exposure and atlas.png's texels, chosen and made on the GL
     image, half = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
                                         options.model, plan.layout, plan.atlas,
                                         options.supersample, progress,
-                                        half=writes_own_exr(options, packed))
+                                        half=writes_own_exr(options, packed),
+                                        on_gpu=_png_texels(ctx, colour, options, on_gpu)
+                                        if "png" in options.format and not packed else None)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
     folder = staging / cloud.name
@@ -150,7 +155,7 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     manifest = cloud_manifest(cloud, plan, scene, options)
     result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
                          lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
-                         half=half)
+                         half=half, png8=on_gpu.get("png8"))
     early = [writes.submit(writer, result, options) for writer in EARLY_WRITERS]
     maps = {}
     if options.maps:
@@ -159,12 +164,22 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                              route=options.maps_method, method=options.method,
                              supersample=options.supersample, progress=progress)
         timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
-    exposure = choose_exposure(image, colour, options.exposure)
+    exposure = on_gpu.get("exposure") or choose_exposure(image, colour, options.exposure)
     warn_clipping(cloud.path, exposure, log)
     # A new manifest, not an edit of the one the early jobs were handed.
     manifest = dict(manifest, cloudbake=dict(manifest["cloudbake"],
                                              exposure=exposure.manifest_entry()))
     return with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded, early
+
+
+def _png_texels(ctx, colour, options: BakeOptions, into: dict):
+    """frames.OnGpu: the cloud's exposure (from the read-back) and atlas.png's texels at it,
+    made from the float atlas while it is still on the GL, stored in `into`."""
+    def made_on_gpu(texture, image) -> None:
+        exposure: Exposure = choose_exposure(image, colour, options.exposure)
+        into.update(exposure=exposure,
+                    png8=gl_png_pixels(ctx, texture, exposure.factor, options.alpha))
+    return made_on_gpu
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,

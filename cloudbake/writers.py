@@ -57,6 +57,9 @@ class CloudResult:
     display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
     #: `image` as float16, read back by the GL (atlas.exr's values; None: the writer rounds)
     half: np.ndarray | None = None
+    #: atlas.png's (H, W, 4) uint8 texels, made by the GL (atlas/gl_pixels.py; None: the
+    #: writer makes them from `shown`)
+    png8: np.ndarray | None = None
 
     @property
     def factor(self) -> float:
@@ -102,7 +105,11 @@ def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
 
 
 def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
-    if not result.packed and "png" in options.format:
+    if result.packed or "png" not in options.format:
+        return {}
+    if result.png8 is not None:  # the same texels png_pixels makes, so the same bytes
+        write_rgba8(result.folder / "atlas.png", result.png8)
+    else:
         write_png(result.folder / "atlas.png", result.shown, alpha=options.alpha)
     return {}
 

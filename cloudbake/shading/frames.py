@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+import moderngl
 import numpy as np
 
 from cloudbake.atlas.images import downsample
@@ -15,6 +18,9 @@ from cloudbake.shading.eye_pass import EyePass
 from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
 from cloudbake.views.layouts import Layout
+
+#: A look at the rendered atlas while it is still on the GL: (its texture, its read-back).
+OnGpu = Callable[[moderngl.Texture, np.ndarray], None]
 
 
 def frame_ups(layout: Layout) -> np.ndarray:
@@ -36,18 +42,21 @@ def render_atlas(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
 
 def render_atlas_and_half(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray,
                           params: ModelParams, layout: Layout, atlas: AtlasLayout,
-                          supersample: int = 1, progress=no_progress, half: bool = True
+                          supersample: int = 1, progress=no_progress, half: bool = True,
+                          on_gpu: OnGpu | None = None
                           ) -> tuple[np.ndarray, np.ndarray | None]:
     """render_atlas, and (with `half`) the same atlas as float16 read back by the GL (what
     atlas.exr stores, bit for bit astype(float16)); None without `half` or when supersampled
-    (numpy's box filter makes that atlas)."""
+    (numpy's box filter makes that atlas). `on_gpu(texture, image)`, unless supersampled, is
+    called with the atlas's float texture (rows bottom-up) and its read-back before the texture
+    is released (the bake makes atlas.png's texels there)."""
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
-                   half=half and supersample == 1)
+                   half=half and supersample == 1, on_gpu=None if supersample > 1 else on_gpu)
 
 
 def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: ModelParams,
-            layout: Layout, atlas: AtlasLayout, supersample: int, progress, half: bool
-            ) -> tuple[np.ndarray, np.ndarray | None]:
+            layout: Layout, atlas: AtlasLayout, supersample: int, progress, half: bool,
+            on_gpu: OnGpu | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     k = supersample
     scaled = atlas.scaled(k)
     limit = int(ctx.info["GL_MAX_TEXTURE_SIZE"])
@@ -66,6 +75,8 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
         image = target.read_view()  # no flipped copy: the writers take the view as it is
         halves = target.read_view("f2") if half else None
         check_error(ctx, f"rendering the frames of {cloud.path}")
+        if on_gpu is not None:
+            on_gpu(target.texture, image)
     finally:
         eye.release()
         target.release()
