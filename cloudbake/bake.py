@@ -141,22 +141,21 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
-    on_gpu: dict = {}  # the exposure and atlas.png's texels, chosen and made on the GL
-    image, half = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
-                                        options.model, plan.layout, plan.atlas,
-                                        options.supersample, progress,
-                                        half=writes_own_exr(options, packed),
-                                        on_gpu=_png_texels(ctx, colour, options, on_gpu)
-                                        if "png" in options.format and not packed else None)
-    timings[f"{cloud.name}.light_pass"] = t1 - t0
-    timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
     folder = staging / cloud.name
     folder.mkdir()
     manifest = cloud_manifest(cloud, plan, scene, options)
-    result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
-                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
-                         half=half, png8=on_gpu.get("png8"))
-    early = [writes.submit(writer, result, options) for writer in EARLY_WRITERS]
+    result = CloudResult(cloud=cloud, folder=folder, image=None, manifest=manifest,
+                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed)
+    read_back = _ReadBack(ctx, result, options, writes)
+    image, half = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
+                                        options.model, plan.layout, plan.atlas,
+                                        options.supersample, progress,
+                                        half=writes_own_exr(options, packed), on_gpu=read_back)
+    timings[f"{cloud.name}.light_pass"] = t1 - t0
+    timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
+    if read_back.result is None:  # supersampled: the atlas was box-filtered on the host
+        read_back.submit(replace(result, image=image, half=half))
+    result = read_back.result
     maps = {}
     if options.maps:
         t2 = time.perf_counter()
@@ -164,22 +163,37 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                              route=options.maps_method, method=options.method,
                              supersample=options.supersample, progress=progress)
         timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
-    exposure = on_gpu.get("exposure") or choose_exposure(image, colour, options.exposure)
+    exposure = read_back.exposure or choose_exposure(image, colour, options.exposure)
     warn_clipping(cloud.path, exposure, log)
     # A new manifest, not an edit of the one the early jobs were handed.
     manifest = dict(manifest, cloudbake=dict(manifest["cloudbake"],
                                              exposure=exposure.manifest_entry()))
-    return with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded, early
+    return (with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded,
+            read_back.early)
 
 
-def _png_texels(ctx, colour, options: BakeOptions, into: dict):
-    """frames.OnGpu: the cloud's exposure (from the read-back) and atlas.png's texels at it,
-    made from the float atlas while it is still on the GL, stored in `into`."""
-    def made_on_gpu(texture, image) -> None:
-        exposure: Exposure = choose_exposure(image, colour, options.exposure)
-        into.update(exposure=exposure,
-                    png8=gl_png_pixels(ctx, texture, exposure.factor, options.alpha))
-    return made_on_gpu
+class _ReadBack:
+    """frames.OnGpu for one cloud: once its atlas is read back, the EARLY_WRITERS' jobs are
+    submitted, then (for its own atlas.png) the exposure is chosen and atlas.png's texels are
+    made from the float atlas still on the GL (atlas/gl_pixels.py)."""
+
+    def __init__(self, ctx, result: CloudResult, options: BakeOptions, writes: WriteQueue):
+        self.ctx, self.options, self.writes, self.base = ctx, options, writes, result
+        self.result: CloudResult | None = None
+        self.early: list[Future] = []
+        self.exposure: Exposure | None = None
+
+    def submit(self, result: CloudResult) -> None:
+        self.result = result
+        self.early = [self.writes.submit(w, result, self.options) for w in EARLY_WRITERS]
+
+    def __call__(self, texture, image, half) -> None:
+        self.submit(replace(self.base, image=image, half=half))
+        if "png" not in self.options.format or self.base.packed:
+            return
+        self.exposure = choose_exposure(image, self.base.colour, self.options.exposure)
+        pixels = gl_png_pixels(self.ctx, texture, self.exposure.factor, self.options.alpha)
+        self.result = replace(self.result, png8=pixels)
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,

@@ -35,7 +35,8 @@ def test_gl_texels_give_the_bytes_of_numpys(tmp_path, monkeypatch, source, optio
                         lambda *args, **kw: made.append(1) or gl_png_pixels(*args, **kw))
     on_gl = _bake(tmp_path / "gl", source, options)
     assert made, "the bake did not make atlas.png's texels on the GL"
-    monkeypatch.setattr(bake_module, "_png_texels", lambda *args: None)  # the numpy path
+    # The oracle: no texels from the GL, so the writer makes them with numpy's png_pixels.
+    monkeypatch.setattr(bake_module, "gl_png_pixels", lambda *args, **kw: None)
     on_host = _bake(tmp_path / "numpy", source, options)
     assert len(made) == sum(name.endswith("atlas.png") for name in on_gl)
     assert on_gl.keys() == on_host.keys() and any(n.endswith("atlas.png") for n in on_gl)

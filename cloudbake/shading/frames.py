@@ -19,8 +19,9 @@ from cloudbake.shading.model import ModelParams
 from cloudbake.views.camera import frame_up
 from cloudbake.views.layouts import Layout
 
-#: A look at the rendered atlas while it is still on the GL: (its texture, its read-back).
-OnGpu = Callable[[moderngl.Texture, np.ndarray], None]
+#: A look at the rendered atlas while it is still on the GL: (its texture, its read-back, the
+#: half-float read-back or None).
+OnGpu = Callable[[moderngl.Texture, np.ndarray, np.ndarray | None], None]
 
 
 def frame_ups(layout: Layout) -> np.ndarray:
@@ -47,9 +48,9 @@ def render_atlas_and_half(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarra
                           ) -> tuple[np.ndarray, np.ndarray | None]:
     """render_atlas, and (with `half`) the same atlas as float16 read back by the GL (what
     atlas.exr stores, bit for bit astype(float16)); None without `half` or when supersampled
-    (numpy's box filter makes that atlas). `on_gpu(texture, image)`, unless supersampled, is
-    called with the atlas's float texture (rows bottom-up) and its read-back before the texture
-    is released (the bake makes atlas.png's texels there)."""
+    (numpy's box filter makes that atlas). `on_gpu(texture, image, half)`, unless supersampled,
+    is called with the atlas's float texture (rows bottom-up) and its read-backs before the
+    texture is released (the bake makes atlas.png's texels there)."""
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
                    half=half and supersample == 1, on_gpu=None if supersample > 1 else on_gpu)
 
@@ -76,7 +77,7 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
         halves = target.read_view("f2") if half else None
         check_error(ctx, f"rendering the frames of {cloud.path}")
         if on_gpu is not None:
-            on_gpu(target.texture, image)
+            on_gpu(target.texture, image, halves)
     finally:
         eye.release()
         target.release()
