@@ -109,7 +109,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
                 results.append(replace(result, image=None, display=None, maps={}, half=None,
-                                       png8=None))
+                                       png_residuals=None))
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -175,7 +175,7 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
 class _ReadBack:
     """frames.OnGpu for one cloud: once its atlas is read back, the EARLY_WRITERS' jobs are
     submitted, then (for its own atlas.png) the exposure is chosen and atlas.png's texels are
-    made from the float atlas still on the GL (atlas/gl_pixels.py)."""
+    made from the float atlas still on the GL, Paeth-filtered there (atlas/gl_pixels.py)."""
 
     def __init__(self, ctx, result: CloudResult, options: BakeOptions, writes: WriteQueue):
         self.ctx, self.options, self.writes, self.base = ctx, options, writes, result
@@ -192,8 +192,9 @@ class _ReadBack:
         if "png" not in self.options.format or self.base.packed:
             return
         self.exposure = choose_exposure(image, self.base.colour, self.options.exposure)
-        pixels = gl_png_pixels(self.ctx, texture, self.exposure.factor, self.options.alpha)
-        self.result = replace(self.result, png8=pixels)
+        residuals = gl_png_pixels(self.ctx, texture, self.exposure.factor, self.options.alpha,
+                                  paeth=True)
+        self.result = replace(self.result, png_residuals=residuals)
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,

@@ -22,6 +22,7 @@ from cloudbake.atlas.exposure import Exposure, expose
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
+from cloudbake.atlas.png_file import png_threads, write_png_residuals
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.atlas.sixway import (
     NEGATIVE,
@@ -57,9 +58,9 @@ class CloudResult:
     display: np.ndarray | None = None  #: the atlas at its exposure (None: the atlas itself)
     #: `image` as float16, read back by the GL (atlas.exr's values; None: the writer rounds)
     half: np.ndarray | None = None
-    #: atlas.png's (H, W, 4) uint8 texels, made by the GL (atlas/gl_pixels.py; None: the
-    #: writer makes them from `shown`)
-    png8: np.ndarray | None = None
+    #: atlas.png's (H, W, 4) uint8 texels as PNG's Paeth filter makes them, by the GL
+    #: (atlas/gl_pixels.py; None: the writer makes the texels from `shown`)
+    png_residuals: np.ndarray | None = None
 
     @property
     def factor(self) -> float:
@@ -107,8 +108,9 @@ def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
 def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
     if result.packed or "png" not in options.format:
         return {}
-    if result.png8 is not None:  # the same texels png_pixels makes, so the same bytes
-        write_rgba8(result.folder / "atlas.png", result.png8)
+    if result.png_residuals is not None:  # png_pixels's texels, deflated by zlib-ng
+        write_png_residuals(result.folder / "atlas.png", result.png_residuals,
+                            png_threads())
     else:
         write_png(result.folder / "atlas.png", result.shown, alpha=options.alpha)
     return {}

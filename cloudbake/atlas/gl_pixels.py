@@ -22,7 +22,7 @@ from cloudbake.gl.context import check_error
 from cloudbake.gl.shaders import build_compute_shader, load_shader, with_defines
 
 _GROUP = 8  #: the passes' local size (gl_pixels.glsl)
-_PASSES = ("push", "pull", "encode")
+_PASSES = ("push", "pull", "encode", "paeth")
 _TABLE_SIDE = 128  #: the sRGB bucket table as a 128 × 128 texture (16257 buckets)
 
 
@@ -71,9 +71,12 @@ def _set(program: moderngl.ComputeShader, **values) -> None:
 
 
 def gl_png_pixels(ctx: moderngl.Context, source: moderngl.Texture, factor: float = 1.0,
-                  alpha: str = "straight", *, bottom_up: bool = True) -> np.ndarray:
+                  alpha: str = "straight", *, bottom_up: bool = True, paeth: bool = False
+                  ) -> np.ndarray:
     """(height, width, 4) uint8, row 0 on top: png_pixels(expose(atlas, factor), alpha) of the
-    float32 RGBA texture `source` (its rows bottom-up, as a GL render, unless not `bottom_up`)."""
+    float32 RGBA texture `source` (its rows bottom-up, as a GL render, unless not `bottom_up`).
+    With `paeth`: what PNG's Paeth filter makes of those bytes instead (each row of a PNG's
+    filtered data but its leading filter-type byte; atlas/png_file.py)."""
     if alpha not in ALPHA_MODES:
         raise CloudbakeError(f"unknown alpha mode {alpha!r}; use straight or premultiplied")
     programs = _programs(ctx)
@@ -84,6 +87,7 @@ def gl_png_pixels(ctx: moderngl.Context, source: moderngl.Texture, factor: float
     sizes = level_sizes(width, height) if alpha == "straight" else []
     levels = [ctx.texture(size, 4, dtype="f4") for size in sizes]
     codes = ctx.texture((width, height), 4, dtype="u1")
+    residuals = ctx.texture((width, height), 4, dtype="u1") if paeth else None
     table = _bucket_table(ctx)
     try:
         _push_pull(ctx, programs, levels, (width, height), common)
@@ -94,10 +98,16 @@ def gl_png_pixels(ctx: moderngl.Context, source: moderngl.Texture, factor: float
         table.use(location=1)
         _run(encode, (width, height))
         ctx.memory_barrier()
-        pixels = np.frombuffer(codes.read(), dtype=np.uint8).reshape(height, width, 4)
+        if residuals is not None:
+            residuals.bind_to_image(1, read=False, write=True)
+            codes.bind_to_image(0, read=True, write=False)
+            _run(programs["paeth"], (width, height))
+            ctx.memory_barrier()
+        pixels = np.empty((height, width, 4), dtype=np.uint8)
+        (codes if residuals is None else residuals).read_into(pixels)
         check_error(ctx, "making atlas.png's texels")
     finally:
-        for texture in (*levels, codes, table):
+        for texture in (*levels, codes, table, *([residuals] if paeth else [])):
             texture.release()
     return pixels
 
