@@ -280,12 +280,16 @@ def _write(path: Path, pixels: np.ndarray, fmt: str, attributes: dict) -> None:
 
 
 def write_exr(path: str | Path, rgba: np.ndarray) -> None:
-    """Linear, premultiplied, half-float RGBA EXR; zip compression, no time stamp. float16
-    values are stored as they are; anything else is rounded to half (to nearest even)."""
+    """Linear, premultiplied, half-float RGBA EXR; zip compression, no time stamp, through
+    OpenEXR (atlas/exr_file.py). float16 values are stored as they are; anything else is
+    rounded to half (to nearest even)."""
+    from cloudbake.atlas.exr_file import write_half_exr  # only a bake that writes EXR
+
     pixels = np.asarray(rgba)
     if pixels.dtype != np.float16:
-        pixels = pixels.astype(np.float32, copy=False)
-    _write(Path(path), pixels, "half", {"compression": "zip"})
+        with np.errstate(over="ignore"):  # above 65504: inf, as OpenEXR's own conversion
+            pixels = np.asarray(pixels, dtype=np.float32).astype(np.float16)
+    write_half_exr(path, pixels)
 
 
 def write_png(path: str | Path, rgba_premultiplied: np.ndarray, alpha: str = "straight") -> None:
