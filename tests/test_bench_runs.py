@@ -53,8 +53,11 @@ def test_bake_benchmark_row(ctx):
     table = format_bake_table([row, bench_bake(particles=200, frames=2, cell=32, repeats=1,
                                                whole=False)])
     assert "best of 1" in table
+    table, files = table.split("\nfiles of an already-rendered atlas")  # the files column
     assert table.splitlines()[-2].split()[7:9] == ["-", "-"]  # no whole process timed
     assert table.splitlines()[-2].split()[-2:] == ["-", "-"]
+    assert set(row["files"]) == {"1 thread", "2 threads", "host"}
+    assert len(files.splitlines()) == 4  # the timed row only
 
 
 def test_whole_bake_failure_is_a_clear_error(ctx, monkeypatch):

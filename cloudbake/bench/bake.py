@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.bench.bake_files import files_seconds, format_files_table
 from cloudbake.errors import CloudbakeError
 from cloudbake.generate import generate
 from cloudbake.gl.context import renderer_info, shared_context
@@ -124,7 +125,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bare = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
     shade(ctx, cloud, lights, params)  # compile the light pass outside the timing
     folder = Path(tempfile.mkdtemp(prefix="cloudbake-bench-"))
-    bake_runs, bare_runs, whole_runs = [], [], []
+    bake_runs, bare_runs, whole_runs, files = [], [], [], {}
     try:
         if whole:
             from cloudbake.generate import generate_stage
@@ -141,6 +142,10 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
                                               frames, cell)
                 _check_same_atlas(report, layout, atlas)
                 whole_runs.append(seconds)
+        if whole:  # the files alone, from an atlas already rendered (bench/bake_files.py)
+            given = (frames, cell) != DEFAULT_ATLAS
+            files = files_seconds(folder / "cumulus.usda", frames if given else "auto",
+                                  cell if given else "auto", repeats)
     finally:
         bare.release()
         shutil.rmtree(folder, ignore_errors=True)
@@ -155,7 +160,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
             "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
             "cpu_ratio": bake_cpu / bare_cpu, "whole_cpu_s": whole_cpu,
             "whole_cpu_ratio": None if whole_cpu is None else whole_cpu / bare_cpu,
-            "repeats": repeats,
+            "repeats": repeats, "files": files,
             "renderer": renderer_info(ctx)["renderer"]}
 
 
@@ -186,4 +191,5 @@ def format_bake_table(rows: list[dict]) -> str:
     lines.append(f"(best of {rows[0]['repeats']}, bake, bare and whole alternating; bake: light "
                  "pass, upload, frames, read-back; bare: frames; whole: the `cloudbake bake` "
                  "process, timed from outside)")
-    return "\n".join(lines)
+    files = format_files_table(rows)
+    return "\n".join(lines + ([files] if files else []))
