@@ -3,7 +3,8 @@ straight-alpha division, push-pull dilation into empty texels and sRGB encoding,
 8-bit RGBA read back (a quarter of the float atlas's bytes, and no numpy pass over it).
 
 The values are those of images.png_pixels(exposure.expose(image, factor), alpha) bit for bit
-(tests/test_atlas_gl_pixels.py): every step is one float32 operation in numpy's order, marked
+on llvmpipe, whose division is IEEE's (GLSL allows 2.5 ulp: tests/test_atlas_gl_pixels.py is
+the check on another GL): every step is one float32 operation in numpy's order, marked
 `precise` so that the compiler neither fuses nor reorders it, and the sRGB code is counted
 by numpy's own table (images._srgb8_buckets: an integer compare) rather than through pow.
 
