@@ -4,6 +4,8 @@ colour past 1, exposure factors, both alpha modes, both row orders of the float 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -24,12 +26,14 @@ def _atlas(h: int, w: int, seed: int, fraction: float) -> np.ndarray:
     return np.concatenate([straight * alpha[..., None], alpha[..., None]], -1).astype("f4")
 
 
-def _through_gl(ctx, rgba: np.ndarray, factor: float, alpha: str, bottom_up: bool):
+def _through_gl(ctx, rgba: np.ndarray, factor: float, alpha: str, bottom_up: bool,
+                division_error: bool = False):
     h, w = rgba.shape[:2]
     rows = rgba[::-1] if bottom_up else rgba  # a GL render's rows run bottom-up
     texture = ctx.texture((w, h), 4, np.ascontiguousarray(rows).tobytes(), dtype="f4")
     try:
-        return gl_png_pixels(ctx, texture, factor, alpha, bottom_up=bottom_up)
+        return gl_png_pixels(ctx, texture, factor, alpha, bottom_up=bottom_up,
+                             division_error=division_error)
     finally:
         texture.release()
 
@@ -87,6 +91,33 @@ def test_special_values_encode_as_numpy_does(ctx):
         for alpha_mode in ("straight", "premultiplied"):
             assert np.array_equal(_through_gl(ctx, grid, 1.0, alpha_mode, True),
                                   _numpy(grid, 1.0, alpha_mode))
+
+
+@pytest.mark.parametrize(("h", "w", "fraction"), [(64, 96, 0.3), (37, 50, 0.1), (1, 1, 1.1),
+                                                  (256, 256, 0.2)])
+def test_a_gl_whose_division_is_off_by_two_ulp_is_corrected(ctx, h, w, fraction):
+    """GLSL allows a division 2.5 ulp off: each quotient pushed −2…2 ulp off on purpose,
+    then corrected by divide() (gl_pixels.glsl), gives numpy's texels again."""
+    rgba = _atlas(h, w, 7 * h + w, fraction)
+    for factor in (1.0, 0.61803):
+        assert np.array_equal(_through_gl(ctx, rgba, factor, "straight", True, True),
+                              _numpy(rgba, factor, "straight")), factor
+
+
+def test_the_pushed_quotients_would_change_texels_uncorrected(ctx, monkeypatch):
+    """The check above can fail: without the correction the pushed quotients show."""
+    import cloudbake.atlas.gl_pixels as gl_pixels
+
+    rgba = _atlas(256, 256, 3, 0.3)
+    assert gl_pixels._exact_division(ctx)  # llvmpipe: the test's premise
+    monkeypatch.setattr(gl_pixels, "load_shader", lambda here, name: Path(here).with_name(
+        name).read_text(encoding="utf-8").replace("#ifndef EXACT_DIVISION", "#if 0"))
+    ctx.extra = {k: v for k, v in ctx.extra.items() if not k.startswith("cloudbake_gl_pix")}
+    try:
+        pushed = _through_gl(ctx, rgba, 1.0, "straight", True, True)
+    finally:
+        ctx.extra = {k: v for k, v in ctx.extra.items() if not k.startswith("cloudbake_gl_pix")}
+    assert not np.array_equal(pushed, _numpy(rgba, 1.0, "straight"))
 
 
 def test_level_sizes_round_odd_sides_up_to_one_by_one():

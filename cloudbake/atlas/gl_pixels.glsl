@@ -8,6 +8,40 @@ uniform bool flip;          // its rows bottom-up (a GL render) rather than top-
 uniform float factor;       // the exposure (exposure.expose: colour × float32(factor))
 uniform float empty_alpha;  // images._EMPTY_ALPHA as float32: alpha at most this is empty
 
+// x's neighbouring float32 towards +inf (up) or -inf, by its bit pattern (x finite, non-zero).
+float next_float(float x, bool up) {
+    uint bits = floatBitsToUint(x);
+    return uintBitsToFloat((x > 0.0) == up ? bits + 1u : bits - 1u);
+}
+
+// a / b (b > 0) rounded as IEEE divides (numpy's). GLSL lets a GL's division be 2.5 ulp off,
+// so unless the GL's is known exact, q steps towards a / b (the side the remainder a − q·b
+// says) while that lessens the remainder: fma makes it exact once q is within an ulp, and a
+// quotient is never halfway between two floats.
+float divide(float a, float b) {
+    precise float q = a / b;
+#ifdef DIVISION_ERROR
+    // Tests only: the quotient pushed −2…2 ulp off, to check the correction on an exact GL.
+    int off = int((floatBitsToUint(a) ^ floatBitsToUint(b) * 7u) % 5u) - 2;
+    for (int i = 0; i < abs(off) && q != 0.0 && !isinf(q); ++i) {
+        q = next_float(q, off > 0);
+    }
+#endif
+#ifndef EXACT_DIVISION
+    precise float r = fma(-q, b, a);
+    for (int i = 0; i < 3 && r != 0.0 && q != 0.0 && !isinf(q) && !isnan(q); ++i) {
+        float nearer = next_float(q, r > 0.0);
+        precise float r_nearer = fma(-nearer, b, a);
+        if (!(abs(r_nearer) < abs(r))) {
+            break;
+        }
+        q = nearer;
+        r = r_nearer;
+    }
+#endif
+    return q;
+}
+
 // Texel p of the image, row p.y counted from the top.
 vec4 source_texel(ivec2 p) {
     int rows = textureSize(source, 0).y;
@@ -26,6 +60,7 @@ vec4 straight(ivec2 p) {
     if (!(texel.a > empty_alpha)) {
         return vec4(0.0);
     }
-    precise vec3 colour = exposed(texel) / texel.a;
-    return vec4(colour, 1.0);
+    vec3 colour = exposed(texel);
+    return vec4(divide(colour.r, texel.a), divide(colour.g, texel.a), divide(colour.b, texel.a),
+                1.0);
 }

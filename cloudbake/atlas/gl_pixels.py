@@ -3,10 +3,11 @@ straight-alpha division, push-pull dilation into empty texels and sRGB encoding,
 8-bit RGBA read back (a quarter of the float atlas's bytes, and no numpy pass over it).
 
 The values are those of images.png_pixels(exposure.expose(image, factor), alpha) bit for bit
-on llvmpipe, whose division is IEEE's (GLSL allows 2.5 ulp: tests/test_atlas_gl_pixels.py is
-the check on another GL): every step is one float32 operation in numpy's order, marked
-`precise` so that the compiler neither fuses nor reorders it, and the sRGB code is counted
-by numpy's own table (images._srgb8_buckets: an integer compare) rather than through pow.
+(tests/test_atlas_gl_pixels.py): every step is one float32 operation in numpy's order, marked
+`precise` so that the compiler neither fuses nor reorders it; each division is corrected to
+IEEE's rounding where the GL's is not known exact (GLSL allows 2.5 ulp; the correction is
+tested by pushing every quotient off on purpose; llvmpipe's is exact); and the sRGB code is
+counted by numpy's own table (images._srgb8_buckets: an integer compare), not through pow.
 
 Passes: push (level k from level k − 1, until 1 × 1), pull (from the top down, each empty texel
 takes its parent's colour), encode (level 0: own straight colour, else level 1's pulled one).
@@ -27,18 +28,30 @@ _PASSES = ("push", "pull", "encode", "paeth")
 _TABLE_SIDE = 128  #: the sRGB bucket table as a 128 × 128 texture (16257 buckets)
 
 
-def _programs(ctx: moderngl.Context) -> dict[str, moderngl.ComputeShader]:
-    """The three passes, built once per context."""
+def _programs(ctx: moderngl.Context, division_error: bool = False
+              ) -> dict[str, moderngl.ComputeShader]:
+    """The passes, built once per context (and per `division_error`)."""
     extra = ctx.extra if isinstance(ctx.extra, dict) else {}
-    programs = extra.get("cloudbake_gl_pixels")
+    key = "cloudbake_gl_pixels" + ("_division_error" if division_error else "")
+    programs = extra.get(key)
     if programs is None:
         common = load_shader(__file__, "gl_pixels.glsl")
         defines = {"BUCKETS": f"{len(_srgb8_buckets()[0])}u"}
+        if division_error:
+            defines["DIVISION_ERROR"] = None
+        elif _exact_division(ctx):
+            defines["EXACT_DIVISION"] = None
         programs = {name: build_compute_shader(ctx, with_defines(
             common + "\n" + load_shader(__file__, f"gl_pixels_{name}.glsl"), defines))
             for name in _PASSES}
-        ctx.extra = {**extra, "cloudbake_gl_pixels": programs}
+        ctx.extra = {**extra, key: programs}
     return programs
+
+
+def _exact_division(ctx: moderngl.Context) -> bool:
+    """Whether the GL's float division is IEEE's: llvmpipe's is (LLVM's fdiv), so the
+    correction of gl_pixels.glsl's divide() is left out there (a third of the passes' CPU)."""
+    return "llvmpipe" in ctx.info["GL_RENDERER"]
 
 
 def _bucket_table(ctx: moderngl.Context) -> moderngl.Texture:
@@ -72,15 +85,16 @@ def _set(program: moderngl.ComputeShader, **values) -> None:
 
 
 def gl_png_pixels(ctx: moderngl.Context, source: moderngl.Texture, factor: float = 1.0,
-                  alpha: str = "straight", *, bottom_up: bool = True, paeth: bool = False
-                  ) -> np.ndarray:
+                  alpha: str = "straight", *, bottom_up: bool = True, paeth: bool = False,
+                  division_error: bool = False) -> np.ndarray:
     """(height, width, 4) uint8, row 0 on top: png_pixels(expose(atlas, factor), alpha) of the
     float32 RGBA texture `source` (its rows bottom-up, as a GL render, unless not `bottom_up`).
     With `paeth`: what PNG's Paeth filter makes of those bytes instead (each row of a PNG's
-    filtered data but its leading filter-type byte; atlas/png_file.py)."""
+    filtered data but its leading filter-type byte; atlas/png_file.py). `division_error`
+    (tests only): every GL quotient first pushed up to 2 ulp off, as GLSL allows."""
     if alpha not in ALPHA_MODES:
         raise CloudbakeError(f"unknown alpha mode {alpha!r}; use straight or premultiplied")
-    programs = _programs(ctx)
+    programs = _programs(ctx, division_error)
     width, height = source.size
     common = {"source": 0, "buckets": 1, "flip": bottom_up, "factor": float(np.float32(factor)),
               "empty_alpha": float(np.float32(_EMPTY_ALPHA))}

@@ -28,6 +28,7 @@ void main() {
             }
         }
     }
-    precise vec3 mean = sum / max(count, 1.0);
+    float n = max(count, 1.0);
+    vec3 mean = vec3(divide(sum.r, n), divide(sum.g, n), divide(sum.b, n));
     imageStore(coarser, p, count > 0.0 ? vec4(mean, 1.0) : vec4(0.0));
 }
