@@ -1,8 +1,13 @@
 """atlas.exr through OpenEXR's writer (atlas/exr_file.py): the pixels of OpenImageIO's writer
 (the oracle: an EXR written by OIIO from the same halves), read back by OIIO and OpenEXR; bytes
-that depend on neither the run nor the thread count; a bad path is one clear error."""
+that depend on neither the run nor the thread count; a bad path is one clear error; a bake
+without EXR never imports OpenEXR."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import OpenEXR
@@ -12,6 +17,8 @@ import pytest
 from cloudbake.atlas.exr_file import write_half_exr
 from cloudbake.atlas.images import read_image, write_exr
 from cloudbake.errors import CloudbakeError
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def _halves(h: int = 97, w: int = 61) -> np.ndarray:
@@ -58,3 +65,22 @@ def test_a_flipped_float_view_is_rounded_to_half_as_numpy_does(tmp_path):
 def test_an_unwritable_path_is_one_clear_error(tmp_path):
     with pytest.raises(CloudbakeError, match="cannot write image"):
         write_half_exr(tmp_path / "missing" / "a.exr", _halves(4, 4))
+
+
+def test_a_png_only_bake_never_imports_openexr(tmp_path):
+    """`bake --format png` imports only what it uses: OpenEXR is the EXR writer's alone."""
+    code = ("import sys\n"
+            "from click.testing import CliRunner\n"
+            "from cloudbake.cli.main import cli\n"
+            f"args = ['bake', {str(EXAMPLES / 'cumulus.usda')!r}, '-o', {str(tmp_path / 'b')!r},"
+            " '--format', 'png', '--frames', '2', '--tile', '32', '-q']\n"
+            "result = CliRunner().invoke(cli, args)\n"
+            "assert result.exit_code == 0, result.output\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'OpenEXR'"
+            " or m == 'cloudbake.atlas.exr_file'))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+    assert (tmp_path / "b" / "cumulus" / "atlas.png").is_file()
+    assert not (tmp_path / "b" / "cumulus" / "atlas.exr").exists()
