@@ -13,7 +13,8 @@ from concurrent.futures import Future
 from dataclasses import replace
 from pathlib import Path
 
-from cloudbake.atlas.exposure import choose_exposure, warn_clipping
+from cloudbake.atlas.exposure import Exposure, choose_exposure, warn_clipping
+from cloudbake.atlas.gl_pixels import gl_png_pixels
 from cloudbake.config import BakeOptions
 from cloudbake.digest import input_digest
 from cloudbake.gl.context import shared_context
@@ -106,7 +107,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
                 results.append(replace(result, image=None, display=None, maps={}, half=None,
-                                       depth=None))
+                                       depth=None, png_residuals=None))
             if packed is not None:
                 packed.write(staging, options, writes)
             write_shading(staging, scene, results)
@@ -138,20 +139,22 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     t0 = time.perf_counter()
     shaded, colour, opacity = _shade(ctx, scene, cloud, options)
     t1 = time.perf_counter()
+    folder = staging / cloud.name
+    folder.mkdir()
+    manifest = cloud_manifest(cloud, plan, scene, options)
+    result = CloudResult(cloud=cloud, folder=folder, image=None, manifest=manifest,
+                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed)
+    read_back = _ReadBack(ctx, result, options, writes)
     image, half, depth = render_atlas_and_half(ctx, cloud, scene.lights, shaded.eye_lit,
                                                options.model, plan.layout, plan.atlas,
                                                options.supersample, progress,
                                                half=writes_own_exr(options, packed),
-                                               depth="depth" in options.maps)
+                                               depth="depth" in options.maps, on_gpu=read_back)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
-    folder = staging / cloud.name
-    folder.mkdir()
-    manifest = cloud_manifest(cloud, plan, scene, options)
-    result = CloudResult(cloud=cloud, folder=folder, image=image, manifest=manifest,
-                         lit=shaded.lit, colour=colour, opacity=opacity, packed=packed,
-                         half=half, depth=depth)
-    early = [writes.submit(writer, result, options) for writer in EARLY_WRITERS]
+    if read_back.result is None:  # supersampled: the atlas was box-filtered on the host
+        read_back.submit(replace(result, image=image, half=half))
+    result = replace(read_back.result, depth=depth)
     if depth is not None:  # the runtime's error with and without parallax, measured
         t2 = time.perf_counter()
         result = replace(result, measured={"reconstruction": reconstruction_error(
@@ -165,12 +168,38 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                              route=options.maps_method, method=options.method,
                              supersample=options.supersample, progress=progress)
         timings[f"{cloud.name}.maps"] = time.perf_counter() - t2
-    exposure = choose_exposure(image, colour, options.exposure)
+    exposure = read_back.exposure or choose_exposure(image, colour, options.exposure)
     warn_clipping(cloud.path, exposure, log)
     # A new manifest, not an edit of the one the early jobs were handed.
     manifest = dict(manifest, cloudbake=dict(manifest["cloudbake"],
                                              exposure=exposure.manifest_entry()))
-    return with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded, early
+    return (with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded,
+            read_back.early)
+
+
+class _ReadBack:
+    """frames.OnGpu for one cloud: once its atlas is read back, the EARLY_WRITERS' jobs are
+    submitted, then (for its own atlas.png) the exposure is chosen and atlas.png's texels are
+    made from the float atlas still on the GL, Paeth-filtered there (atlas/gl_pixels.py)."""
+
+    def __init__(self, ctx, result: CloudResult, options: BakeOptions, writes: WriteQueue):
+        self.ctx, self.options, self.writes, self.base = ctx, options, writes, result
+        self.result: CloudResult | None = None
+        self.early: list[Future] = []
+        self.exposure: Exposure | None = None
+
+    def submit(self, result: CloudResult) -> None:
+        self.result = result
+        self.early = [self.writes.submit(w, result, self.options) for w in EARLY_WRITERS]
+
+    def __call__(self, texture, image, half) -> None:
+        self.submit(replace(self.base, image=image, half=half))
+        if "png" not in self.options.format or self.base.packed:
+            return
+        self.exposure = choose_exposure(image, self.base.colour, self.options.exposure)
+        residuals = gl_png_pixels(self.ctx, texture, self.exposure.factor, self.options.alpha,
+                                  paeth=True)
+        self.result = replace(self.result, png_residuals=residuals)
 
 
 def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,

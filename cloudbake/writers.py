@@ -23,6 +23,7 @@ from cloudbake.atlas.exposure import Exposure, expose
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
+from cloudbake.atlas.png_file import png_threads, write_png_residuals
 from cloudbake.atlas.preview import compose_preview
 from cloudbake.atlas.sixway import (
     NEGATIVE,
@@ -62,6 +63,9 @@ class CloudResult:
     depth: np.ndarray | None = None
     #: What the bake measured on the atlas for report.json (reconstruction.py), if anything
     measured: dict = field(default_factory=dict)
+    #: atlas.png's (H, W, 4) uint8 texels as PNG's Paeth filter makes them, by the GL
+    #: (atlas/gl_pixels.py; None: the writer makes the texels from `shown`)
+    png_residuals: np.ndarray | None = None
 
     @property
     def factor(self) -> float:
@@ -107,7 +111,12 @@ def write_cloud_atlas_json(result: CloudResult, options: BakeOptions) -> dict:
 
 
 def write_cloud_png(result: CloudResult, options: BakeOptions) -> dict:
-    if not result.packed and "png" in options.format:
+    if result.packed or "png" not in options.format:
+        return {}
+    if result.png_residuals is not None:  # png_pixels's texels, deflated by zlib-ng
+        write_png_residuals(result.folder / "atlas.png", result.png_residuals,
+                            png_threads())
+    else:
         write_png(result.folder / "atlas.png", result.shown, alpha=options.alpha)
     return {}
 
