@@ -47,10 +47,11 @@ def test_a_supersampled_atlas_is_the_box_filter_of_the_bigger_render(ctx, scene)
 
 def test_the_half_read_back_is_the_atlas_in_float16(ctx, scene):
     cloud, lights, lit, params = scene
-    image, half = render_atlas_and_half(ctx, cloud, lights, lit, params, LAYOUT, ATLAS)
-    assert half.dtype == np.float16
+    image, half, no_depth = render_atlas_and_half(ctx, cloud, lights, lit, params, LAYOUT, ATLAS)
+    assert half.dtype == np.float16 and no_depth is None  # no depth map unless asked
     np.testing.assert_array_equal(half, image.astype(np.float16))
-    _, none = render_atlas_and_half(ctx, cloud, lights, lit, params, LAYOUT, ATLAS, supersample=2)
+    _, none, _ = render_atlas_and_half(ctx, cloud, lights, lit, params, LAYOUT, ATLAS,
+                                       supersample=2)
     assert none is None  # numpy's box filter makes that atlas, not the GL
 
 
