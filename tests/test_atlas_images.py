@@ -145,7 +145,7 @@ def test_a_short_write_on_a_full_disk_fails_and_says_so(tmp_path):
     try:
         noise = np.random.default_rng(1).random((512, 512, 4), dtype=np.float32)
         for name, write in (("a.png", write_png), ("b.exr", write_exr)):
-            with pytest.raises(CloudbakeError, match="cannot write image: No space left on"):
+            with pytest.raises(CloudbakeError, match="cannot write image: .*No space left on dev"):
                 write(disk / name, noise)
     finally:
         subprocess.run(["umount", "-l", str(disk)], check=True)
