@@ -25,8 +25,8 @@ if [ ! -x .venv/bin/python ]; then
   python=$(find_python)
   "$python" -m venv .venv
 fi
-extras="chart,many"
-[ "$want_tests" = 1 ] && extras="test,chart,many"
+extras="chart,many,textures"
+[ "$want_tests" = 1 ] && extras="test,chart,many,textures"
 stamp=".venv/.cloudbake-$(sha256sum pyproject.toml | cut -c1-16)-$extras"
 if [ ! -f "$stamp" ]; then
   echo "setup: installing cloudbake and its dependencies into .venv" >&2
