@@ -12,6 +12,7 @@ import click
 from cloudbake.config import BakeOptions
 from cloudbake.schemas import load_schema
 from cloudbake.shading.model import MODELS, PHASES, ModelParams
+from cloudbake.textures.formats import TEXTURE_NAMES
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
 
 
@@ -142,6 +143,12 @@ def input_options(func):
 def planning_options(func):
     """What a bake renders for each cloud: `bake` and `inspect` plan alike."""
     return _apply(func, [
+        option("--texture", "textures", multiple=True, type=click.Choice(TEXTURE_NAMES),
+                     help="GPU texture beside the atlas (repeatable): dds-bc7, ktx2-bc7, "
+                     "ktx2-astc (6×6), ktx2-uastc (README, Engine textures)."),
+        option("--vram-budget", type=click.FloatRange(min=0, min_open=True), metavar="MIB",
+                     help="Video memory all clouds' textures may take: tiles are halved "
+                     "(largest zoom error kept smallest) until they fit."),
         option("--layout", type=click.Choice(LAYOUTS), show_default=BakeOptions.layout,
                      help="Frame layout (explicit: the directions in the config)."),
         option("--convention", type=click.Choice(CONVENTIONS),
@@ -263,6 +270,8 @@ def overrides(kw: dict) -> dict:
             "pack": True if kw.get("pack") else None,
             "maps": kw.get("maps"),
             "maps_method": kw.get("maps_method"),
+            "texture": list(kw.get("textures") or []) or None,
+            "vram_budget": kw.get("vram_budget"),
             "skip_invalid": True if kw.get("skip_invalid") else None,
         },
         "view": {

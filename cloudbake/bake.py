@@ -18,7 +18,7 @@ from cloudbake.atlas.exposure import choose_exposure, warn_clipping
 from cloudbake.config import BakeOptions
 from cloudbake.gl.context import shared_context
 from cloudbake.output import check_output_file, relative_path, staged_directory, staged_file
-from cloudbake.plan import CloudPlan, describe_plan, plan_cloud, plan_pack
+from cloudbake.plan import CloudPlan, describe_plan, plan_budget, plan_cloud, plan_pack
 from cloudbake.progress import ProgressBar, StageLog
 from cloudbake.records import (
     bake_report,
@@ -82,7 +82,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     started = time.perf_counter()
     timings: dict[str, float] = StageLog(log)  # -v: each stage and its time as it is done
     scene = _read(input_path, options)
-    plans = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    plans = plan_budget(scene.clouds, [plan_cloud(cloud, options) for cloud in scene.clouds],
+                        options)
     packing = None
     if options.pack:
         plans, packing = plan_pack(scene.clouds, plans, options)
@@ -203,8 +204,10 @@ def inspect_stage(input_path: str, options: BakeOptions) -> dict:
     """What the stage holds and what a bake would choose, and why; nothing is rendered.
     A bad cloud does not stop it: it is listed under `skipped` with the reason."""
     scene = _read(input_path, replace(options, skip_invalid=True))
-    chosen = [plan_cloud(cloud, options) for cloud in scene.clouds]
+    chosen = plan_budget(scene.clouds, [plan_cloud(cloud, options) for cloud in scene.clouds],
+                         options)
     packing = None
     if options.pack:  # the tiles a packed bake would use
         chosen, packing = plan_pack(scene.clouds, chosen, options)
-    return inspect_report(input_path, scene, zip(scene.clouds, chosen, strict=True), packing)
+    return inspect_report(input_path, scene, zip(scene.clouds, chosen, strict=True), packing,
+                          options)

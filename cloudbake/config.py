@@ -25,6 +25,8 @@ log = logging.getLogger("cloudbake")
 SECTIONS = ("bake", "view", "model")
 #: Settings recorded only when a bake has --maps.
 _ONLY_WITH_MAPS = ("maps", "maps_method")
+#: Settings recorded only when given (a bake without them reports what it did before them).
+_ONLY_WHEN_SET = ("texture", "vram_budget")
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,8 @@ class BakeOptions:
     default_radius: float = 0.5
     exposure: float | str = "auto"  #: "auto" or a factor for the PNG, preview and glTF colours
     skip_invalid: bool = False  #: bake the valid clouds and record the bad ones as skipped
+    texture: tuple[str, ...] = ()  #: GPU texture files beside the atlas (textures/formats.py)
+    vram_budget: float | None = None  #: MiB of video memory all the clouds' textures may take
     view: ViewOptions = field(default_factory=ViewOptions)
     model: ModelParams = field(default_factory=ModelParams)
 
@@ -68,6 +72,8 @@ class BakeOptions:
             value = getattr(self, f.name)
             if f.name in _ONLY_WITH_MAPS and not self.maps:
                 continue  # a bake without maps reports exactly what it did before they existed
+            if f.name in _ONLY_WHEN_SET and not value:
+                continue
             if f.name == "view":
                 value = {v.name: getattr(value, v.name) for v in fields(ViewOptions)}
             elif f.name == "model":
@@ -192,6 +198,8 @@ def resolve_options(config: dict | None = None, overrides: dict | None = None) -
         bake["format"] = tuple(bake["format"])
     if "maps" in bake:
         bake["maps"] = tuple(bake["maps"])
+    if "texture" in bake:
+        bake["texture"] = tuple(dict.fromkeys(bake["texture"]))  # each format once, in order
     if "prims" in bake:
         bake["prims"] = tuple(bake["prims"])
     if isinstance(bake.get("frames"), list):

@@ -12,9 +12,12 @@ import numpy as np
 
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.pack import Block, Packing, fits, pack_within
+from cloudbake.atlas.sixway import MAPS
 from cloudbake.config import BakeOptions
 from cloudbake.errors import CloudbakeError
 from cloudbake.scene import Cloud
+from cloudbake.textures.formats import require_encoder, texture_format
+from cloudbake.views.budget import BudgetCloud, budget_format, fit_budget
 from cloudbake.views.layouts import DEFAULT_CONVENTION, Layout, make_layout
 from cloudbake.views.metrics import (
     DEFAULT_ANGLE_TOLERANCE_DEG,
@@ -78,6 +81,7 @@ def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
             f"{atlas.width}×{atlas.height}, over --max-atlas {options.max_atlas}",
             prim=cloud.path)
     _check_supersampled_size(cloud, atlas, options)
+    _check_textures(cloud, atlas, options)
     return CloudPlan(layout, tolerance, measure_coverage(layout), frames_reason, tile,
                      tile_reason, atlas)
 
@@ -93,7 +97,42 @@ def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOpti
             "--supersample, --tile or --frames, or raise --max-atlas", prim=cloud.path)
 
 
-def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions) -> CloudPlan:
+def _check_textures(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> None:
+    """--texture: its encoders are installed, and 4×4 blocks never straddle two frames (a tile
+    that is not a multiple of 4 is refused, not padded: padding would move the frames)."""
+    if not options.texture:
+        return
+    if options.pack:
+        raise CloudbakeError("--texture does not take --pack yet: bake the clouds unpacked")
+    for name in options.texture:
+        fmt = texture_format(name)
+        require_encoder(fmt)
+        if fmt.block == (4, 4) and atlas.cell % 4:
+            raise CloudbakeError(
+                f"--texture {name}: a {atlas.cell} px tile is not a multiple of 4, so its 4×4 "
+                "blocks would straddle two frames; use --tile auto or a multiple of 4",
+                prim=cloud.path)
+
+
+def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
+                ) -> list[CloudPlan]:
+    """--vram-budget: tiles halved across the clouds until their textures fit (views/budget.py);
+    a tile the user gave (--tile) is never changed, so then an unmet budget is an error."""
+    if options.vram_budget is None:
+        return plans
+    fmt = budget_format(options.format, options.texture)
+    items = [BudgetCloud(c.path, p.atlas.cols, p.atlas.rows, p.atlas.cell, p.atlas.gutter,
+                         p.tile.required_texels, 1 + len(MAPS) * ("six-way" in options.maps))
+             for c, p in zip(clouds, plans, strict=True)]
+    if options.tile != "auto":
+        items = [replace(item, gutter=item.cell) for item in items]  # nothing may halve
+    cells = fit_budget(items, options.vram_budget, fmt)
+    return [_shrunk_tile(c, p, cell, options, f"--vram-budget {options.vram_budget:g} MiB")
+            for c, p, cell in zip(clouds, plans, cells, strict=True)]
+
+
+def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions,
+                 why: str = "") -> CloudPlan:
     """The plan with a smaller cell, recording the zoom error accepted (as choose_tile does)."""
     if cell == plan.atlas.cell:
         return plan
@@ -101,8 +140,8 @@ def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions)
     t = plan.tile
     tile = replace(evaluate_tile(cell, radius, t.near_distance, t.screen_height, t.fov_deg,
                                  t.max_atlas, t.gutter), clamped=True)
-    reason = (f"{plan.tile_reason}; halved to {cell} px to fit all clouds in one "
-              f"{options.max_atlas} px atlas (--pack)")
+    why = why or f"all clouds in one {options.max_atlas} px atlas (--pack)"
+    reason = f"{plan.tile_reason}; halved to {cell} px to fit {why}"
     return replace(plan, tile=tile, tile_reason=reason,
                    atlas=AtlasLayout(plan.layout.cols, plan.layout.rows, tile.cell, tile.gutter))
 

@@ -9,14 +9,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from cloudbake import __version__
+from cloudbake.atlas.gpu import texture_section
 from cloudbake.atlas.manifest import build_manifest, rounded
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
-from cloudbake.atlas.sixway import sixway_section
+from cloudbake.atlas.sixway import MAPS, sixway_section
 from cloudbake.config import BakeOptions
 from cloudbake.gl.context import renderer_info
 from cloudbake.plan import CloudPlan
 from cloudbake.scene import Cloud, Light, Scene
 from cloudbake.usd.describe import describe
+from cloudbake.views.budget import BUDGET_RULE, budget_format, cloud_vram
 
 #: Decimal places of the lights' directions and colours in report.json (as the user gave them).
 LIGHT_DIGITS = 9
@@ -35,6 +37,9 @@ def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOpt
     if options.maps:
         manifest["cloudbake"]["maps"] = sixway_section(options.format, options.alpha,
                                                        options.maps_method)
+    if options.texture:
+        manifest["cloudbake"]["textures"] = texture_section(plan.atlas, options.texture,
+                                                            options.maps)
     return manifest
 
 
@@ -59,8 +64,31 @@ def cloud_entry(cloud: Cloud, plan: CloudPlan, options: BakeOptions,
         "angular_coverage_deg": rounded(plan.coverage.nearest_deg),
         "zoom_error": rounded(plan.tile.zoom_error), "clamped": plan.tile.clamped,
         "light_pass": {"method": options.method, "round_trips": [int(r) for r in round_trips]},
+        "vram": plan_vram(plan, options),
         **facts,
     }
+
+
+def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:
+    """GPU bytes of one cloud's images (atlas and maps) in every format the bake writes."""
+    images = 1 + len(MAPS) * ("six-way" in options.maps)
+    return cloud_vram(plan.atlas.cols, plan.atlas.rows, plan.atlas.cell, images,
+                      [*options.format, *options.texture])
+
+
+def vram_record(clouds: list[dict], options: BakeOptions) -> dict:
+    """report.json's `vram`: the bake's GPU bytes per format, and the budget it was planned to."""
+    totals: dict[str, int] = {}
+    for entry in clouds:
+        for name, size in entry["vram"].items():
+            totals[name] = totals.get(name, 0) + size
+    record: dict = {"bytes": totals}
+    if options.vram_budget is not None:
+        errors = [entry["zoom_error"] for entry in clouds]
+        record.update(budget_mib=options.vram_budget,
+                      budget_format=budget_format(options.format, options.texture),
+                      largest_zoom_error=max(errors, default=0.0), rule=BUDGET_RULE)
+    return record
 
 
 def bake_report(input_path: str, digest: str, scene: Scene, options: BakeOptions,
@@ -75,6 +103,7 @@ def bake_report(input_path: str, digest: str, scene: Scene, options: BakeOptions
         "lights": light_records(scene.lights),
         "default_light": scene.default_light,
         "clouds": clouds,
+        "vram": vram_record(clouds, options),
         "skipped": [{"prim": p, "reason": why} for p, why in scene.skipped],
         "notes": list(scene.notes),
     }
@@ -88,7 +117,7 @@ def timing_record(timings: dict[str, float]) -> dict[str, float]:
     return {k: rounded(v, TIMING_DIGITS) for k, v in sorted(timings.items())}
 
 
-def plan_record(cloud: Cloud, plan: CloudPlan) -> dict:
+def plan_record(cloud: Cloud, plan: CloudPlan, options: BakeOptions | None = None) -> dict:
     """What `inspect` says of one cloud's plan (unrounded: nothing is written)."""
     centre, radius = cloud.bounding_sphere()
     return {
@@ -106,16 +135,20 @@ def plan_record(cloud: Cloud, plan: CloudPlan) -> dict:
         "tile_reason": plan.tile_reason,
         "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
         "mip_levels": plan.atlas.mip_levels,
+        **({} if options is None else {"vram": plan_vram(plan, options)}),
     }
 
 
-def inspect_report(input_path: str, scene: Scene, clouds_plans, packing: Packing | None) -> dict:
+def inspect_report(input_path: str, scene: Scene, clouds_plans, packing: Packing | None,
+                   options: BakeOptions | None = None) -> dict:
     plans = []
     for cloud, plan in clouds_plans:
-        plans.append(plan_record(cloud, plan))
+        plans.append(plan_record(cloud, plan, options))
         if packing is not None:
             plans[-1]["region"] = dict(zip("xywh", packing.regions[cloud.path], strict=True))
     report = {"input": {"file": str(input_path)}, "stage": describe(scene), "plans": plans}
+    if options is not None:
+        report["vram"] = vram_record(plans, options)
     if packing is not None:
         report["packing"] = {"atlas": {"w": packing.width, "h": packing.height},
                              "method": PACKING_METHOD}

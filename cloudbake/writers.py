@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake.atlas.exposure import Exposure, expose
+from cloudbake.atlas.gpu import write_cloud_textures
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
@@ -150,10 +151,21 @@ def write_cloud_sixway_exr(result: CloudResult, options: BakeOptions) -> dict:
     return {}
 
 
-#: The writers of each cloud's folder, longest first: its atlas files one by one (so that the
+def write_cloud_texture_files(result: CloudResult, options: BakeOptions) -> dict:
+    """--texture: the atlas (at atlas.png's exposure) and its maps as GPU textures."""
+    if not options.texture or result.packed:
+        return {}
+    tile = result.manifest["cloudbake"]["tile"]
+    return write_cloud_textures(result.folder, result.shown, result.maps, tile["cell"],
+                                tile["gutter"], options.texture)
+
+
+#: The writers of each cloud's folder, longest first: its GPU textures (--texture), its atlas
+#: files one by one (so that the
 #: PNG and the EXR encode side by side), the six-way maps' (with --maps), the preview, the
 #: manifest and the glb.
-CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_png, write_cloud_sixway_png, write_cloud_exr,
+CLOUD_WRITERS: tuple[Writer, ...] = (write_cloud_texture_files, write_cloud_png,
+                                     write_cloud_sixway_png, write_cloud_exr,
                                      write_cloud_sixway_exr, write_cloud_preview,
                                      write_cloud_atlas_json, write_cloud_glb)
 #: The writers that need the atlas alone (not its maps, exposure or manifest): the bake submits

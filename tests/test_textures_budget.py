@@ -1,0 +1,101 @@
+"""`--vram-budget`: tiles across all clouds that fit, the largest zoom error the smallest that
+fits (against brute force), the smallest meetable budget named, and a 40-cloud field."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import re
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from cloudbake.cli.main import cli
+
+from cloudbake.errors import CloudbakeError
+from cloudbake.generate import cumulus_arrays, sun
+from cloudbake.scene import Cloud
+from cloudbake.textures.formats import gpu_bytes
+from cloudbake.usd.write import write_points_stage
+from cloudbake.views.budget import MIB, BudgetCloud, fit_budget
+
+
+def _clouds(rng, n: int) -> list[BudgetCloud]:
+    return [BudgetCloud(f"/World/c{i}", int(rng.integers(4, 17)), int(rng.integers(4, 17)),
+                        256, 8, float(rng.uniform(60, 240))) for i in range(n)]
+
+
+def _bytes(cloud: BudgetCloud, cell: int, fmt: str) -> int:
+    return gpu_bytes(fmt, cloud.cols * cell, cloud.rows * cell)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("fmt", ["ktx2-bc7", "ktx2-astc", "png"])
+def test_largest_zoom_error_is_the_smallest_that_fits(seed, fmt):
+    rng = np.random.default_rng(seed)
+    clouds = _clouds(rng, 3)
+    full = sum(_bytes(c, 256, fmt) for c in clouds)
+    budget = full * rng.uniform(0.05, 0.9) / MIB
+    cells = fit_budget(clouds, budget, fmt)
+    used = sum(_bytes(c, cell, fmt) for c, cell in zip(clouds, cells, strict=True))
+    assert used <= budget * MIB
+    worst = max(c.zoom_error(cell) for c, cell in zip(clouds, cells, strict=True))
+    best = min(max(c.zoom_error(cell) for c, cell in zip(clouds, combo, strict=True))
+               for combo in itertools.product((256, 128, 64, 32), repeat=3)
+               if sum(_bytes(c, cell, fmt) for c, cell in zip(clouds, combo, strict=True))
+               <= budget * MIB)
+    assert worst == pytest.approx(best)
+
+
+def test_an_unmeetable_budget_names_the_smallest_that_can_be_met():
+    clouds = _clouds(np.random.default_rng(1), 4)
+    with pytest.raises(CloudbakeError) as caught:
+        fit_budget(clouds, 0.01, "ktx2-bc7")
+    smallest = float(re.search(r"smallest budget that can be met is ([0-9.]+) MiB",
+                               str(caught.value)).group(1))
+    cells = fit_budget(clouds, smallest, "ktx2-bc7")
+    assert cells == [32] * 4  # the smallest tiles an 8-px gutter leaves room in
+    with pytest.raises(CloudbakeError):
+        fit_budget(clouds, smallest - 0.01, "ktx2-bc7")
+
+
+@pytest.fixture(scope="module")
+def forty_clouds(tmp_path_factory):
+    """A generated field of 40 cumulus, 8 × 5 on a 1.5 km grid, 300–600 m across."""
+    rng = np.random.default_rng(40)
+    clouds = []
+    for i in range(40):
+        centre = np.array([(i % 8) * 1500.0, (i // 8) * 1500.0])
+        positions, radii = cumulus_arrays(rng, 200, float(rng.uniform(300, 600)), centre)
+        clouds.append(Cloud.from_arrays(f"cumulus_{i:02d}", positions, radii,
+                                        path=f"/World/cumulus_{i:02d}"))
+    path = tmp_path_factory.mktemp("field") / "field40.usda"
+    write_points_stage(path, clouds, [sun()])
+    return path
+
+
+def test_forty_clouds_fit_256_mib(forty_clouds):
+    result = CliRunner().invoke(cli, ["inspect", str(forty_clouds), "--json", "--texture",
+                                      "dds-bc7", "--vram-budget", "256"],
+                                catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    plans, vram = report["plans"], report["vram"]
+    assert len(plans) == 40 and vram["budget_format"] == "dds-bc7"
+    assert vram["bytes"]["dds-bc7"] <= 256 * MIB
+    assert sum(p["vram"]["dds-bc7"] for p in plans) == vram["bytes"]["dds-bc7"]
+    assert vram["largest_zoom_error"] == max(p["zoom_error"] for p in plans) > 1.0
+    halved = [p for p in plans if "--vram-budget 256 MiB" in p["tile_reason"]]
+    assert halved and all(p["clamped"] for p in halved)
+    # Without the budget the same field asks for more than 256 MiB of BC7.
+    plain = json.loads(CliRunner().invoke(cli, ["inspect", str(forty_clouds), "--json",
+                                                "--texture", "dds-bc7"]).output)
+    assert plain["vram"]["bytes"]["dds-bc7"] > 256 * MIB
+
+
+def test_unmeetable_budget_is_one_line_exit_1(forty_clouds):
+    result = CliRunner().invoke(cli, ["inspect", str(forty_clouds), "--texture", "dds-bc7",
+                                      "--vram-budget", "1"])
+    assert result.exit_code == 1
+    assert "smallest budget that can be met is" in result.output
+    assert "Traceback" not in result.output
