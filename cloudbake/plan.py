@@ -126,7 +126,13 @@ def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOption
              for c, p in zip(clouds, plans, strict=True)]
     if options.tile != "auto":
         items = [replace(item, gutter=item.cell) for item in items]  # nothing may halve
-    cells = fit_budget(items, options.vram_budget, fmt)
+    try:
+        cells = fit_budget(items, options.vram_budget, fmt)
+    except CloudbakeError as exc:
+        if options.tile == "auto":
+            raise
+        raise CloudbakeError(f"{exc}; --tile {options.tile} is kept as given: use --tile "
+                             "auto to let the budget choose tiles") from None
     return [_shrunk_tile(c, p, cell, options, f"--vram-budget {options.vram_budget:g} MiB")
             for c, p, cell in zip(clouds, plans, cells, strict=True)]
 

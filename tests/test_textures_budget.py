@@ -99,3 +99,16 @@ def test_unmeetable_budget_is_one_line_exit_1(forty_clouds):
     assert result.exit_code == 1
     assert "smallest budget that can be met is" in result.output
     assert "Traceback" not in result.output
+
+
+def test_a_given_tile_is_kept_and_an_unmet_budget_says_so():
+    from pathlib import Path
+
+    cumulus = Path(__file__).resolve().parent.parent / "examples" / "cumulus.usda"
+    result = CliRunner().invoke(cli, ["inspect", str(cumulus), "--tile", "256", "--texture",
+                                      "dds-bc7", "--vram-budget", "1"])
+    assert result.exit_code == 1
+    assert "21.34 MiB" in result.output and "--tile 256 is kept as given" in result.output
+    fits = CliRunner().invoke(cli, ["inspect", str(cumulus), "--json", "--tile", "256",
+                                    "--texture", "dds-bc7", "--vram-budget", "22"])
+    assert json.loads(fits.output)["plans"][0]["tile"] == 256

@@ -10,6 +10,7 @@ are mostly empty: this is most of the speed.
 from __future__ import annotations
 
 import functools
+import threading
 
 import numpy as np
 
@@ -109,13 +110,19 @@ def _bc7(image: np.ndarray, thorough: bool) -> bytes:
     return etcpak.compress_bc7(image.tobytes(), w, h, params)
 
 
-@functools.cache
+_ASTC = threading.local()  #: astcenc contexts per thread: one encodes one image at a time
+
+
 def _astc_context(block: tuple[int, int], colour: str):
-    """astcenc's context (its set-up builds tables: once per block size and profile)."""
+    """This thread's astcenc context (its set-up builds tables: once per block and profile)."""
     import astc_encoder as astc
 
-    profile = astc.ASTCProfile.LDR_SRGB if colour == "srgb" else astc.ASTCProfile.LDR
-    return astc.ASTCContext(astc.ASTCConfig(profile, *block, 1, ASTC_QUALITY), threads=1)
+    contexts = _ASTC.__dict__.setdefault("contexts", {})
+    if (block, colour) not in contexts:
+        profile = astc.ASTCProfile.LDR_SRGB if colour == "srgb" else astc.ASTCProfile.LDR
+        config = astc.ASTCConfig(profile, *block, 1, ASTC_QUALITY)
+        contexts[block, colour] = astc.ASTCContext(config, threads=1)
+    return contexts[block, colour]
 
 
 def _astc(image: np.ndarray, block: tuple[int, int], colour: str) -> bytes:

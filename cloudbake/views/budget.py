@@ -76,9 +76,9 @@ def fit_budget(clouds: Sequence[BudgetCloud], budget_mib: float, fmt: str) -> li
         if not options:
             smallest = -(-total * 100 // MIB) / 100  # MiB, rounded up to 0.01
             raise CloudbakeError(
-                f"--vram-budget {budget_mib:g} MiB cannot be met: the smallest tiles the "
-                f"clouds' gutters allow take {smallest:.2f} MiB of {fmt}; the smallest budget "
-                f"that can be met is {smallest:.2f} MiB (or lower --frames or --gutter)")
+                f"--vram-budget {budget_mib:g} MiB cannot be met: the smallest tiles allowed "
+                f"take {smallest:.2f} MiB of {fmt}; the smallest budget that can be met is "
+                f"{smallest:.2f} MiB (or lower --frames or --gutter)")
         _, _, i = min(options)
         total -= _bytes(clouds[i], cells[i], fmt) - _bytes(clouds[i], cells[i] // 2, fmt)
         cells[i] //= 2
