@@ -53,6 +53,8 @@ def test_files_manifest_and_report(textured):
     assert facts["clean_levels"] == section["clean_levels"]
     for stem, bleed in facts["bleed"].items():
         assert bleed[: section["clean_levels"]] == [0.0] * section["clean_levels"], stem
+    engine, png_clean = facts["png_engine_mips_bleed"], section["png_clean_levels"]
+    assert engine[:png_clean] == [0.0] * png_clean and engine[png_clean] > 0.0
     for name, fact in facts["files"].items():
         assert fact["bytes"] == (folder / name).stat().st_size
         assert fact["gpu_bytes"] == section["files"][name]["gpu_bytes"]

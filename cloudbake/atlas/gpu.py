@@ -51,10 +51,14 @@ def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str
 
 
 def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.ndarray],
-                         cell: int, gutter: int, names: Sequence[str]) -> dict:
-    """Every texture of one cloud into `folder`; the report's facts (bytes, measured bleed)."""
+                         cell: int, gutter: int, names: Sequence[str],
+                         map_kinds: Sequence[str]) -> dict:
+    """Every texture of one cloud into `folder` (those texture_section declares for
+    `map_kinds`, the --maps); the report's facts (bytes on disk and GPU, measured bleed)."""
     formats = [FORMATS[n] for n in names]
-    images = {COLOUR_STEM: (shown, "srgb"), **{m: (image, "linear") for m, image in maps.items()}}
+    stems = texture_stems(map_kinds)
+    images = {COLOUR_STEM: (shown, "srgb"),
+              **{m: (image, stems[m]) for m, image in maps.items() if m in stems}}
     files, bleed, clean = {}, {}, None
     for stem, (image, colour) in images.items():
         chain = make_chain(image, cell, gutter)

@@ -112,9 +112,10 @@ def run_benchmarks(out: str | None, *, light_pass: bool = False, bake: bool = Fa
     folder = Path(out) if out else None
     if folder:
         folder.mkdir(parents=True, exist_ok=True)
+    # bake or everything counts twice: the bake benchmark and the textures beside it.
     chosen_stages = sum(bool(x) for x in (light_pass or everything, bake or everything,
-                                          scale or everything, many, view, sixway,
-                                          accuracy or everything))
+                                          bake or everything, scale or everything, many,
+                                          view, sixway, accuracy or everything))
     bar = ProgressBar(chosen_stages, "benchmarks", show_progress)
     try:
         return _run_chosen(folder, everything, bar, light_pass=light_pass, bake=bake,
@@ -152,6 +153,7 @@ def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, li
 
         rows = [bench_bake(particles=n) for n in ((2000,) if quick else (10_000, 100_000))]
         record("bake", rows, format_bake_table(rows))
+        _run_textures(record, quick, echo)
     if scale or everything:
         from cloudbake.bench.scale import bench_scale, format_scale_table
 
@@ -174,6 +176,22 @@ def _run_chosen(folder: Path | None, everything: bool, progress: Progress, *, li
                                            echo=echo)
         progress(1)
     return results
+
+
+def _run_textures(record: Callable, quick: bool, echo: Callable[[str], None]) -> None:
+    """The texture formats on the bundled examples, when their encoders are installed."""
+    from cloudbake.bench.textures import BENCH_EXAMPLES, bench_textures, format_textures_table
+    from cloudbake.errors import CloudbakeError
+    from cloudbake.textures.formats import FORMATS, require_encoder
+
+    try:
+        for name in ("dds-bc7", "ktx2-astc", "ktx2-uastc"):
+            require_encoder(FORMATS[name])
+    except CloudbakeError as exc:
+        echo(f"textures: skipped ({exc})")
+        return
+    rows = bench_textures(BENCH_EXAMPLES[:1] if quick else BENCH_EXAMPLES)
+    record("textures", rows, format_textures_table(rows))
 
 
 def folder_for(out: str | None) -> Path | None:
