@@ -28,10 +28,9 @@ def test_psnr_target_on_the_bundled_cumulus(cumulus, name, target):
     write_textures(folder, "atlas", chain, [FORMATS[name]], "srgb")
     h, w = image.shape[:2]
     decoded = _decode(folder / texture_file("atlas", FORMATS[name]), name, w, h)
-    quality = _quality(decoded, image, _content_mask(manifest, h, w))
-    print(f"{name}: {quality}")
-    assert quality["psnr_db"] >= target
-    assert quality["rel_rms"] < 0.05 and 0.0 < quality["hdr_flip"] < 0.1
+    quality = _quality(decoded, image, _content_mask(manifest, h, w), flip=False)
+    print(f"{name}: {quality}")  # HDR-FLIP: bench --bake (a minute of one core here)
+    assert quality["psnr_db"] >= target and quality["rel_rms"] < 0.05
 
 
 def test_quality_measure_on_known_errors():

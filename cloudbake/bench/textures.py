@@ -64,7 +64,9 @@ def _content_mask(manifest: dict, height: int, width: int) -> np.ndarray:
     return mask
 
 
-def _quality(decoded: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> dict:
+def _quality(decoded: np.ndarray, reference: np.ndarray, mask: np.ndarray, flip: bool = True
+             ) -> dict:
+    """PSNR, relative RMS and (with `flip`) HDR-FLIP of level 0 over the content rects."""
     stored = np.concatenate([srgb_encode(reference[..., :3]), reference[..., 3:]], axis=-1)
     values = decoded.astype(np.float64) / 255.0
     mse = float(np.mean((values[mask] - stored[mask]) ** 2))
@@ -73,7 +75,7 @@ def _quality(decoded: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> di
     rel = float(np.sqrt(((linear[mask] - ref[mask]) ** 2).sum() / (ref[mask] ** 2).sum()))
     box = _flip_window(mask)
     return {"psnr_db": 10 * np.log10(1.0 / mse), "rel_rms": rel,
-            "hdr_flip": hdr_flip(linear[box], ref[box])}
+            "hdr_flip": hdr_flip(linear[box], ref[box]) if flip else None}
 
 
 def _flip_window(mask: np.ndarray):
