@@ -20,7 +20,7 @@ def format_bake_report(report: dict) -> str:
             f"{cloud['layout']} {cloud['cols']}×{cloud['rows']} frames of {cloud['tile']} px  "
             f"atlas {cloud['atlas']['w']}×{cloud['atlas']['h']}  "
             f"max gap {cloud['angular_coverage_deg']:.2f}°"
-            + ("  (atlas limit: zoom error accepted "
+            + (f"  ({_limit(report)}: zoom error accepted "
                f"{cloud['zoom_error']:.2f}×)" if cloud["clamped"] else ""))
     packing = report.get("packing")
     if packing:
@@ -30,9 +30,29 @@ def format_bake_report(report: dict) -> str:
         if halved:
             lines.append("  halved to fit the pack (the largest clouds keep their tiles): "
                          + ", ".join(halved))
+    lines += _vram_lines(report, "  ")
     lines += [f"  note: {n}" for n in report.get("notes", [])]
     lines += [f"  skipped {s['prim']}: {s['reason']}" for s in report.get("skipped", [])]
     return "\n".join(lines)
+
+
+def _limit(report: dict) -> str:
+    """What halves tiles: the atlas limit, and with a budget that too (the reasons say which)."""
+    return ("atlas limit or --vram-budget" if "budget_mib" in report.get("vram", {})
+            else "atlas limit")
+
+
+def _vram_lines(report: dict, indent: str) -> list[str]:
+    """Video memory, when textures or a budget make it news (a plain bake says nothing)."""
+    vram = report.get("vram", {})
+    if set(vram.get("bytes", {})) <= {"png", "exr"} and "budget_mib" not in vram:
+        return []
+    sizes = ", ".join(f"{name} {size / 2**20:.2f} MiB" for name, size in vram["bytes"].items())
+    line = f"{indent}video memory (mips included): {sizes}"
+    if "budget_mib" in vram:
+        line += (f"; budget {vram['budget_mib']:g} MiB of {vram['budget_format']}, largest "
+                 f"zoom error {vram['largest_zoom_error']:.2f}×")
+    return [line]
 
 
 def format_shade_report(report: dict) -> str:
@@ -68,10 +88,12 @@ def format_inspect_report(report: dict) -> str:
         lines.append(f"    tile: {plan['tile']} px ({plan['content']} px content, gutter "
                      f"{plan['gutter']}); {plan['tile_reason']}")
         lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
-                     + (f" (clamped to the limit; zoom error {plan['zoom_error']:.2f}×)"
+                     + (f" (clamped to the {_limit(report).replace('atlas ', '')}; zoom "
+                        f"error {plan['zoom_error']:.2f}×)"
                         if plan["clamped"] else "")
                      + (f", packed at x {plan['region']['x']}, y {plan['region']['y']}"
                         if "region" in plan else ""))
+    lines += _vram_lines(report, "")
     if "packing" in report:
         atlas = report["packing"]["atlas"]
         lines.append(f"packed: one {atlas['w']}×{atlas['h']} atlas for every cloud "

@@ -112,3 +112,16 @@ def test_a_given_tile_is_kept_and_an_unmet_budget_says_so():
     fits = CliRunner().invoke(cli, ["inspect", str(cumulus), "--json", "--tile", "256",
                                     "--texture", "dds-bc7", "--vram-budget", "22"])
     assert json.loads(fits.output)["plans"][0]["tile"] == 256
+
+
+def test_inspect_text_names_the_budget_and_the_video_memory():
+    from pathlib import Path
+
+    cumulus = Path(__file__).resolve().parent.parent / "examples" / "cumulus.usda"
+    text = CliRunner().invoke(cli, ["inspect", str(cumulus), "--texture", "dds-bc7",
+                                    "--vram-budget", "10"]).output
+    assert "halved to 128 px to fit --vram-budget 10 MiB" in text
+    assert ("video memory (mips included): png 21.33 MiB, exr 42.67 MiB, dds-bc7 5.33 MiB; "
+            "budget 10 MiB of dds-bc7, largest zoom error 2.09×") in text
+    plain = CliRunner().invoke(cli, ["inspect", str(cumulus)]).output
+    assert "video memory" not in plain
