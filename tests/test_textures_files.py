@@ -131,3 +131,17 @@ def test_gpu_bytes_are_the_blocks_of_every_level(written):
     assert facts["atlas.dds"]["gpu_bytes"] == (1024 + 256 + 64 + 16 + 4 + 1 + 1 + 1) * 16
     astc_blocks = sum(-(-w // 6) * -(-h // 6) for w, h in level_sizes(128, 128))
     assert facts["atlas.astc.ktx2"]["gpu_bytes"] == astc_blocks * 16
+
+
+def test_texel_codes_are_the_curves_of_every_texel():
+    """sRGB (IEC 61966-2-1) or linear codes of RGB, linear alpha, empty texels 0."""
+    rng = np.random.default_rng(2)
+    level = rng.uniform(-0.1, 1.1, (16, 24, 4)).astype(np.float32)
+    level[rng.random((16, 24)) < 0.5] = 0.0
+    x = np.clip(level.astype(np.float64), 0.0, 1.0)
+    srgb = np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
+    alpha = np.rint(x[..., 3] * 255)
+    codes = texel_codes(level, "srgb")
+    np.testing.assert_array_equal(codes[..., :3], np.rint(srgb[..., :3] * 255))
+    np.testing.assert_array_equal(codes[..., 3], alpha)
+    np.testing.assert_array_equal(texel_codes(level, "linear"), np.rint(x * 255))

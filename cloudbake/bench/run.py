@@ -190,7 +190,9 @@ def _run_textures(record: Callable, quick: bool, echo: Callable[[str], None]) ->
     except CloudbakeError as exc:
         echo(f"textures: skipped ({exc})")
         return
-    rows = bench_textures(BENCH_EXAMPLES[:1] if quick else BENCH_EXAMPLES)
+    # --quick: BC7 of the cumulus alone (UASTC's 4096² encode takes minutes).
+    rows = (bench_textures(BENCH_EXAMPLES[:1], ("dds-bc7",)) if quick
+            else bench_textures(BENCH_EXAMPLES))
     record("textures", rows, format_textures_table(rows))
 
 

@@ -27,12 +27,14 @@ def texel_codes(level: np.ndarray, colour: str) -> np.ndarray:
     """(h, w, 4) uint8 of a linear premultiplied level: colour sRGB-encoded (`colour` "srgb")
     or stored linear ("linear"), alpha linear; all clipped to 0..1 and rounded."""
     level = np.asarray(level, dtype=np.float32)
-    codes = np.empty(level.shape[:2] + (4,), dtype=np.uint8)
-    if colour == "srgb":
-        codes[..., :3] = srgb8(level[..., :3])
-    else:
-        codes[..., :3] = _unorm8(level[..., :3])
-    codes[..., 3] = _unorm8(level[..., 3])
+    codes = np.zeros(level.shape[:2] + (4,), dtype=np.uint8)
+    # Only the texels holding anything (a third of a cloud atlas): empty ones code to 0.
+    texels = level.reshape(-1, 4)
+    filled = np.flatnonzero((texels != 0.0).any(axis=1))
+    values = texels[filled]
+    flat = codes.reshape(-1, 4)
+    flat[filled, :3] = srgb8(values[:, :3]) if colour == "srgb" else _unorm8(values[:, :3])
+    flat[filled, 3] = _unorm8(values[:, 3])
     return codes
 
 

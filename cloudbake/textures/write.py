@@ -27,8 +27,9 @@ from cloudbake.textures.ktx2 import (
 from cloudbake.textures.mips import bleed_per_level, tile_chain
 
 ALPHA = "premultiplied"
-#: Levels from here on (1/16 of the texels and less) are encoded with every BC7 mode.
-THOROUGH_FROM = 2
+#: Levels whose tiles are at most this many texels across (a few blocks, sharp edges) are
+#: encoded with every BC7 mode; larger ones with mode 6 alone (encode.py).
+THOROUGH_TILE = 32
 
 
 @dataclass
@@ -38,12 +39,13 @@ class TextureSet:
     levels: list[np.ndarray]
     clean_levels: int
     bleed: list[float]
+    cell: int  #: texels across a tile of level 0
     seconds: dict[str, float] = field(default_factory=dict)  #: codec → encode seconds
 
 
 def make_chain(rgba: np.ndarray, cell: int, gutter: int) -> TextureSet:
     levels, clean = tile_chain(rgba, cell, gutter)
-    return TextureSet(levels, clean, bleed_per_level(levels, cell, gutter))
+    return TextureSet(levels, clean, bleed_per_level(levels, cell, gutter), cell)
 
 
 def file_bytes(fmt: TextureFormat, width: int, height: int, blocks: Sequence[bytes],
@@ -69,8 +71,9 @@ def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence
     for fmt in formats:
         if fmt.codec not in encoded:
             t0 = time.perf_counter()
-            encoded[fmt.codec] = [encode_level(c, fmt, colour, thorough=m >= THOROUGH_FROM)
-                                  for m, c in enumerate(codes)]
+            encoded[fmt.codec] = [
+                encode_level(c, fmt, colour, thorough=chain.cell >> m <= THOROUGH_TILE)
+                for m, c in enumerate(codes)]
             chain.seconds[fmt.codec] = time.perf_counter() - t0
         name = texture_file(stem, fmt)
         data = file_bytes(fmt, width, height, encoded[fmt.codec], colour)
