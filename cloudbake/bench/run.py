@@ -96,6 +96,24 @@ def run_sixway(folder: Path | None, *, quick: bool = False,
     return {"time": timing, "errors": errors}
 
 
+def _textures(run: BenchRun) -> list[dict] | None:
+    """The texture formats on the bundled examples (bench --bake), when their encoders are
+    installed (the `textures` extra); None, saying why, when they are not."""
+    from cloudbake.bench.textures import BENCH_EXAMPLES, bench_textures, format_textures_table
+    from cloudbake.textures.formats import FORMATS, require_encoder
+
+    try:
+        for name in ("dds-bc7", "ktx2-astc", "ktx2-uastc"):
+            require_encoder(FORMATS[name])
+    except CloudbakeError as exc:
+        run.echo(f"textures: skipped ({exc})")
+        return None
+    # --quick: BC7 of the cumulus alone (UASTC's 4096² encode takes minutes).
+    rows = (bench_textures(BENCH_EXAMPLES[:1], ("dds-bc7",)) if run.quick
+            else bench_textures(BENCH_EXAMPLES))
+    return run.table("textures", rows, format_textures_table(rows))
+
+
 def run_flight(folder: Path | None, *, quick: bool = False,
                echo: Callable[[str], None] = print, show_progress: bool = False) -> dict:
     """bench_flight's table to `echo`; flight.csv, flight_sweep.csv, flight.png in `folder`."""
@@ -145,11 +163,12 @@ def _light_pass(run: BenchRun) -> list[dict]:
     return run.table("light_pass", rows, format_table(rows))
 
 
-def _bake(run: BenchRun) -> list[dict]:
+def _bake(run: BenchRun) -> dict:
     from cloudbake.bench.bake import bench_bake, format_bake_table
 
     rows = [bench_bake(particles=n) for n in ((2000,) if run.quick else (10_000, 100_000))]
-    return run.table("bake", rows, format_bake_table(rows))
+    run.table("bake", rows, format_bake_table(rows))
+    return {"bake": rows, "textures": _textures(run)}
 
 
 def _scale(run: BenchRun) -> list[dict]:
@@ -195,8 +214,8 @@ class Benchmark:
 BENCHMARKS: dict[str, Benchmark] = {b.name: b for b in (
     Benchmark("light-pass", "light pass: exact vs the readback baseline at 1k, 10k, 100k "
               "particles", True, _light_pass),
-    Benchmark("bake", "bake vs a bare draw of the same particles; the whole process",
-              True, _bake),
+    Benchmark("bake", "bake vs a bare draw of the same particles; the whole process; the files "
+              "of a rendered atlas; each texture format's quality and cost", True, _bake),
     Benchmark("scale", "time and peak memory as particle and frame counts double", True,
               _scale),
     Benchmark("accuracy", "the speed–accuracy sweep and its chart", True, _accuracy),
