@@ -14,7 +14,6 @@ from cloudbake.config import BakeOptions, OptionError
 from cloudbake.errors import CloudbakeError
 from cloudbake.schemas import load_schema
 from cloudbake.shading.model import MODELS, PHASES, ModelParams
-from cloudbake.textures.formats import TEXTURE_NAMES
 from cloudbake.views.layouts import CONVENTIONS, LAYOUTS
 
 
@@ -146,7 +145,7 @@ def input_options(func):
 def planning_options(func):
     """What a bake renders for each cloud: `bake` and `inspect` plan alike."""
     return _apply(func, [
-        option("--texture", "textures", multiple=True, type=click.Choice(TEXTURE_NAMES),
+        option("--texture", "textures", multiple=True, type=click.Choice(api.TEXTURE_NAMES),
                      help="GPU texture beside the atlas (repeatable): dds-bc7, ktx2-bc7, "
                      "ktx2-astc (6×6), ktx2-uastc (README, Engine textures)."),
         option("--vram-budget", type=click.FloatRange(min=0, min_open=True), metavar="MIB",

@@ -21,10 +21,11 @@ from cloudbake.fly.render import MODES as FLY_MODES
 from cloudbake.generate import KINDS as GENERATOR_KINDS
 from cloudbake.many import DEFAULT_RECONNECT_S as MANY_RECONNECT_S
 from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
+from cloudbake.textures.formats import TEXTURE_NAMES
 
 __all__ = [
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade",
+    "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade",
     "inspect", "compare", "generate",
     "generate_skybox", "fly", "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
