@@ -25,9 +25,9 @@ from cloudbake.textures.formats import TEXTURE_NAMES
 
 __all__ = [
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S", "options_from", "bake", "shade",
-    "inspect", "compare", "generate",
-    "generate_skybox", "fly", "view", "screenshot", "bake_many", "bench", "benchmarks",
+    "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
+    "options_from", "bake", "shade", "inspect", "compare", "generate", "generate_skybox", "fly",
+    "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
 
 
