@@ -48,6 +48,7 @@ def test_the_set_covers_clouds_suns_and_views_and_splits_by_cloud():
     assert len(suite_groups(SUITE)) == len(FITTING + HELD_OUT) * len(SUNS)
 
 
+@pytest.mark.slow  # every model on all 60 committed views: ~15 s quiet
 def test_every_model_is_as_good_as_the_readme_says(ctx):
     stated = stated_figures(README.read_text(encoding="utf-8"))
     _, summary = measure(ctx, judged_models())
