@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cloudbake.atlas.images import mip_chain
-from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.layout import AtlasLayout, mip_chain
 from cloudbake.tolerances import TOL
 
 

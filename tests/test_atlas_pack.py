@@ -13,8 +13,7 @@ from cloudbake.cli.main import cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cloudbake.atlas.images import mip_chain
-from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.layout import AtlasLayout, mip_chain
 from cloudbake.atlas.pack import Block, fits, pack_within, shelf_pack
 from cloudbake.config import resolve_options
 from cloudbake.errors import CloudbakeError

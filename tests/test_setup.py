@@ -125,8 +125,8 @@ def _fake_checkout(tmp_path: Path, stamped: bool) -> tuple[Path, Path, dict]:
     _recorder(repo / ".venv" / "bin", "python", log)
     digest = hashlib.sha256((repo / "pyproject.toml").read_bytes()).hexdigest()[:16]
     if stamped:
-        (repo / ".venv" / f".cloudbake-{digest}-test,chart,many").write_text("")
-    for package in ("gltf-validator", "pixi.js"):
+        (repo / ".venv" / f".cloudbake-{digest}-test,chart,many,textures").write_text("")
+    for package in ("gltf-validator", "pixi.js", "ktx-parse"):  # tools/node-tools.sh's
         (repo / ".cache" / "node" / "node_modules" / package).mkdir(parents=True)
     bin_dir = tmp_path / "bin"
     for tool in ("apt-get", "sudo", "npm"):
@@ -152,7 +152,8 @@ def test_first_run_installs_into_the_venv(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     calls = log.read_text().splitlines()
-    assert calls[-1] == "python -m pip install -q --disable-pip-version-check -e .[test,chart,many]"
+    assert calls[-1] == ("python -m pip install -q --disable-pip-version-check "
+                         "-e .[test,chart,many,textures]")
     assert not any(c.startswith(("apt-get", "sudo", "npm")) for c in calls)
 
 

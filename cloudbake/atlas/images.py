@@ -333,18 +333,6 @@ def read_image(path: str | Path) -> np.ndarray:
     return np.asarray(pixels, dtype=np.float32)
 
 
-def mip_chain(rgba: np.ndarray, levels: int | None = None) -> list[np.ndarray]:
-    """Box-filtered mip levels [level 0 = rgba, 1, …], each half the size of the last, as a
-    GPU's generated mipmaps; stops at `levels` or where a side can no longer halve evenly."""
-    chain = [np.asarray(rgba, dtype=np.float64)]
-    while levels is None or len(chain) < levels:
-        h, w = chain[-1].shape[:2]
-        if h % 2 or w % 2 or min(h, w) < 2:
-            break
-        chain.append(chain[-1].reshape(h // 2, 2, w // 2, 2, -1).mean(axis=(1, 3)))
-    return chain
-
-
 def write_rgba8(path: str | Path, pixels: np.ndarray) -> None:
     """An already-encoded (H, W, 4) uint8 sRGB image (e.g. the preview), stored as given; a
     PNG with atlas.png's settings (a 1000 × 400 preview: 4× faster than zlib's default)."""

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 Rect = tuple[int, int, int, int]
 
 
@@ -85,3 +87,15 @@ class AtlasLayout:
         """The same layout at `factor`× resolution, for supersampled rendering: box-filtering
         that atlas down by `factor` (images.downsample) gives exactly this layout's texels."""
         return AtlasLayout(self.cols, self.rows, self.cell * factor, self.gutter * factor)
+
+
+def mip_chain(rgba: np.ndarray, levels: int | None = None) -> list[np.ndarray]:
+    """Box-filtered mip levels [level 0 = rgba, 1, …], each half the size of the last, as a
+    GPU's generated mipmaps; stops at `levels` or where a side can no longer halve evenly."""
+    chain = [np.asarray(rgba, dtype=np.float64)]
+    while levels is None or len(chain) < levels:
+        h, w = chain[-1].shape[:2]
+        if h % 2 or w % 2 or min(h, w) < 2:
+            break
+        chain.append(chain[-1].reshape(h // 2, 2, w // 2, 2, -1).mean(axis=(1, 3)))
+    return chain

@@ -119,8 +119,13 @@ class Engine:
         client.subscribe_topic(MEMORY_TOPIC, lambda event: self._events.put(event[1]))
 
     def _detach(self) -> None:
-        with contextlib.suppress(Exception):
+        try:
             self.client.close(timeout=2)
+        except Exception:
+            # A close cut short (a timeout under load, a scheduler gone) leaves the client
+            # "closing": its __del__ would close it again on an IOLoop gone by then, and print
+            # that traceback as the process ends. What is left of it goes with the process.
+            self.client.status = "closed"
 
     def _resources(self) -> dict | None:
         """{render: 1} if any worker declares it (then only those run bakes), else None."""

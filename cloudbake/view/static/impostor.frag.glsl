@@ -2,29 +2,11 @@
 // ONE, ONE_MINUS_SRC_ALPHA). atlas.png is 8-bit sRGB, straight or premultiplied alpha as the
 // manifest's images say: decoded here per texel, so blending stays linear (atlas.exr is
 // already linear and premultiplied: both flags off). With a depth map (`parallax`), each
-// frame is first reprojected into the view through it (parallax.glsl, prepended).
+// frame is first reprojected into the view through it (parallax.glsl and frames.frag.glsl,
+// prepended).
 uniform highp sampler2D atlas;
 uniform bool srgbEncoded;
 uniform bool straightAlpha;
-uniform bool parallax;
-uniform highp sampler2D depthMap;         // depth.exr's (or depth.png's) .r: radii
-uniform highp sampler2D frameRects;       // as in impostor.vert.glsl
-uniform highp sampler2D frameDirections;
-uniform highp sampler2D frameUps;
-
-in vec2 vUv;
-flat in vec4 vRect0;
-flat in vec4 vRect1;
-flat in vec4 vRect2;
-flat in vec3 vWeights;
-flat in ivec2 vNode0;
-flat in ivec2 vNode1;
-flat in ivec2 vNode2;
-flat in vec3 vViewRight;
-flat in vec3 vViewUp;
-flat in vec3 vViewDir;
-
-out vec4 fragColor;
 
 vec3 srgbDecode(vec3 c) {
   return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
@@ -42,14 +24,9 @@ vec4 frameTexel(vec4 rect) {
 }
 
 vec4 parallaxTexel(ivec2 node) {
-  vec4 rect = texelFetch(frameRects, node, 0);
-  mat3 frame = frameBasis(texelFetch(frameDirections, node, 0).xyz,
-                          texelFetch(frameUps, node, 0).xyz);
-  vec2 f = parallaxCoords(depthMap, rect, frame, mat3(vViewRight, vViewUp, vViewDir),
-                          2.0 * vUv - 1.0);
   ivec2 a, b;
   vec2 t;
-  bilinearTexels(rect, f, a, b, t);
+  parallaxTexels(node, a, b, t);
   vec4 top = mix(decoded(texelFetch(atlas, a, 0)), decoded(texelFetch(atlas, ivec2(b.x, a.y), 0)), t.x);
   vec4 bottom = mix(decoded(texelFetch(atlas, ivec2(a.x, b.y), 0)), decoded(texelFetch(atlas, b, 0)), t.x);
   return mix(top, bottom, t.y);

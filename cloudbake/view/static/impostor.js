@@ -38,7 +38,7 @@ export async function impostorMesh(cloud, atlas, constants, maps = null, depth =
   const material = new THREE.RawShaderMaterial({
     glslVersion: THREE.GLSL3,
     vertexShader: await shaderSource("impostor.vert.glsl"),
-    fragmentShader: await shaderSource("parallax.glsl")
+    fragmentShader: await shaderSource("parallax.glsl") + await shaderSource("frames.frag.glsl")
       + await shaderSource(relit ? "sixway.frag.glsl" : "impostor.frag.glsl"),
     uniforms: {
       centre: { value: new THREE.Vector3(...cloud.centre) },

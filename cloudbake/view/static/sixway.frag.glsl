@@ -5,36 +5,19 @@
 // with their weights exactly as impostor.frag.glsl blends colour, premultiplied linear RGBA
 // out. The maps are linear; the EXRs premultiplied, the PNGs as the manifest says (straight:
 // both maps' colour times positive's alpha, the negative map's own alpha being 0). With a
-// depth map (`parallax`), each frame's maps are read where parallax.glsl (prepended) puts
-// them: relighting is linear in the maps, as atlas/relight.py relights then reprojects.
+// depth map (`parallax`), each frame's maps are read where parallax.glsl puts
+// them: relighting is linear in the maps, as atlas/relight.py relights then reprojects
+// (parallax.glsl and frames.frag.glsl, prepended).
 uniform highp sampler2D positive;
 uniform highp sampler2D negative;
 uniform bool straightAlpha;
 uniform vec3 lightColour;   // the sun's colour × intensity × the maps' value_scale
 uniform float ambient;      // the bake's model.ambient
 uniform float exposure;     // the cloud's exposure factor (that of its 8-bit outputs)
-uniform bool parallax;
-uniform highp sampler2D depthMap;
-uniform highp sampler2D frameRects;
-uniform highp sampler2D frameDirections;
-uniform highp sampler2D frameUps;
 
-in vec2 vUv;
-flat in vec4 vRect0;
-flat in vec4 vRect1;
-flat in vec4 vRect2;
-flat in vec3 vWeights;
 flat in vec3 vLight0;
 flat in vec3 vLight1;
 flat in vec3 vLight2;
-flat in ivec2 vNode0;
-flat in ivec2 vNode1;
-flat in ivec2 vNode2;
-flat in vec3 vViewRight;
-flat in vec3 vViewUp;
-flat in vec3 vViewDir;
-
-out vec4 fragColor;
 
 vec4 relit(vec4 p, vec3 n, vec3 d) {
   float t = dot(mix(n, p.rgb, step(0.0, d)), d * d);
@@ -64,14 +47,9 @@ void mapsAt(ivec2 texel, out vec4 p, out vec3 n) {
 }
 
 vec4 relitParallax(ivec2 node, vec3 d) {
-  vec4 rect = texelFetch(frameRects, node, 0);
-  mat3 frame = frameBasis(texelFetch(frameDirections, node, 0).xyz,
-                          texelFetch(frameUps, node, 0).xyz);
-  vec2 f = parallaxCoords(depthMap, rect, frame, mat3(vViewRight, vViewUp, vViewDir),
-                          2.0 * vUv - 1.0);
   ivec2 a, b;
   vec2 t;
-  bilinearTexels(rect, f, a, b, t);
+  parallaxTexels(node, a, b, t);
   vec4 p00, p10, p01, p11;
   vec3 n00, n10, n01, n11;
   mapsAt(a, p00, n00);
