@@ -13,6 +13,9 @@ from cloudbake.bench.textures import _baked, _content_mask, _decode, _quality
 from cloudbake.textures.formats import FORMATS, texture_file
 from cloudbake.textures.write import make_chain, write_textures
 
+# slow: the bundled cumulus's default 4096² bake, BC7- and ASTC-encoded whole (~35 s)
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def cumulus(tmp_path_factory):
