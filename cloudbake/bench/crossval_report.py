@@ -1,0 +1,67 @@
+"""The cross-validation's record (crossval.json), its README tables, and reading them back."""
+
+from __future__ import annotations
+
+import re
+
+from cloudbake.bench.crossval import MEASURES, breakdown, fold_means
+
+#: Between these markers the README holds the figures tests/test_crossval.py re-measures.
+TABLE_START, TABLE_END = "<!-- crossval-table:start -->", "<!-- crossval-table:end -->"
+_ROW = re.compile(r"^\|\s*(?P<model>[^|]+?)\s*\|\s*(?P<views>\d+)\s*\|\s*(?P<folds>\d+)\s*\|"
+                  r"\s*(?P<rel_rms>[\d.]+)\s*\|\s*(?P<flip>[\d.]+)\s*\|\s*(?P<pattern>[\d.]+)\s*\|")
+BREAKDOWNS = ("view", "character", "band")
+
+
+def figures_table(figures: list[dict]) -> str:
+    """The README's table of means over folds (between TABLE_START and TABLE_END)."""
+    lines = [TABLE_START,
+             "| model | held-out views | folds | relative RMS as baked | HDR-FLIP | "
+             "pattern (exposure per view) |", "|---|---|---|---|---|---|"]
+    for f in figures:
+        lines.append(f"| {f['model']} | {f['views']} | {f['folds']} | {f['rel_rms']:.3f} | "
+                     f"{f['flip']:.3f} | {f['pattern']:.3f} |")
+    return "\n".join([*lines, TABLE_END])
+
+
+def breakdown_table(rows: list[dict], key: str) -> str:
+    """Relative RMS as baked / pattern per model (columns) and `key` value (rows), pooled."""
+    cells = breakdown(rows, key)
+    models = list(dict.fromkeys(c["model"] for c in cells))
+    values = sorted({c[key] for c in cells})
+    lines = [f"| {key} | views | " + " | ".join(models) + " |",
+             "|---|---|" + "---|" * len(models)]
+    for v in values:
+        mine = {c["model"]: c for c in cells if c[key] == v}
+        lines.append(f"| {v} | {mine[models[0]]['views']} | " + " | ".join(
+            f"{mine[m]['rel_rms']:.2f} / {mine[m]['pattern']:.2f}" for m in models) + " |")
+    return "\n".join(lines)
+
+
+def record(command: str, cvset_notes: list[str], labels: list[str], folds: dict[str, int],
+           fitted: dict, rows: list[dict]) -> dict:
+    """What crossval.json holds: inputs, per-fold constants, figures, breakdowns."""
+    return {"command": command, "views": labels, "notes": cvset_notes, "folds": folds,
+            "fitted": {m: {str(f): e for f, e in per.items()} for m, per in fitted.items()},
+            "figures": fold_means(rows),
+            "breakdown": {k: breakdown(rows, k) for k in BREAKDOWNS},
+            "measures": list(MEASURES)}
+
+
+def stated_figures(readme: str) -> dict[str, dict]:
+    """{model: {"views", "folds", "rel_rms", "flip", "pattern"}} from the README's table."""
+    start, end = readme.find(TABLE_START), readme.find(TABLE_END)
+    if start < 0 or end < start:
+        raise ValueError("the README has no cross-validation table between its markers")
+    out = {}
+    for line in readme[start:end].splitlines():
+        match = _ROW.match(line.strip())
+        if match:
+            out[match["model"]] = {"views": int(match["views"]), "folds": int(match["folds"]),
+                                   **{m: float(match[m]) for m in MEASURES}}
+    return out
+
+
+def fitted_from_record(saved: dict) -> dict[str, dict[int, dict]]:
+    """crossval.json's "fitted" with integer folds (held_out_rows' form)."""
+    return {m: {int(f): e for f, e in per.items()} for m, per in saved["fitted"].items()}
