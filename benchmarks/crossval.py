@@ -1,7 +1,7 @@
 """Cross-validate every model by cloud on both committed reference sets (bench/crossval*.py).
 
     PYTHONPATH=. python benchmarks/crossval.py [--out tests/references_wide/crossval.json]
-        [--rounds 1]
+        [--rounds 1] [--readme README.md]
 
 Uses every finished view of tests/references_wide and the views of tests/references (a cloud
 that no longer builds as rendered is left out, and said so); fits calibrated and octaves on
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from cloudbake.bench.crossval import WIDE, cv_set, held_out_rows
 from cloudbake.bench.crossval_fit import Bank, fit_calibrated, fit_octaves
-from cloudbake.bench.crossval_report import BREAKDOWNS, breakdown_table, figures_table, record
+from cloudbake.bench.crossval_report import breakdowns, figures_table, fill_readme, record
 from cloudbake.bench.octaves_fit import medium_constants
 from cloudbake.bench.radiance import SUITE
 from cloudbake.gl.context import shared_context
@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=WIDE / "crossval.json")
     parser.add_argument("--rounds", type=int, default=1, help="octave descent rounds")
+    parser.add_argument("--readme", type=Path, help="fill this README's tables (markers)")
     args = parser.parse_args(argv)
     command = "PYTHONPATH=. python benchmarks/crossval.py " + shlex.join(sys.argv[1:])
     ctx = shared_context()
@@ -61,10 +62,12 @@ def main(argv: list[str] | None = None) -> None:
     saved = record(command, cvset.notes, [v.view.label for v in cvset.views], cvset.folds,
                    fitted, rows)
     print(figures_table(saved["figures"]))
-    for key in BREAKDOWNS:
-        print(f"\nrelative RMS as baked / pattern, by {key}:\n{breakdown_table(rows, key)}")
+    print(breakdowns(saved, tuple(saved["fitted"])))
     args.out.write_text(json.dumps(saved, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
+    if args.readme:
+        args.readme.write_text(fill_readme(args.readme.read_text("utf-8"), saved), "utf-8")
+        print(f"filled the tables of {args.readme}")
 
 
 if __name__ == "__main__":

@@ -111,10 +111,23 @@ def _wide_groups(folder: Path, notes: list[str]) -> dict[tuple[str, str], list[S
     return out
 
 
-def cv_set(old: Path = SUITE, wide: Path = WIDE) -> CVSet:
-    """Both sets' usable views, tagged with character, band and fold, grouped by (cloud, sun)."""
+def _only(groups: dict, labels: set[str]) -> dict:
+    kept = {key: [v for v in views if v.view.label in labels] for key, views in groups.items()}
+    return {key: views for key, views in kept.items() if views}
+
+
+def cv_set(old: Path = SUITE, wide: Path = WIDE, labels: list[str] | None = None) -> CVSet:
+    """Both sets' usable views (only `labels` if given: ValueError if one is missing), tagged
+    with character, band and fold, grouped by (cloud, sun)."""
     notes: list[str] = []
     old_groups, wide_groups = _old_groups(old, notes), _wide_groups(wide, notes)
+    if labels is not None:
+        old_groups, wide_groups = _only(old_groups, set(labels)), _only(wide_groups, set(labels))
+        found = {v.view.label for views in (*old_groups.values(), *wide_groups.values())
+                 for v in views}
+        if missing := sorted(set(labels) - found):
+            raise ValueError(f"{len(missing)} views recorded are not in the sets: "
+                             f"{', '.join(missing[:5])}")
     characters = {c: OLD_CHARACTER[c] for c, _ in old_groups}
     characters.update({c: wide_cloud(c).character for c, _ in wide_groups})
     folds = assign_folds(characters, {c for c, _ in wide_groups})

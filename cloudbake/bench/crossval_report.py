@@ -10,7 +10,10 @@ from cloudbake.bench.crossval import MEASURES, breakdown, fold_means
 TABLE_START, TABLE_END = "<!-- crossval-table:start -->", "<!-- crossval-table:end -->"
 _ROW = re.compile(r"^\|\s*(?P<model>[^|]+?)\s*\|\s*(?P<views>\d+)\s*\|\s*(?P<folds>\d+)\s*\|"
                   r"\s*(?P<rel_rms>[\d.]+)\s*\|\s*(?P<flip>[\d.]+)\s*\|\s*(?P<pattern>[\d.]+)\s*\|")
+BREAKDOWN_START, BREAKDOWN_END = "<!-- crossval-breakdown:start -->", \
+    "<!-- crossval-breakdown:end -->"
 BREAKDOWNS = ("view", "character", "band")
+CROSS_VALIDATED = ("harris", "calibrated", "octaves")
 
 
 def figures_table(figures: list[dict]) -> str:
@@ -24,10 +27,10 @@ def figures_table(figures: list[dict]) -> str:
     return "\n".join([*lines, TABLE_END])
 
 
-def breakdown_table(rows: list[dict], key: str) -> str:
-    """Relative RMS as baked / pattern per model (columns) and `key` value (rows), pooled."""
-    cells = breakdown(rows, key)
-    models = list(dict.fromkeys(c["model"] for c in cells))
+def breakdown_table(cells: list[dict], key: str, models: list[str] | None = None) -> str:
+    """Relative RMS as baked / pattern per model (columns) and `key` value (rows): the cells
+    of crossval.breakdown."""
+    models = models or list(dict.fromkeys(c["model"] for c in cells))
     values = sorted({c[key] for c in cells})
     lines = [f"| {key} | views | " + " | ".join(models) + " |",
              "|---|---|" + "---|" * len(models)]
@@ -36,6 +39,24 @@ def breakdown_table(rows: list[dict], key: str) -> str:
         lines.append(f"| {v} | {mine[models[0]]['views']} | " + " | ".join(
             f"{mine[m]['rel_rms']:.2f} / {mine[m]['pattern']:.2f}" for m in models) + " |")
     return "\n".join(lines)
+
+
+def breakdowns(saved: dict, models: tuple[str, ...] = CROSS_VALIDATED) -> str:
+    """The README's three breakdown tables (view type, character, sun band)."""
+    return "\n\n".join([BREAKDOWN_START] + [breakdown_table(saved["breakdown"][k], k,
+                                                             list(models))
+                                             for k in BREAKDOWNS] + [BREAKDOWN_END])
+
+
+def fill_readme(readme: str, saved: dict) -> str:
+    """`readme` with its table and breakdowns (between their markers) from `saved`."""
+    for start, end, text in ((TABLE_START, TABLE_END, figures_table(saved["figures"])),
+                             (BREAKDOWN_START, BREAKDOWN_END, breakdowns(saved))):
+        a, b = readme.find(start), readme.find(end)
+        if a < 0 or b < a:
+            raise ValueError(f"the README has no {start} … {end}")
+        readme = readme[:a] + text + readme[b + len(end):]
+    return readme
 
 
 def record(command: str, cvset_notes: list[str], labels: list[str], folds: dict[str, int],
