@@ -11,7 +11,9 @@ judged on the fold's clouds, per view:
 - flip: mean HDR-FLIP (bench/radiance.py);
 - pattern: relative RMS with the one exposure k per view that minimises it,
   min_k ‖kC − R‖ / ‖R‖ = √(1 − (C·R)² / (‖C‖²‖R‖²)) (least squares in k): the error of the
-  pattern of light across the cloud, not of its level.
+  pattern of light across the cloud, not of its level;
+- brightness (a diagnosis, not a figure): ΣC / ΣR, the model's total light over the
+  reference's (its median in the breakdowns).
 
 A fold's figure is √(mean e²) over its views (rel_rms, pattern) or the mean (flip); the
 figures quoted are the means over folds.
@@ -155,8 +157,11 @@ def pattern_rms(image: np.ndarray, reference: np.ndarray) -> float:
 
 def view_errors(image: np.ndarray, reference: np.ndarray, flip: bool = True) -> dict:
     """The three measures of one view (flip None unless `flip`)."""
+    total = float(np.asarray(reference, np.float64)[..., :3].sum())
     return {"rel_rms": relative_rms(image, reference), "pattern": pattern_rms(image, reference),
-            "flip": hdr_flip(image, reference) if flip else None}
+            "flip": hdr_flip(image, reference) if flip else None,
+            "brightness": float(np.asarray(image, np.float64)[..., :3].sum()) / total
+            if total > 0 else None}
 
 
 def _pool(rows: list[dict]) -> dict:
@@ -164,7 +169,9 @@ def _pool(rows: list[dict]) -> dict:
     return {"views": len(rows),
             "rel_rms": float(np.sqrt(np.mean([r["rel_rms"] ** 2 for r in rows]))),
             "pattern": float(np.sqrt(np.mean([r["pattern"] ** 2 for r in rows]))),
-            "flip": float(np.mean(flips)) if flips else None}
+            "flip": float(np.mean(flips)) if flips else None,
+            "brightness": float(np.median([r["brightness"] for r in rows
+                                           if r.get("brightness") is not None] or [np.nan]))}
 
 
 def fold_means(rows: list[dict]) -> list[dict]:

@@ -28,8 +28,8 @@ def figures_table(figures: list[dict]) -> str:
 
 
 def breakdown_table(cells: list[dict], key: str, models: list[str] | None = None) -> str:
-    """Relative RMS as baked / pattern per model (columns) and `key` value (rows): the cells
-    of crossval.breakdown."""
+    """Relative RMS as baked / pattern (× median brightness) per model (columns) and `key`
+    value (rows): the cells of crossval.breakdown."""
     models = models or list(dict.fromkeys(c["model"] for c in cells))
     values = sorted({c[key] for c in cells})
     lines = [f"| {key} | views | " + " | ".join(models) + " |",
@@ -37,7 +37,8 @@ def breakdown_table(cells: list[dict], key: str, models: list[str] | None = None
     for v in values:
         mine = {c["model"]: c for c in cells if c[key] == v}
         lines.append(f"| {v} | {mine[models[0]]['views']} | " + " | ".join(
-            f"{mine[m]['rel_rms']:.2f} / {mine[m]['pattern']:.2f}" for m in models) + " |")
+            f"{mine[m]['rel_rms']:.2f} / {mine[m]['pattern']:.2f} (×{mine[m]['brightness']:.2f})"
+            for m in models) + " |")
     return "\n".join(lines)
 
 
