@@ -76,6 +76,15 @@ def test_folds_are_by_cloud_and_mix_characters():
     assert fold_of() == folds
 
 
+def test_a_noisy_view_gets_the_spp_its_noise_asks_for():
+    aim = wide_render.AIM
+    # Twice the aim needs 4× the samples; the cap bounds it; the result is whole 256s.
+    assert wide_render.escalated_spp(1024, 2.0 * aim) == 4096
+    assert wide_render.escalated_spp(1000, 1.01 * aim) % 256 == 0
+    assert wide_render.escalated_spp(1000, 1.01 * aim) >= 1000 * 1.01 ** 2
+    assert wide_render.escalated_spp(4096, 10.0 * aim) == wide_render.SPP_CAP
+
+
 def test_the_evaluation_size_is_the_radiance_measure_s():
     assert EVAL_FACTOR == EVAL_DOWNSAMPLE
 

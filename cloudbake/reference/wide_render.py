@@ -91,6 +91,12 @@ def _render(view: WideView, spp: int, seed: int, grid) -> np.ndarray:
                              max_depth=MAX_DEPTH, seed=seed).astype(np.float64)
 
 
+def escalated_spp(spp: int, noise: float) -> int:
+    """The spp per stream (a multiple of 256, at most SPP_CAP) that brings `noise`, measured
+    at `spp`, down to AIM: Monte Carlo noise falls as 1/√spp."""
+    return min(SPP_CAP, 256 * math.ceil(spp * (noise / AIM) ** 2 / 256))
+
+
 def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict, list]:
     """(its record without the command, [A, B]) of one view, escalating spp once if noisy."""
     started = time.perf_counter()
@@ -99,8 +105,7 @@ def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict,
     seeds = [[2 * view.number], [2 * view.number + 1]]
     noise = noise_of(*streams, EVAL_FACTOR) / math.sqrt(2.0)
     if noise > NOISE_LIMIT and spp < SPP_CAP:
-        # Noise falls as 1/√spp: the total that would reach AIM, within the cap.
-        total = min(SPP_CAP, 256 * math.ceil(spp * (noise / AIM) ** 2 / 256))
+        total = escalated_spp(spp, noise)
         extra = total - spp
         log(f"{view.label}: noise {noise:.3f} at {spp} spp, adding {extra}")
         for s in (0, 1):
