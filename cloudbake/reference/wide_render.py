@@ -4,8 +4,8 @@ Each view is rendered as two independent streams, A and B (their own seeds, the 
 both are committed as 48 px half-float RGBA EXRs, the view's image is their mean, and its
 Monte Carlo noise is measured from their difference (suite_render.noise_of): the noise of the
 mean at the evaluation size is noise_of(A, B, EVAL_FACTOR) / √2. A view whose noise exceeds
-NOISE_LIMIT gets more samples in both streams (up to SPP_CAP in all); if it still exceeds it,
-it is dropped and the index says why.
+NOISE_LIMIT gets more samples in both streams (up to MAX_INCREASES times, at most SPP_CAP per
+stream); if it still exceeds it, it is dropped and the index says why.
 
 Resumable: a view is written (both EXRs staged and renamed, then the index staged and renamed)
 as soon as it is finished; a run skips every view the index already lists (finished or
@@ -50,6 +50,8 @@ FIRST_SPP = {"front": 2048, "side": 1024, "above": 1024, "below": 512, "shadowed
 #: Most spp of one stream; the noise a second try aims at (under the limit: the estimate
 #: itself is noisy).
 SPP_CAP, AIM = 16384, 0.9 * NOISE_LIMIT
+#: How many times a noisy view's spp is raised before it is dropped.
+MAX_INCREASES = 3
 
 
 def new_index(command: str) -> dict:
@@ -104,12 +106,14 @@ def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict,
     streams = [_render(view, spp, 2 * view.number + s, grid) for s in (0, 1)]
     seeds = [[2 * view.number], [2 * view.number + 1]]
     noise = noise_of(*streams, EVAL_FACTOR) / math.sqrt(2.0)
-    if noise > NOISE_LIMIT and spp < SPP_CAP:
+    tries = 0
+    while noise > NOISE_LIMIT and spp < SPP_CAP and tries < MAX_INCREASES:
+        tries += 1
         total = escalated_spp(spp, noise)
         extra = total - spp
         log(f"{view.label}: noise {noise:.3f} at {spp} spp, adding {extra}")
         for s in (0, 1):
-            seed = 100000 + 2 * view.number + s
+            seed = 100000 * tries + 2 * view.number + s
             more = _render(view, extra, seed, grid)
             streams[s] = (streams[s] * spp + more * extra) / total
             seeds[s].append(seed)
@@ -137,6 +141,10 @@ def render_wide(out: Path, command: str, *, limit: int | None = None,
         stale.unlink()  # a stage the last run was stopped in the middle of
     index = json.loads((out / INDEX).read_text("utf-8")) if (out / INDEX).exists() \
         else new_index(command)
+    # A view dropped below the cap (by an older renderer that tried fewer increases) is tried
+    # again; one dropped at the cap is final.
+    index["dropped"] = [r for r in index["dropped"] if r["spp"] >= SPP_CAP or
+                        r["why"].endswith("increases")]
     done = {r["label"] for r in index["views"]} | {r["label"] for r in index["dropped"]}
     grids: dict[str, object] = {}
     rendered = 0
@@ -156,7 +164,9 @@ def render_wide(out: Path, command: str, *, limit: int | None = None,
         record["command"] = command
         if record["noise_rel_rms_eval"] > NOISE_LIMIT:
             record["why"] = (f"noise {record['noise_rel_rms_eval']} > {NOISE_LIMIT} at "
-                             f"{record['spp']} spp per stream (the cap)")
+                             f"{record['spp']} spp per stream " + (
+                                 "(the cap)" if record["spp"] >= SPP_CAP else
+                                 f"after {MAX_INCREASES} increases"))
             index["dropped"].append(record)
         else:
             record["files"] = [f"{view.label}-a.exr", f"{view.label}-b.exr"]
