@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 from cloudbake.bench.crossval import MEASURES, breakdown, fold_means
+from cloudbake.bench.radiance_report import table_rows
 
 #: Between these markers the README holds the figures tests/test_crossval.py re-measures.
 TABLE_START, TABLE_END = "<!-- crossval-table:start -->", "<!-- crossval-table:end -->"
@@ -72,16 +73,9 @@ def record(command: str, cvset_notes: list[str], labels: list[str], folds: dict[
 
 def stated_figures(readme: str) -> dict[str, dict]:
     """{model: {"views", "folds", "rel_rms", "flip", "pattern"}} from the README's table."""
-    start, end = readme.find(TABLE_START), readme.find(TABLE_END)
-    if start < 0 or end < start:
-        raise ValueError("the README has no cross-validation table between its markers")
-    out = {}
-    for line in readme[start:end].splitlines():
-        match = _ROW.match(line.strip())
-        if match:
-            out[match["model"]] = {"views": int(match["views"]), "folds": int(match["folds"]),
-                                   **{m: float(match[m]) for m in MEASURES}}
-    return out
+    return {m["model"]: {"views": int(m["views"]), "folds": int(m["folds"]),
+                         **{k: float(m[k]) for k in MEASURES}}
+            for m in table_rows(readme, TABLE_START, TABLE_END, _ROW, "cross-validation")}
 
 
 def fitted_from_record(saved: dict) -> dict[str, dict[int, dict]]:

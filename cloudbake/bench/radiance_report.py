@@ -47,19 +47,21 @@ def markdown_table(summary: list[dict]) -> str:
     return "\n".join([*lines, TABLE_END])
 
 
+def table_rows(readme: str, start: str, end: str, row: re.Pattern, what: str) -> list[re.Match]:
+    """The lines of the README's table between the markers `start` and `end` that `row`
+    matches (a table CI re-measures: tests/test_bench_radiance.py, tests/test_crossval.py)."""
+    first, last = readme.find(start), readme.find(end)
+    if first < 0 or last < first:
+        raise ValueError(f"the README has no {what} table between its markers")
+    return [m for m in (row.match(line.strip()) for line in readme[first:last].splitlines())
+            if m]
+
+
 def stated_figures(readme: str) -> dict[tuple[str, str], dict]:
     """{(model, split): {"views", "rel_rms", "flip"}} from the README's table."""
-    start, end = readme.find(TABLE_START), readme.find(TABLE_END)
-    if start < 0 or end < start:
-        raise ValueError("the README has no radiance table between its markers")
-    figures = {}
-    for line in readme[start:end].splitlines():
-        match = _ROW.match(line.strip())
-        if match:
-            figures[(match["model"], match["split"])] = {
-                "views": int(match["views"]), "rel_rms": float(match["rel_rms"]),
-                "flip": float(match["flip"])}
-    return figures
+    return {(m["model"], m["split"]): {"views": int(m["views"]), "rel_rms": float(m["rel_rms"]),
+                                       "flip": float(m["flip"])}
+            for m in table_rows(readme, TABLE_START, TABLE_END, _ROW, "radiance")}
 
 
 def chart_rows(summary: list[dict], columns: tuple[str, ...]) -> list[dict]:
