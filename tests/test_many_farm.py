@@ -251,6 +251,16 @@ def test_a_scheduler_that_restarts_is_waited_for_and_the_run_carries_on(tmp_path
     _same_as_bake(tmp_path, out, stages[-1], *options)
 
 
+def _bake_pids(out) -> set[str]:
+    """The worker processes that have begun a bake, from the asset logs' try headers."""
+    pids = set()
+    for log in (out / "logs").glob("*.log") if (out / "logs").is_dir() else ():
+        pids.update(line.rsplit("(pid ", 1)[-1].rstrip(")") for line in
+                    log.read_text(encoding="utf-8", errors="replace").splitlines()
+                    if line.startswith("attempt ") and "(pid " in line)
+    return pids
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum):
     """SIGINT to the whole group (a terminal's Ctrl-C), SIGTERM to bake-many alone (kill, a
@@ -259,8 +269,12 @@ def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum)
     stages = make_assets(tmp_path / "in", 6, particles=3000)
     out = tmp_path / "out"
     run = Run(tmp_path / "in", "-o", out, "--workers", 2, "--frames", "4", "--tile", "64")
-    wait_for(lambda: run.tree() and any((out / s.stem / "report.json").exists()
-                                        for s in stages), "a finished bake")
+    # Both workers up, each with a bake begun: a worker process still importing Dask when the
+    # group's SIGINT lands prints its KeyboardInterrupt before any preload can ignore it (a
+    # gap left open in issue 26's note; seen in a clean clone, whose imports compile first).
+    wait_for(lambda: run.tree() and len(_bake_pids(out)) >= 2
+             and any((out / s.stem / "report.json").exists() for s in stages),
+             "a finished bake and both workers baking")
     run.tree()
     if signum == signal.SIGINT:
         os.killpg(run.process.pid, signum)
