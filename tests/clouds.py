@@ -65,3 +65,13 @@ def rects_overlap(a: dict, b: dict) -> bool:
     """True when rectangles `a` and `b` share any area."""
     return (a["x"] < b["x"] + b["w"] and b["x"] < a["x"] + a["w"]
             and a["y"] < b["y"] + b["h"] and b["y"] < a["y"] + a["h"])
+
+
+def octaves(k: int, **more):
+    """--model octaves with K = k and round constants (the octave tests' model), `more` on top."""
+    from cloudbake.shading.model import ModelParams
+
+    constants = dict(octave_contribution=0.5, octave_extinction=0.5, octave_eccentricity=0.5,
+                     octave_forward=0.6, octave_depth=1.0, phase="henyey-greenstein", g=0.8,
+                     albedo=0.12, ambient=0.0, light_buffer=64)
+    return ModelParams.named("octaves", octaves=k, **{**constants, **more})

@@ -88,15 +88,19 @@ def _two_splats(ctx):
     """Two small splats far apart, baked with depth (8 × 8 hemi-octahedral, tile 64)."""
     points = np.array([[1.0, 0.4, 0.2], [-0.8, -0.3, -0.5]])
     cloud = Cloud.from_arrays("two", points, [0.15, 0.15])
+    return (cloud, *_baked_with_depth(ctx, cloud, BakeOptions(frames=8, tile=64))[:3])
+
+
+def _baked_with_depth(ctx, cloud: Cloud, options: BakeOptions):
+    """(image, depth, manifest, plan) of `cloud` baked with a depth map under the default sun."""
     lights = [default_sun()]
-    options = BakeOptions(frames=8, tile=64)
     plan = plan_cloud(cloud, options)
     shaded = shade(ctx, cloud, lights, options.model)
     image, _, depth = render_atlas_and_half(ctx, cloud, lights, shaded.eye_lit, options.model,
                                             plan.layout, plan.atlas, depth=True)
     manifest = cloud_manifest(cloud, plan, Scene(source="t", clouds=[cloud], lights=lights),
                               options)
-    return cloud, image, depth, manifest
+    return image, depth, manifest, plan
 
 
 def _centroid_error(alpha: np.ndarray, expected_px: np.ndarray, window: float) -> float:
@@ -138,14 +142,8 @@ def test_wisps_at_the_rim_and_poles_hold_together(ctx):
     rng = np.random.default_rng(7)
     points = rng.normal(size=(40, 3)) * [1.5, 0.6, 1.5]
     cloud = Cloud.from_arrays("wisps", points, rng.uniform(0.1, 0.3, 40))
-    lights = [default_sun()]
     options = BakeOptions(frames=8, tile=48)
-    plan = plan_cloud(cloud, options)
-    shaded = shade(ctx, cloud, lights, options.model)
-    image, _, depth = render_atlas_and_half(ctx, cloud, lights, shaded.eye_lit, options.model,
-                                            plan.layout, plan.atlas, depth=True)
-    manifest = cloud_manifest(cloud, plan, Scene(source="t", clouds=[cloud], lights=lights),
-                              options)
+    image, depth, manifest, plan = _baked_with_depth(ctx, cloud, options)
     size = plan.atlas.content
     residual = {"parallax": 0.0, "plain": 0.0}
     for d in EDGE_VIEWS[[0, 2, 4, 5]] / np.linalg.norm(EDGE_VIEWS[[0, 2, 4, 5]], axis=1)[:, None]:

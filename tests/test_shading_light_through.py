@@ -8,19 +8,11 @@ import numpy as np
 from cloudbake.reference.light_pass import light_pass_oracle, through_transmittance_oracle
 from cloudbake.scene import Cloud, default_sun
 from cloudbake.shading.light.through import through_transmittance
-from cloudbake.shading.model import ModelParams
 from cloudbake.shading.octaves import octave_buffer
 from cloudbake.tolerances import TOL
-from tests.clouds import cumulus_cloud
+from tests.clouds import cumulus_cloud, octaves
 
 SUN = default_sun()
-
-
-def octaves(k: int, **more) -> ModelParams:
-    constants = dict(octave_contribution=0.5, octave_extinction=0.5, octave_eccentricity=0.5,
-                     octave_forward=0.6, octave_depth=1.0, phase="henyey-greenstein", g=0.8,
-                     albedo=0.12, ambient=0.0, light_buffer=64)
-    return ModelParams.named("octaves", octaves=k, **{**constants, **more})
 
 
 def test_the_through_transmittance_is_the_product_of_every_splat():

@@ -17,16 +17,9 @@ from cloudbake.shading.model import MODELS, ModelParams
 from cloudbake.shading.octaves import depth_weights, octave_buffer
 from cloudbake.shading.shade import shade
 from cloudbake.tolerances import TOL
-from tests.clouds import cumulus_cloud
+from tests.clouds import cumulus_cloud, octaves
 
 SUN = default_sun()
-
-
-def octaves(k: int, **more) -> ModelParams:
-    constants = dict(octave_contribution=0.5, octave_extinction=0.5, octave_eccentricity=0.5,
-                     octave_forward=0.6, octave_depth=1.0, phase="henyey-greenstein", g=0.8,
-                     albedo=0.12, ambient=0.0, light_buffer=64)
-    return ModelParams.named("octaves", octaves=k, **{**constants, **more})
 
 
 @pytest.mark.parametrize("beta", [0.5, 2.0])
