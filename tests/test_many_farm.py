@@ -266,15 +266,17 @@ def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum)
     """SIGINT to the whole group (a terminal's Ctrl-C), SIGTERM to bake-many alone (kill, a
     batch system): exit 128 + signal within seconds, none of its processes left, no staging,
     the summary written with "interrupted" for what was not done."""
-    stages = make_assets(tmp_path / "in", 6, particles=3000)
+    stages = make_assets(tmp_path / "in", 12, particles=3000)
     out = tmp_path / "out"
     run = Run(tmp_path / "in", "-o", out, "--workers", 2, "--frames", "4", "--tile", "64")
-    # Both workers up, each with a bake begun: a worker process still importing Dask when the
-    # group's SIGINT lands prints its KeyboardInterrupt before any preload can ignore it (a
-    # gap left open in issue 26's note; seen in a clean clone, whose imports compile first).
-    wait_for(lambda: run.tree() and len(_bake_pids(out)) >= 2
+    # The group's SIGINT also reaches the workers: wait until both are up, each with a bake
+    # begun. A worker process still importing Dask when it lands prints its KeyboardInterrupt
+    # before any preload can ignore it (a gap left open in issue 26's note, seen in CI).
+    # SIGTERM goes to bake-many alone.
+    workers = 2 if signum == signal.SIGINT else 1
+    wait_for(lambda: run.tree() and len(_bake_pids(out)) >= workers
              and any((out / s.stem / "report.json").exists() for s in stages),
-             "a finished bake and both workers baking")
+             "a finished bake and the workers baking")
     run.tree()
     if signum == signal.SIGINT:
         os.killpg(run.process.pid, signum)
