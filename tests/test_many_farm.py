@@ -42,6 +42,8 @@ pytestmark = pytest.mark.slow
 
 #: Seconds within which the cluster bake-many started must be gone after it exits.
 GONE_S = 5
+#: Age of a worker process when the Ctrl-C lands: past Python's start, within its imports.
+STARTING_S = 0.4
 #: --timeout of the hanging bake: well above a tiny bake's seconds on a loaded machine.
 TIMEOUT_S = 8
 
@@ -251,16 +253,6 @@ def test_a_scheduler_that_restarts_is_waited_for_and_the_run_carries_on(tmp_path
     _same_as_bake(tmp_path, out, stages[-1], *options)
 
 
-def _bake_pids(out) -> set[str]:
-    """The worker processes that have begun a bake, from the asset logs' try headers."""
-    pids = set()
-    for log in (out / "logs").glob("*.log") if (out / "logs").is_dir() else ():
-        pids.update(line.rsplit("(pid ", 1)[-1].rstrip(")") for line in
-                    log.read_text(encoding="utf-8", errors="replace").splitlines()
-                    if line.startswith("attempt ") and "(pid " in line)
-    return pids
-
-
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum):
     """SIGINT to the whole group (a terminal's Ctrl-C), SIGTERM to bake-many alone (kill, a
@@ -269,14 +261,8 @@ def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum)
     stages = make_assets(tmp_path / "in", 12, particles=3000)
     out = tmp_path / "out"
     run = Run(tmp_path / "in", "-o", out, "--workers", 2, "--frames", "4", "--tile", "64")
-    # The group's SIGINT also reaches the workers: wait until both are up, each with a bake
-    # begun. A worker process still importing Dask when it lands prints its KeyboardInterrupt
-    # before any preload can ignore it (a gap left open in issue 26's note, seen in CI).
-    # SIGTERM goes to bake-many alone.
-    workers = 2 if signum == signal.SIGINT else 1
-    wait_for(lambda: run.tree() and len(_bake_pids(out)) >= workers
-             and any((out / s.stem / "report.json").exists() for s in stages),
-             "a finished bake and the workers baking")
+    wait_for(lambda: run.tree() and any((out / s.stem / "report.json").exists()
+                                        for s in stages), "a finished bake")
     run.tree()
     if signum == signal.SIGINT:
         os.killpg(run.process.pid, signum)
@@ -298,6 +284,37 @@ def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum)
             assert record["cause"] == "interrupted", record
             assert not (out / record["name"]).exists()
     assert "interrupted" in {r["cause"] for r in summary["assets"]}
+
+
+def _worker_processes(run: Run) -> list[psutil.Process]:
+    """The worker processes Dask's nannies spawned (multiprocessing's "spawn" children)."""
+    found = []
+    for process in run.tree():
+        with contextlib.suppress(psutil.Error):
+            if "--multiprocessing-fork" in process.cmdline():
+                found.append(process)
+    return found
+
+
+def test_a_ctrl_c_while_the_workers_start_reaches_bake_many_alone(tmp_path):
+    """The terminal's SIGINT reaches the whole group the moment a worker process exists,
+    while it is still importing Dask: the workers start with SIGINT ignored, so none prints
+    a KeyboardInterrupt; bake-many stops them itself and exits 130 with every asset
+    "interrupted"."""
+    make_assets(tmp_path / "in", 3)
+    out = tmp_path / "out"
+    run = Run(tmp_path / "in", "-o", out, "--workers", 2, *TINY)
+    # Python takes a few tenths of a second to start and install its SIGINT handler; the
+    # worker's imports (Dask) take a second more.
+    wait_for(lambda: any(time.time() - p.create_time() > STARTING_S
+                         for p in _worker_processes(run)), "a worker process starting")
+    os.killpg(run.process.pid, signal.SIGINT)
+    assert run.finish() == 130, run.stderr
+    run.assert_clean_exit()
+    assert "KeyboardInterrupt" not in run.stderr, run.stderr
+    assert run.stderr.strip().splitlines()[-1].startswith("cloudbake: stopped by SIGINT")
+    summary = _valid(out)
+    assert {r["cause"] for r in summary["assets"]} == {"interrupted"}, summary
 
 
 @pytest.fixture

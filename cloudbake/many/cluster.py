@@ -6,6 +6,13 @@ own Dask `Nanny` (which restarts its worker process when it dies); a nanny that 
 start, or cannot restart its worker, is replaced. The run goes on with the workers it has,
 and fails only when worker after worker cannot start with none running. Every worker
 process this starts is gone when the block ends.
+
+A terminal's Ctrl-C reaches the whole process group. A worker process still importing Dask
+would print its KeyboardInterrupt, so worker processes begin life with SIGINT and SIGTERM
+blocked: the threads that spawn them (the cluster's IO loop and the threads it starts)
+block both, and a spawned process inherits its parent thread's mask across exec. The
+worker's preload (`worker_setup`) then ignores SIGINT and unblocks both; bake-many stops
+its workers itself.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import asyncio
 import contextlib
 import logging
 import os
+import signal
 import warnings
 from concurrent.futures import Future, wait
 
@@ -25,8 +33,32 @@ START_FAILURES_PER_WORKER = 3
 CLOSE_S = 3
 
 
+#: The signals a worker process is born blocking (see the module).
+BLOCKED_AT_BIRTH = (signal.SIGINT, signal.SIGTERM)
+
+
 class ClusterFailed(Exception):
     """The embedded cluster could not start (its scheduler, or any worker)."""
+
+
+@contextlib.contextmanager
+def _signal_mask_kept():
+    """This thread's signal mask, as it was, after the block."""
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, ())
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
+def _start_resource_tracker() -> None:
+    """multiprocessing's resource tracker, started here: the first spawn starts it, and
+    CPython then unblocks SIGINT and SIGTERM in the spawning thread for good
+    (`resource_tracker.ensure_running`), which would undo BLOCKED_AT_BIRTH."""
+    from multiprocessing import resource_tracker
+
+    with _signal_mask_kept():
+        resource_tracker.ensure_running()
 
 
 def _cause(exc: BaseException) -> str:
@@ -51,8 +83,10 @@ class EmbeddedCluster:
                          "memory_limit": memory_limit or "auto",
                          "preload": ["cloudbake.many.worker_setup"]}
         try:
-            with warnings.catch_warnings():  # its HTTP server's "port 8787 is in use"
-                warnings.simplefilter("ignore")
+            _start_resource_tracker()
+            with warnings.catch_warnings(), _signal_mask_kept():
+                warnings.simplefilter("ignore")  # its HTTP server's "port 8787 is in use"
+                signal.pthread_sigmask(signal.SIG_BLOCK, BLOCKED_AT_BIRTH)  # its IO loop's
                 self._cluster = LocalCluster(n_workers=0, processes=True,
                                              dashboard_address=None,
                                              silence_logs=logging.CRITICAL)
