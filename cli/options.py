@@ -87,10 +87,12 @@ def _formats(ctx, param, value):
 def _maps(ctx, param, value):
     if value is None:
         return None
+    if value.strip() == "none":
+        return []
     maps = [v.strip() for v in value.split(",") if v.strip()]
     if not maps or any(m not in ("six-way", "depth") for m in maps) or len(set(maps)) != len(maps):
-        raise click.BadParameter(f"{value!r}: expected six-way, depth or six-way,depth", ctx,
-                                 param)
+        raise click.BadParameter(f"{value!r}: expected six-way, depth, six-way,depth or none",
+                                 ctx, param)
     return maps
 
 
@@ -258,9 +260,9 @@ def bake_output_options(func):
                      show_default="auto",
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
-        option("--maps", callback=_maps, metavar="LIST",
+        option("--maps", callback=_maps, metavar="LIST", show_default=",".join(BakeOptions.maps),
                      help="Maps beside the colour atlas: six-way (README, Relightable frames), "
-                     "depth (README, Depth maps)."),
+                     "depth (README, Depth maps), or none."),
         option("--maps-method", type=click.Choice(["fast", "exact"]),
                      show_default=BakeOptions.maps_method,
                      help="Six-way lights: interpolated light passes (fast) or six per frame."),

@@ -32,7 +32,8 @@ def _bake(out: Path, *extra: str) -> Path:
 @pytest.fixture(scope="module")
 def bakes(tmp_path_factory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("depth")
-    return {"plain": _bake(root / "plain"), "depth": _bake(root / "depth", "--maps", "depth")}
+    return {"plain": _bake(root / "plain", "--maps", "none"),
+            "depth": _bake(root / "depth", "--maps", "depth")}
 
 
 def test_depth_files_are_written_declared_and_agree(bakes, validate_outputs):
@@ -61,6 +62,22 @@ def test_depth_changes_nothing_else(bakes):
         {"depth.exr", "depth.png"}
     assert "maps" not in json.loads((bakes["plain"] / "cumulus" / "atlas.json").read_text()
                                     )["cloudbake"]
+
+
+def test_depth_is_on_by_default_and_none_turns_it_off(bakes, tmp_path):
+    """A bake without --maps is the --maps depth bake, byte for byte; --maps none (or maps =
+    [] in the config) is the bake from before depth maps."""
+    default = _bake(tmp_path / "default")
+    files = sorted(p.name for p in (bakes["depth"] / "cumulus").iterdir())
+    assert sorted(p.name for p in (default / "cumulus").iterdir()) == files
+    for name in files:
+        assert (default / "cumulus" / name).read_bytes() == \
+            (bakes["depth"] / "cumulus" / name).read_bytes(), name
+    config = tmp_path / "none.toml"
+    config.write_text("[bake]\nmaps = []\n")
+    from_config = _bake(tmp_path / "config", "--config", str(config))
+    assert sorted(p.name for p in (from_config / "cumulus").iterdir()) == \
+        sorted(p.name for p in (bakes["plain"] / "cumulus").iterdir())
 
 
 def test_depth_is_deterministic(bakes, tmp_path):

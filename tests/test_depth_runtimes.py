@@ -44,7 +44,7 @@ def _bake(stage: Path, out: Path, *extra: str) -> Path:
 @pytest.fixture(scope="module")
 def bakes(stage, tmp_path_factory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("depth_bakes")
-    return {"plain": _bake(stage, root / "plain"),
+    return {"plain": _bake(stage, root / "plain", "--maps", "none"),
             "depth": _bake(stage, root / "depth", "--maps", "depth")}
 
 

@@ -28,7 +28,8 @@ def baked(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fly_atlas")
     cloud = cumulus_cloud(200, seed=3, size=100.0)
     write_points_stage(folder / "cloud.usda", [cloud], [sun()])
-    options = replace(BakeOptions(), frames=4, tile=32, format=("exr",))
+    options = replace(BakeOptions(), frames=4, tile=32, format=("exr",),
+                      maps=())  # the plain blend (tests/test_depth_runtimes.py: parallax)
     bake_stage(str(folder / "cloud.usda"), str(folder / "bake"), options)
     return folder / "bake", cloud
 

@@ -107,7 +107,7 @@ def test_packed_maps_hold_each_clouds_own(tmp_path):
 def test_without_maps_nothing_changes(tmp_path):
     out = tmp_path / "plain"
     result = CliRunner().invoke(cli, ["bake", str(EXAMPLES / "cumulus.usda"), "-o", str(out),
-                                      "--frames", "3", "--tile", "32", "-q"])
+                                      "--frames", "3", "--tile", "32", "--maps", "none", "-q"])
     assert result.exit_code == 0, result.output
     assert not MAP_FILES & {p.name for p in (out / "cumulus").iterdir()}
     report = _json(out / "report.json")

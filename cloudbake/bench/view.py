@@ -65,7 +65,9 @@ def instanced_bake(cloud: Path, count: int, out: Path) -> tuple[Path, np.ndarray
                                    (size["w"], size["h"]), "instanced (benchmark)")
     out.mkdir(parents=True)
     write_manifest(out / "atlas.json", packed)
-    shutil.copy(cloud / "atlas.png", out / "atlas.png")
+    for name in ("atlas.png", "depth.png", "depth.exr"):  # the depth map, where baked
+        if (cloud / name).is_file():
+            shutil.copy(cloud / name, out / name)
     return out, base, SPACING * radius * side / 2
 
 
