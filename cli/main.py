@@ -25,7 +25,7 @@ from cloudbake.cli.options import (
 
 from cloudbake import __version__, api
 from cloudbake.compare import Thresholds
-from cloudbake.interrupt import interrupted
+from cloudbake.interrupt import exits_at_once
 
 #: Exit code of a comparison that ran and failed (the same as bad data: README, Commands).
 FAILED = 1
@@ -206,12 +206,13 @@ def bench(run: Run, names, list_them, out, quick, counts, references, **flags):
 
 def run() -> None:
     """The `cloudbake` program. After SIGINT or SIGTERM has unwound (staged output removed,
-    the message printed), the process ends at once: tearing the interpreter down with a bake's
-    GL objects cut short in mid-render could crash it (a SIGSEGV seen twice under heavy load)."""
+    the message printed), a process that made a GL context ends at once: tearing the
+    interpreter down with a bake's GL objects cut short in mid-render could crash it (a
+    SIGSEGV seen twice under heavy load). Others (bake-many's) exit normally."""
     try:
         cli()
     except SystemExit as done:
-        if interrupted():
+        if exits_at_once():
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(done.code if isinstance(done.code, int) else 1)

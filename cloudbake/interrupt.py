@@ -19,7 +19,7 @@ import threading
 from collections.abc import Iterator
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
-_state = {"held": 0, "pending": None, "raised": False}
+_state = {"held": 0, "pending": None, "raised": False, "exit_at_once": False}
 
 
 class Interrupted(BaseException):
@@ -44,6 +44,19 @@ def _handler(signum, _frame):
 def interrupted() -> bool:
     """Whether a signal has been raised as Interrupted in this process."""
     return bool(_state["raised"])
+
+
+def exit_at_once_if_interrupted() -> None:
+    """Called by what holds native state that tearing the interpreter down after a signal
+    could crash on (a GL context cut short mid-render): the program then ends with os._exit
+    once the signal has unwound. Without it the program exits normally, so exit handlers
+    run (multiprocessing's release the semaphores of bake-many's worker queues)."""
+    _state["exit_at_once"] = True
+
+
+def exits_at_once() -> bool:
+    """Whether an interrupted program should end with os._exit (see above)."""
+    return bool(_state["raised"] and _state["exit_at_once"])
 
 
 @contextlib.contextmanager

@@ -10,6 +10,7 @@ import functools
 import moderngl
 
 from cloudbake.errors import CloudbakeError
+from cloudbake.interrupt import exit_at_once_if_interrupted
 
 #: Compute shaders, SSBOs and float blending: GL 4.3 core (llvmpipe has 4.5, NVIDIA 4.6).
 REQUIRED_GL = 430
@@ -21,6 +22,7 @@ class GLError(RuntimeError):
 
 def create_context() -> moderngl.Context:
     """A standalone EGL context; raises CloudbakeError if none can be made."""
+    exit_at_once_if_interrupted()  # a GL context cut short mid-render can crash the teardown
     try:
         ctx = moderngl.create_context(standalone=True, backend="egl", require=REQUIRED_GL)
     except Exception as exc:  # noqa: BLE001 - EGL reports many different failures
