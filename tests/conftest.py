@@ -15,6 +15,8 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     if config.getoption("--untouched"):
+        if getattr(config.option, "numprocesses", None):
+            raise pytest.UsageError("--untouched traces the tests in this process: add -n 0")
         from tests.touched import Touched
 
         config.pluginmanager.register(Touched(), "untouched")

@@ -16,9 +16,10 @@ import psutil
 
 from cloudbake import api
 
-#: The batch: this many generated cumulus assets of PARTICLES each, baked with OPTIONS.
-ASSETS, PARTICLES = 20, 2000
-OPTIONS = {"frames": 4, "tile": 64}
+#: The batch: this many generated cumulus assets of PARTICLES each, baked with OPTIONS (a
+#: farm asset's size: a bake lasts a good part of the 5 s between kills).
+ASSETS, PARTICLES = 20, 20000
+OPTIONS = {"frames": 12, "tile": 128}  # about 2 s a bake here: every bake can be hit
 
 
 def _worker_processes() -> list[psutil.Process]:
