@@ -30,8 +30,9 @@ CASES = {
     "exr-only": dict(layout="octahedral", format=["exr"]),
     "packed-premultiplied": dict(kind="field", particles=400, pack=True, alpha="premultiplied"),
 }
-#: Every case again with a depth map: the page's parallax (parallax.glsl) against
-#: reconstruct(depth=) (atlas/parallax.py).
+#: Every case baked without a depth map (the plain blend), then again with one (the default):
+#: the page's parallax (parallax.glsl) against reconstruct(depth=) (atlas/parallax.py).
+CASES = {name: dict(case, maps=[]) for name, case in CASES.items()}
 CASES.update({f"{name}-depth": dict(case, maps=["depth"]) for name, case in list(CASES.items())})
 
 
