@@ -15,6 +15,7 @@ from cloudbake.atlas.manifest import build_manifest, rounded
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
 from cloudbake.atlas.sixway import MAPS, sixway_section
 from cloudbake.config import BakeOptions
+from cloudbake.expected_error import expected_reconstruction
 from cloudbake.gl.context import renderer_info
 from cloudbake.plan import CloudPlan
 from cloudbake.scene import Cloud, Light, Scene
@@ -140,6 +141,10 @@ def plan_record(cloud: Cloud, plan: CloudPlan, options: BakeOptions | None = Non
         "tile_reason": plan.tile_reason,
         "atlas": {"w": plan.atlas.width, "h": plan.atlas.height},
         "mip_levels": plan.atlas.mip_levels,
+        # Measured on reference clouds, not this one: inspect renders nothing.
+        "expected_reconstruction": expected_reconstruction(
+            plan.layout.name, plan.layout.convention, plan.layout.cols, plan.layout.rows,
+            plan.tile.cell),
         **({} if options is None else {"vram": plan_vram(plan, options)}),
     }
 

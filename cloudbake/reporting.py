@@ -64,6 +64,20 @@ def format_shade_report(report: dict) -> str:
     return "\n".join(lines)
 
 
+def _expected_lines(entry: dict) -> list[str]:
+    """inspect's line on the error to expect at the chosen grid (cloudbake/expected_error.py)."""
+    if "clouds" not in entry:
+        return [f"    expected error: none quoted ({entry['why']})"]
+    ranges = []
+    for column, label in (("alpha_plain", "alpha plain"), ("alpha_parallax", "with parallax "
+                                                           "(--maps depth)")):
+        values = [c[column] for c in entry["clouds"].values()]
+        ranges.append(f"{label} {min(values):.2f}–{max(values):.2f}")
+    return [f"    expected error at {entry['frames']}×{entry['frames']} (relative RMS, "
+            f"reference clouds {', '.join(entry['clouds'])}, tile {entry['measured_tile']}): "
+            f"{'; '.join(ranges)}; expected, not measured on this cloud"]
+
+
 def format_inspect_report(report: dict) -> str:
     stage = report["stage"]
     lines = [f"{report['input']['file']}: up axis {stage['source_up_axis']}, "
@@ -87,6 +101,7 @@ def format_inspect_report(report: dict) -> str:
                      f"{plan['angle_tolerance_deg']:.2f}°; {plan['frames_reason']})")
         lines.append(f"    tile: {plan['tile']} px ({plan['content']} px content, gutter "
                      f"{plan['gutter']}); {plan['tile_reason']}")
+        lines += _expected_lines(plan["expected_reconstruction"])
         lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
                      + (f" (clamped to the {_limit(report).replace('atlas ', '')}; zoom "
                         f"error {plan['zoom_error']:.2f}×)"
