@@ -62,3 +62,19 @@ def test_the_shipped_table_is_what_the_bench_measures(ctx):
     measured = cloud_rows(ctx, clouds[0], lights, frames=(8,))[0]
     shipped = next(r for r in load_table()["clouds"]["cumulus"]["rows"] if r["frames"] == 8)
     assert measured == pytest.approx(shipped, abs=1e-4)
+
+
+def test_the_readme_table_is_the_shipped_table():
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    clouds = load_table()["clouds"]
+    columns = (("cumulus", "colour"), ("cumulus", "alpha"), ("stratus", "alpha"),
+               ("field", "alpha"))
+    for n in (4, 8, 16, 24):
+        line = next(x for x in readme.splitlines() if x.startswith(f"| {n}×{n} | ")
+                    and x.count("→") == 4)
+        cells = [c.strip() for c in line.strip("| ").split("|")[1:]]
+        for (kind, what), cell in zip(columns, cells, strict=True):
+            row = next(r for r in clouds[kind]["rows"] if r["frames"] == n)
+            plain, parallax = (float(v) for v in cell.split("→"))
+            assert (plain, parallax) == pytest.approx(
+                (row[f"{what}_plain"], row[f"{what}_parallax"]), abs=5.1e-4), (n, kind, what)
