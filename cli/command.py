@@ -141,9 +141,25 @@ class CloudbakeCommand(click.Command):
 
 
 class CloudbakeGroup(click.Group):
-    """Usage errors as click words them; with --json also as one JSON document on stdout."""
+    """Usage errors as click words them; with --json also as one JSON document on stdout.
+
+    `lazy_commands` (name → a function that builds the command) are imported only when
+    named or listed, so `cloudbake bake` never imports fly's renderer, the page or Dask
+    (click's documented lazy-loading pattern: list_commands and get_command)."""
 
     command_class = CloudbakeCommand
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.lazy_commands: dict[str, Callable[[], click.Command]] = {}
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*super().list_commands(ctx), *self.lazy_commands})
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name not in self.commands and name in self.lazy_commands:
+            self.add_command(self.lazy_commands[name](), name)
+        return super().get_command(ctx, name)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
              **extra):

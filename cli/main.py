@@ -224,11 +224,19 @@ if __name__ == "__main__":  # python -m cloudbake.cli.main: run the importable c
 
     importable()
 else:
-    from cloudbake.cli.fly import fly  # registers `fly` (its module needs the above)
-    from cloudbake.cli.view import view as _view  # its own module: the page
+    def _fly() -> click.Command:
+        from cloudbake.cli.fly import fly
 
-    from cloudbake.cli import many as _many  # bake-many copies the bake command's options
+        return fly
 
-    cli.add_command(fly)
-    cli.add_command(_view)
-    cli.add_command(_many.command(bake))
+    def _view() -> click.Command:
+        from cloudbake.cli.view import view
+
+        return view
+
+    def _bake_many() -> click.Command:
+        from cloudbake.cli import many  # bake-many copies the bake command's options
+
+        return many.command(bake)
+
+    cli.lazy_commands.update({"fly": _fly, "view": _view, "bake-many": _bake_many})

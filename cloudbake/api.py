@@ -10,20 +10,39 @@ needs them, so importing this one stays cheap.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from importlib import import_module
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cloudbake.bench.names import BENCHMARK_NAMES
 from cloudbake.config import BakeOptions, load_config, resolve_options
-from cloudbake.fly.flight import FlyOptions
-from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG as FLY_TOLERANCE_DEG
-from cloudbake.fly.path import PATHS as FLY_PATHS
-from cloudbake.fly.render import MODES as FLY_MODES
 from cloudbake.generate import KINDS as GENERATOR_KINDS
-from cloudbake.many import DEFAULT_RECONNECT_S as MANY_RECONNECT_S
-from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
 from cloudbake.textures.formats import TEXTURE_NAMES
 
-__all__ = [
+if TYPE_CHECKING:
+    from cloudbake.fly.flight import FlyOptions
+
+#: What only `fly` and `bake-many` need, imported when first asked for (PEP 562), so a bake
+#: never imports fly's renderer or the farm: name → (module, attribute).
+_LAZY = {
+    "FlyOptions": ("cloudbake.fly.flight", "FlyOptions"),
+    "FLY_TOLERANCE_DEG": ("cloudbake.fly.impostor", "DEFAULT_TOLERANCE_DEG"),
+    "FLY_PATHS": ("cloudbake.fly.path", "PATHS"),
+    "FLY_MODES": ("cloudbake.fly.render", "MODES"),
+    "MANY_RECONNECT_S": ("cloudbake.many", "DEFAULT_RECONNECT_S"),
+    "MANY_TIMEOUT_S": ("cloudbake.many", "DEFAULT_TIMEOUT_S"),
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, attribute = _LAZY[name]
+    value = getattr(import_module(module), attribute)
+    globals()[name] = value
+    return value
+
+__all__ = [  # noqa: F822  (the _LAZY names are given by __getattr__)
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
     "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
     "options_from", "bake", "shade", "inspect", "compare", "generate", "generate_skybox", "fly",
@@ -122,7 +141,7 @@ def fly(input_path: str, out: str, options: FlyOptions | None = None, *,
         overwrite: bool = False, show_progress: bool = False) -> dict:
     """Fly a camera through the clouds of `input_path` (README, "Flying through the clouds"):
     frames, flight.mp4, flight.csv and report.json in the folder `out`; the report."""
-    from cloudbake.fly.flight import fly_stage
+    from cloudbake.fly.flight import FlyOptions, fly_stage
 
     return fly_stage(input_path, out, options or FlyOptions(), overwrite=overwrite,
                      show_progress=show_progress)

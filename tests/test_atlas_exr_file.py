@@ -68,7 +68,8 @@ def test_an_unwritable_path_is_one_clear_error(tmp_path):
 
 
 def test_a_png_only_bake_never_imports_openexr(tmp_path):
-    """`bake --format png` imports only what it uses: OpenEXR is the EXR writer's alone."""
+    """`bake --format png` imports only what it uses: OpenEXR is the EXR writer's alone, and
+    fly's renderer, the page and the farm (Dask) are other commands'."""
     code = ("import sys\n"
             "from click.testing import CliRunner\n"
             "from cloudbake.cli.main import cli\n"
@@ -76,8 +77,10 @@ def test_a_png_only_bake_never_imports_openexr(tmp_path):
             " '--format', 'png', '--frames', '2', '--tile', '32', '-q']\n"
             "result = CliRunner().invoke(cli, args)\n"
             "assert result.exit_code == 0, result.output\n"
-            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'OpenEXR'"
-            " or m == 'cloudbake.atlas.exr_file'))\n")
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('OpenEXR', 'dask',"
+            " 'distributed', 'playwright') or m == 'cloudbake.atlas.exr_file'"
+            " or m.split('.')[:2] in (['cloudbake', 'fly'], ['cloudbake', 'many'],"
+            " ['cloudbake', 'view'])))\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=False)
     assert done.returncode == 0, done.stderr
