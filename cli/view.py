@@ -57,8 +57,11 @@ def _sun(ctx, param, value: str | None):
 @option("--sun", callback=_sun, show_default="the bake's own light",
         help="AZ,EL of the first sun in degrees (compass azimuth: 0 north = -Z, 90 east = +X; "
              "elevation above the horizon); only for a bake with six-way maps.")
+@option("--texture", type=click.Choice(api.VIEW_TEXTURES), default="png", show_default=True,
+        help="What the page draws from: atlas.png (atlas.exr where there is none), one of the "
+             "bake's --texture files, or auto (the best of them this browser samples).")
 def view(run: Run, out, port, no_browser, skybox, screenshot, overwrite, eye, target, size, fov,
-         sun):
+         sun, texture):
     """Fly through the clouds of bake folder OUT (one cloud, several, or --pack) in a browser.
 
     With --json: the address served (or the screenshot written) as one JSON document."""
@@ -66,7 +69,7 @@ def view(run: Run, out, port, no_browser, skybox, screenshot, overwrite, eye, ta
         if eye is None or target is None:
             raise click.UsageError("--screenshot needs --eye and --target")
         report = api.screenshot(out, screenshot, eye=eye, target=target, size=size, fov=fov,
-                                skybox=skybox, overwrite=overwrite, sun=sun)
+                                skybox=skybox, overwrite=overwrite, sun=sun, texture=texture)
         run.emit(report, lambda r: f"cloudbake view: wrote {r['file']} (Chromium "
                                    f"{r['chromium']})")
         return
@@ -80,4 +83,4 @@ def view(run: Run, out, port, no_browser, skybox, screenshot, overwrite, eye, ta
             click.echo(text, err=run.json)
 
     api.view(out, port=port, skybox=skybox, open_browser=not no_browser, on_serving=serving,
-             echo=note, eye=eye, target=target, fov=fov, sun=sun)
+             echo=note, eye=eye, target=target, fov=fov, sun=sun, texture=texture)

@@ -22,10 +22,11 @@ from cloudbake.generate import KINDS as GENERATOR_KINDS
 from cloudbake.many import DEFAULT_RECONNECT_S as MANY_RECONNECT_S
 from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
 from cloudbake.textures.formats import TEXTURE_NAMES
+from cloudbake.view.textures import VIEW_TEXTURES
 
 __all__ = [
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
+    "BENCHMARK_NAMES", "TEXTURE_NAMES", "VIEW_TEXTURES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
     "options_from", "bake", "shade", "inspect", "compare", "generate", "generate_skybox", "fly",
     "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
@@ -132,26 +133,28 @@ def view(folder: str, *, port: int = 0, skybox: str | None = None, open_browser:
          on_serving: Callable[[dict], None] | None = None,
          echo: Callable[[str], None] = print, wait: Callable[[], None] | None = None,
          eye: Sequence[float] | None = None, target: Sequence[float] | None = None,
-         fov: float | None = None, sun: Sequence[float] | None = None) -> None:
+         fov: float | None = None, sun: Sequence[float] | None = None,
+         texture: str = "png") -> None:
     """Serve the bake `folder` as a three.js page on 127.0.0.1 until interrupted (or `wait`
-    returns). `on_serving` gets {folder, url, port} once it serves; `echo` any notes."""
+    returns), drawn from `texture` (png, auto or a --texture format). `on_serving` gets
+    {folder, url, port} once it serves; `echo` any notes."""
     from cloudbake.view import app
 
     app.serve(folder, port=port, skybox=skybox, open_browser=open_browser,
               on_serving=on_serving, echo=echo, wait=wait, eye=eye, target=target, fov=fov,
-              sun=sun)
+              sun=sun, texture=texture)
 
 
 def screenshot(folder: str, out: str, *, eye: Sequence[float], target: Sequence[float],
                size: tuple[int, int] = (1280, 720), fov: float = 60.0,
                skybox: str | None = None, overwrite: bool = False,
-               sun: Sequence[float] | None = None) -> dict:
-    """One view of the bake `folder` rendered by the page in headless Chromium, written to
-    `out` (whole or not at all); {file, size, chromium}."""
+               sun: Sequence[float] | None = None, texture: str = "png") -> dict:
+    """One view of the bake `folder` rendered by the page in headless Chromium, drawn from
+    `texture`, written to `out` (whole or not at all); {file, size, chromium, textures}."""
     from cloudbake.view import app
 
     return app.screenshot(folder, out, eye=eye, target=target, size=size, fov=fov,
-                          skybox=skybox, overwrite=overwrite, sun=sun)
+                          skybox=skybox, overwrite=overwrite, sun=sun, texture=texture)
 
 
 def bake_many(inputs: list[str], outroot: str, **kwargs) -> dict:

@@ -140,3 +140,18 @@ def test_opens_the_default_browser_only_where_there_is_a_display(bake, monkeypat
     address = re.search(r"http://127\.0\.0\.1:\d+/\S*", lines[0]).group(0)
     assert opened == ([address] if display else [])
     assert ("no display" in " ".join(lines)) == (display is None)
+
+
+def test_every_three_file_served_ships_in_the_wheel():
+    """pyproject's artifacts carry each three.js file the server reads (node_modules is
+    git-ignored, so the wheel has only what is listed)."""
+    import tomllib
+
+    from cloudbake.view.server import THREE_ADDONS, THREE_FILES
+    from tests.node_tools import ROOT
+
+    wheel = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["hatch"]["build"][
+        "targets"]["wheel"]["artifacts"]
+    three = "cloudbake/view/node_modules/three/"
+    served = [three + "build/" + f for f in THREE_FILES] + [three + f for f in THREE_ADDONS]
+    assert set(served) <= set(wheel)

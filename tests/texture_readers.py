@@ -34,7 +34,7 @@ console.log(JSON.stringify({vkFormat: c.vkFormat, typeSize: c.typeSize, width: c
 """
 
 BASIS_SCRIPT = """
-const [basisDir, path, level, out] = process.argv.slice(2);
+const [basisDir, path, level, out, target] = process.argv.slice(2);
 const fs = require("fs");
 globalThis.require = require;
 globalThis.__dirname = basisDir;
@@ -45,8 +45,9 @@ BASIS({ wasmBinary: fs.readFileSync(basisDir + "/basis_transcoder.wasm") }).then
   const lv = Number(level);
   const info = file.getImageLevelInfo(lv, 0, 0);
   if (!file.startTranscoding()) throw new Error("startTranscoding failed");
-  const dst = new Uint8Array(file.getImageTranscodedSizeInBytes(lv, 0, 0, 13));  // RGBA32
-  if (!file.transcodeImage(dst, lv, 0, 0, 13, 0, -1, -1)) throw new Error("transcode failed");
+  const format = Number(target);  // 13: RGBA32, 6: BC7 (what KTX2Loader asks where BPTC is)
+  const dst = new Uint8Array(file.getImageTranscodedSizeInBytes(lv, 0, 0, format));
+  if (!file.transcodeImage(dst, lv, 0, 0, format, 0, -1, -1)) throw new Error("transcode failed");
   fs.writeFileSync(out, dst);
   console.log(JSON.stringify({ width: info.origWidth, height: info.origHeight,
                                uastc: file.isUASTC(), levels: file.getLevels() }));
@@ -65,16 +66,21 @@ def ktx_parse(path: Path, tmp_path: Path) -> dict:
     return json.loads(out.stdout)
 
 
-def basis_transcode(path: Path, level: int, tmp_path: Path) -> tuple[np.ndarray, dict]:
-    """(h, w, 4) uint8 RGBA of one level of a UASTC KTX2, by three.js's Basis transcoder."""
+def basis_transcode(path: Path, level: int, tmp_path: Path, bc7: bool = False
+                    ) -> tuple[np.ndarray | bytes, dict]:
+    """(h, w, 4) uint8 RGBA of one level of a UASTC KTX2, by three.js's Basis transcoder; with
+    `bc7`, the BC7 blocks it transcodes to instead (as KTX2Loader does for a BPTC GPU)."""
     node = need_node_package("ktx-parse/dist/ktx-parse.modern.js", "the Basis transcoder")[0]
     if not (BASIS_DIR / "basis_transcoder.wasm").is_file():
         pytest.skip(f"three.js's Basis transcoder not found under {BASIS_DIR}")
     script, out = tmp_path / "basis.cjs", tmp_path / f"level{level}.rgba"
     script.write_text(BASIS_SCRIPT)
-    result = subprocess.run([node, str(script), str(BASIS_DIR), str(path), str(level), str(out)],
+    result = subprocess.run([node, str(script), str(BASIS_DIR), str(path), str(level), str(out),
+                             "6" if bc7 else "13"],
                             capture_output=True, text=True, timeout=300, check=True)
     info = json.loads(result.stdout.strip().splitlines()[-1])
+    if bc7:
+        return out.read_bytes(), info
     pixels = np.frombuffer(out.read_bytes(), dtype=np.uint8)
     return pixels.reshape(info["height"], info["width"], 4), info
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
+from cloudbake.textures.formats import level_bytes, level_sizes
+
 MAGIC = b"DDS "
 #: DDS_HEADER.dwFlags: CAPS | HEIGHT | WIDTH | PIXELFORMAT | MIPMAPCOUNT | LINEARSIZE.
 _FLAGS = 0x1 | 0x2 | 0x4 | 0x1000 | 0x20000 | 0x80000
@@ -27,3 +29,15 @@ def dds_bytes(dxgi_format: int, width: int, height: int, levels: Sequence[bytes]
                          len(levels), b"\0" * 44, pixel_format, _CAPS, 0, 0, 0, 0)
     dx10 = struct.pack("<5I", dxgi_format, _TEXTURE2D, 0, 1, ALPHA_MODE[alpha])
     return MAGIC + header + dx10 + b"".join(levels)
+
+
+def dds_header(data: bytes) -> dict:
+    """What a reader checks first: {format (DXGI), width, height, levels, bytes (that its
+    levels of 4×4 blocks of 16 bytes need)}; ValueError where it is not a DX10 DDS."""
+    if len(data) < 148 or data[:4] != MAGIC or data[84:88] != b"DX10":
+        raise ValueError("not a DDS file with the DX10 header")
+    height, width, _, _, levels = struct.unpack_from("<5I", data, 12)
+    dxgi_format = struct.unpack_from("<I", data, 128)[0]
+    sizes = level_sizes(width, height)[: max(1, levels)]
+    return {"format": dxgi_format, "width": width, "height": height, "levels": len(sizes),
+            "bytes": len(MAGIC) + 124 + 20 + sum(level_bytes(w, h, (4, 4)) for w, h in sizes)}

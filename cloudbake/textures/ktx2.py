@@ -86,6 +86,20 @@ def ktx2_bytes(vk_format: int, width: int, height: int, levels: Sequence[bytes],
     return IDENTIFIER + header + index + level_index + dfd + kvd + body
 
 
+def ktx2_header(data: bytes) -> dict:
+    """{format (VkFormat), width, height, levels, bytes (the end of its last level)};
+    ValueError where it is not a KTX2 file."""
+    if len(data) < 80 or data[:12] != IDENTIFIER:
+        raise ValueError("not a KTX2 file")
+    header = _HEADER.unpack_from(data, 12)
+    count = max(1, header[7])
+    if len(data) < 80 + _LEVEL.size * count:
+        raise ValueError("its level index is cut short")
+    ends = [sum(_LEVEL.unpack_from(data, 80 + _LEVEL.size * m)[:2]) for m in range(count)]
+    return {"format": header[0], "width": header[2], "height": header[3], "levels": count,
+            "bytes": max(ends)}
+
+
 def read_levels(data: bytes) -> list[bytes]:
     """The (uncompressed) bytes of each level of a KTX2 file, level 0 first."""
     if data[:12] != IDENTIFIER:

@@ -22,10 +22,11 @@ from cloudbake.view.server import routes, serving, sky_faces
 
 
 def prepare(folder: str | Path, skybox: str | Path | None = None,
-            sun: Sequence[float] | None = None) -> dict:
+            sun: Sequence[float] | None = None, texture: str = "png") -> dict:
     """Every route of the page for `folder`, checked (CloudbakeError before any server); a
-    `sun` (azimuth°, elevation°) needs a bake with six-way maps, which the page relights."""
-    bake = read_bake_folder(folder)
+    `sun` (azimuth°, elevation°) needs a bake with six-way maps, which the page relights;
+    `texture` is what the page draws from (view --texture: png, auto or a format)."""
+    bake = read_bake_folder(folder, texture)
     if sun is not None and not bake.relightable():
         raise CloudbakeError("this bake has no six-way maps, so --sun has nothing to relight "
                              "(bake it with --maps six-way)", file=str(folder))
@@ -47,11 +48,12 @@ def serve(folder: str | Path, *, port: int = 0, skybox: str | Path | None = None
           on_serving: Callable[[dict], None] | None = None,
           wait: Callable[[], None] | None = None, eye: Sequence[float] | None = None,
           target: Sequence[float] | None = None, fov: float | None = None,
-          sun: Sequence[float] | None = None) -> None:
+          sun: Sequence[float] | None = None, texture: str = "png") -> None:
     """Serve the page for `folder` on 127.0.0.1 until interrupted (or until `wait` returns);
-    `eye`, `target` and `fov` set the page's first view, `sun` its first sun. `on_serving`
-    gets {folder, url, port} once the server is up (default: a line to `echo`)."""
-    table = prepare(folder, skybox, sun)
+    `eye`, `target` and `fov` set the page's first view, `sun` its first sun, `texture` what
+    it draws from. `on_serving` gets {folder, url, port} once the server is up (default: a
+    line to `echo`)."""
+    table = prepare(folder, skybox, sun, texture)
     with serving(table, port) as address:
         query = view_query(eye, target, fov, sun)
         url = address + (query if query != "?" else "")
@@ -98,11 +100,11 @@ def view_query(eye: Sequence[float] | None = None, target: Sequence[float] | Non
 def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
                target: Sequence[float], size: tuple[int, int] = (1280, 720), fov: float = 60.0,
                skybox: str | Path | None = None, overwrite: bool = False,
-               sun: Sequence[float] | None = None) -> dict:
+               sun: Sequence[float] | None = None, texture: str = "png") -> dict:
     """Render one view of `folder` in headless Chromium and write it to `out` (any format
     OpenImageIO writes; whole or not at all), under `sun` (azimuth°, elevation°) where the
-    bake is six-way; no server is left running."""
-    table = prepare(folder, skybox, sun)
+    bake is six-way, drawn from `texture`; no server is left running."""
+    table = prepare(folder, skybox, sun, texture)
     query = view_query(eye, target, fov, sun, still=1)
     with served_page(table, query, size) as page:
         state = page.state()
@@ -110,6 +112,7 @@ def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
             raise CloudbakeError(state["error"] or "the page did not load", file=str(folder))
         png = page.page.locator("#view").screenshot()
         version = page.version
+        textures = page.page.evaluate("() => window.cloudbake.textures")
     with tempfile.TemporaryDirectory() as tmp:
         shot = Path(tmp) / "view.png"
         shot.write_bytes(png)
@@ -119,4 +122,4 @@ def screenshot(folder: str | Path, out: str | Path, *, eye: Sequence[float],
         rgba = np.concatenate([rgba, np.full(rgba.shape[:2] + (1,), 255, np.uint8)], axis=2)
     with staged_file(out, overwrite=overwrite) as staging:
         write_rgba8(staging, rgba)
-    return {"file": str(out), "size": list(size), "chromium": version}
+    return {"file": str(out), "size": list(size), "chromium": version, "textures": textures}

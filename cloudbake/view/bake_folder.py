@@ -7,14 +7,15 @@ ship, decoded by the browser), else `atlas.exr`. A six-way bake (`--maps six-way
 `cloudbake.maps`) also has its two maps read: the EXRs where the bake wrote them (half float,
 nothing clipped; the browser would decode a 16-bit PNG to 8 bits), else the PNGs; a bake with
 a depth map (`--maps depth`) has it read for parallax blending, depth.exr before depth.png, and
-it must be tiled as the atlas is.
+it must be tiled as the atlas is. The GPU textures (`--texture`) that `view --texture` may
+load instead are checked by view/textures.py.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from cloudbake.atlas.depth import check_depth_file
@@ -22,6 +23,7 @@ from cloudbake.atlas.manifest import is_packed, validate_manifest
 from cloudbake.atlas.sixway import NEGATIVE, POSITIVE
 from cloudbake.errors import CloudbakeError
 from cloudbake.tolerances import UP_FALLBACK_DEG
+from cloudbake.view.textures import texture_files
 from cloudbake.views.camera import FALLBACK_UP
 
 MANIFEST = "atlas.json"
@@ -38,17 +40,22 @@ class Atlas:
     sixway: tuple[str, str] | None = None
     #: The depth map (parallax.glsl) where every cloud of the manifest declares one.
     depth: str | None = None
+    #: The GPU textures the page may load instead (view/textures.py): format → {image, sixway}.
+    textures: dict[str, dict] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
 class BakeFolder:
     root: Path
     atlases: tuple[Atlas, ...]
+    texture: str = "png"  #: what the page draws from (view --texture)
 
     def files(self) -> list[str]:
         """Every file of the bake the page may fetch (relative, forward slashes)."""
         files = {a.manifest for a in self.atlases} | {a.image for a in self.atlases}
         files |= {a.depth for a in self.atlases if a.depth}
+        files |= {f for a in self.atlases for t in a.textures.values()
+                  for f in (t["image"], *(t["sixway"] or ()))}
         return sorted(files.union(*(a.sixway or () for a in self.atlases)))
 
     def relightable(self) -> bool:
@@ -124,8 +131,15 @@ def _cloud_names(manifest: dict) -> tuple[str, ...]:
     return tuple(s["cloud"]["name"] for s in _sections(manifest))
 
 
-def read_bake_folder(folder: str | Path) -> BakeFolder:
-    """The checked contents of a bake folder; CloudbakeError naming the file otherwise."""
+def _prefixed(textures: dict[str, dict], prefix: str) -> dict[str, dict]:
+    return {name: {"image": prefix + t["image"],
+                   "sixway": tuple(prefix + m for m in t["sixway"]) if t["sixway"] else None}
+            for name, t in textures.items()}
+
+
+def read_bake_folder(folder: str | Path, texture: str = "png") -> BakeFolder:
+    """The checked contents of a bake folder, with the GPU textures `texture` (view
+    --texture) may load; CloudbakeError naming the file otherwise."""
     root = Path(folder)
     if not root.is_dir():
         raise CloudbakeError("not a folder", file=str(root))
@@ -140,11 +154,12 @@ def read_bake_folder(folder: str | Path) -> BakeFolder:
         prefix = "" if rel == "." else rel + "/"
         sixway = _sixway_images(path, manifest)
         depth = _depth_image(path, manifest)
+        textures = texture_files(path, manifest, texture, bool(sixway))
         atlases.append(Atlas(prefix + MANIFEST, prefix + _image(path, manifest),
                              _cloud_names(manifest),
                              tuple(prefix + n for n in sixway) if sixway else None,
-                             prefix + depth if depth else None))
-    return BakeFolder(root, tuple(atlases))
+                             prefix + depth if depth else None, _prefixed(textures, prefix)))
+    return BakeFolder(root, tuple(atlases), texture)
 
 
 def scene_description(bake: BakeFolder, sky_size: int) -> dict:
@@ -153,8 +168,10 @@ def scene_description(bake: BakeFolder, sky_size: int) -> dict:
         "atlases": [{"manifest": f"bake/{a.manifest}", "image": f"bake/{a.image}",
                      "clouds": list(a.clouds),
                      "sixway": [f"bake/{m}" for m in a.sixway] if a.sixway else None,
-                     "depth": f"bake/{a.depth}" if a.depth else None}
+                     "depth": f"bake/{a.depth}" if a.depth else None,
+                     "textures": _prefixed(a.textures, "bake/")}
                     for a in bake.atlases],
+        "texture": bake.texture,
         "sky": {"url": "sky.rgba", "size": sky_size},
         # Frames seen from within this angle of ±Y use the fallback up (views/camera.py).
         "up_fallback_cos": math.cos(math.radians(UP_FALLBACK_DEG)),

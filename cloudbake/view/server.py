@@ -25,12 +25,18 @@ STATIC = HERE / "static"
 #: `npm ci` in this folder (tools/browser.sh) puts the pinned three.js here.
 THREE_BUILD = HERE / "node_modules" / "three" / "build"
 THREE_FILES = ("three.module.js", "three.core.js")
-#: three.js's EXR reader (for bakes without a PNG) and the inflate it imports.
-THREE_ADDONS = ("examples/jsm/loaders/EXRLoader.js", "examples/jsm/libs/fflate.module.js")
+#: three.js's EXR reader (for bakes without a PNG) and the inflate it imports; its KTX2 reader
+#: (view --texture), what that imports and the Basis transcoder it starts; its DDS reader.
+THREE_ADDONS = ("examples/jsm/loaders/EXRLoader.js", "examples/jsm/libs/fflate.module.js",
+                "examples/jsm/loaders/KTX2Loader.js", "examples/jsm/utils/WorkerPool.js",
+                "examples/jsm/libs/ktx-parse.module.js", "examples/jsm/libs/zstddec.module.js",
+                "examples/jsm/math/ColorSpaces.js", "examples/jsm/libs/basis/basis_transcoder.js",
+                "examples/jsm/libs/basis/basis_transcoder.wasm",
+                "examples/jsm/loaders/DDSLoader.js")
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
           ".glsl": "text/plain; charset=utf-8", ".css": "text/css; charset=utf-8",
           ".json": "application/json", ".png": "image/png", ".exr": "image/x-exr",
-          ".rgba": "application/octet-stream"}
+          ".rgba": "application/octet-stream", ".wasm": "application/wasm"}
 
 
 def three_build() -> Path:

@@ -15,40 +15,52 @@ import { Overlay, pickCloud } from "./overlay.js";
 import { probeImpostor } from "./probe.js";
 import { skyMesh } from "./sky.js";
 import { Sun, bakeSun, sunPanel } from "./sun.js";
+import { compressedTexture, disposeLoaders, pickFormat } from "./textures.js";
 import { View } from "./view.js";
 
 const api = window.cloudbake;  // made by index.html, so that a module error is reported too
 
-async function checkedTexture(url, maxTextureSize) {
-  const texture = await atlasTexture(`/${url}`);
+// The texture at url: the plain image (atlas.js), or the --texture `format` (textures.js)
+// with `levels` levels; what was loaded, and how, is kept for window.cloudbake.textures.
+async function checkedTexture(url, renderer, loaded, format = null, levels = 1) {
+  const texture = format ? await compressedTexture(`/${url}`, format, renderer, levels)
+    : await atlasTexture(`/${url}`);
   const { width, height } = texture.image;
+  const maxTextureSize = renderer.capabilities.maxTextureSize;
   if (Math.max(width, height) > maxTextureSize) {
     // three.js would shrink it, and every frame rect would then be wrong.
     throw new Error(`/${url}: ${width} × ${height} is over this GPU's texture limit `
       + `(${maxTextureSize}); bake with a smaller --max-atlas`);
   }
+  const plain = url.endsWith(".exr") ? { name: "exr", loader: "EXRLoader" }
+    : { name: "png", loader: "createImageBitmap" };
+  loaded.push({ url: `/${url}`, ...(texture.userData.loaded ?? plain) });
   return texture;
 }
 
-// The meshes, and the lights of the first manifest (the sun's default).
-async function loadImpostors(scene, maxTextureSize) {
+// The meshes, the lights of the first manifest (the sun's default) and the textures loaded.
+async function loadImpostors(scene, renderer) {
   const meshes = [];
+  const loaded = [];
   let lights = null;
   for (const entry of scene.atlases) {
     const manifest = await (await fetchOk(`/${entry.manifest}`, "manifest")).json();
     lights ??= manifest.cloudbake.lights;
-    const atlas = await checkedTexture(entry.image, maxTextureSize);
-    const [positive, negative] = entry.sixway
-      ? await Promise.all(entry.sixway.map((url) => checkedTexture(url, maxTextureSize)))
-      : [null, null];
+    const format = pickFormat(entry, scene.texture, renderer);
+    const files = format ? entry.textures[format] : entry;
+    const levels = manifest.cloudbake.textures?.clean_levels;
+    const load = (url) => checkedTexture(url, renderer, loaded, format, levels);
+    const atlas = await load(files.image);
+    const [positive, negative] = files.sixway
+      ? await Promise.all(files.sixway.map(load)) : [null, null];
     const maps = positive && { positive, negative };
-    const depth = entry.depth && { texture: await checkedTexture(entry.depth, maxTextureSize),
+    const depth = entry.depth && { texture: await checkedTexture(entry.depth, renderer, loaded),
       png: entry.depth.endsWith(".png") };
-    for (const cloud of cloudRecords(manifest, entry.image, entry.sixway?.[0])) {
+    for (const cloud of cloudRecords(manifest, files.image, files.sixway?.[0])) {
       meshes.push(await impostorMesh(cloud, atlas, scene, maps, depth));
     }
   }
-  return { meshes, lights };
+  return { meshes, lights, loaded };
 }
 
 function angles(text) {
@@ -95,7 +107,7 @@ async function boot() {
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false,
     preserveDrawingBuffer: still });
   renderer.autoClear = false;
-  const { meshes, lights } = await loadImpostors(scene, renderer.capabilities.maxTextureSize);
+  const { meshes, lights, loaded } = await loadImpostors(scene, renderer);
   const sun = new Sun(meshes, { ...bakeSun(lights), ...angles(params.get("sun")) });
   const sunKey = (e) => sun.key(e);
   window.addEventListener("keydown", sunKey);
@@ -124,6 +136,7 @@ async function boot() {
   let looping = null;  // the pending animation frame; null once disposed (or still)
   Object.assign(api, {
     clouds: meshes.map((m) => m.userData.cloud.name),
+    textures: loaded,
     speed,
     drawn: () => view.drawn,
     blend: (index, direction) => blendFrames(meshes[index].userData.cloud, direction),
@@ -145,6 +158,7 @@ async function boot() {
       closePanel();
       view.dispose();
       renderer.dispose();  // and three.js's own listeners on the canvas
+      disposeLoaders();
       api.state = "disposed";
     },
   });

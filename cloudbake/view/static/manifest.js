@@ -31,7 +31,7 @@ function frameTable(manifest, section) {
 function sixwayRecord(manifest, section, mapUrl) {
   const declared = section.maps?.["six-way"];
   if (!mapUrl || !declared) return null;
-  const image = declared.images[mapUrl.split("/").pop()];
+  const image = imageEntry(manifest, declared.images, mapUrl);
   return {
     straight: image.alpha === "straight",
     valueScale: declared.value_scale,
@@ -40,11 +40,21 @@ function sixwayRecord(manifest, section, mapUrl) {
   };
 }
 
+// The entry of the image file at url: in `images`, or a texture file (--texture), which is
+// described as images are by cloudbake.textures (its alpha is the section's).
+function imageEntry(manifest, images, url) {
+  const name = url.split("/").pop();
+  const textures = manifest.cloudbake.textures;
+  const texture = textures?.files?.[name];
+  return images[name] ?? { ...texture, alpha: textures?.alpha, texture: Boolean(texture) };
+}
+
 function imageEncoding(manifest, imageUrl) {
-  const name = imageUrl.split("/").pop();
-  const image = manifest.cloudbake.images[name];
-  // atlas.exr: linear and premultiplied, so both flags are off.
-  return { srgb: image.color_space === "sRGB", straight: image.alpha === "straight" };
+  const image = imageEntry(manifest, manifest.cloudbake.images, imageUrl);
+  // atlas.exr: linear and premultiplied, so both flags are off; an sRGB texture is sampled
+  // through its sRGB block format, which the GPU decodes (textures.js), so it is off too.
+  return { srgb: image.color_space === "sRGB" && !image.texture,
+    straight: image.alpha === "straight" };
 }
 
 // mapUrl: the positive six-way map the page reads, or null.
