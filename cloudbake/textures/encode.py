@@ -104,6 +104,9 @@ def _bc7(image: np.ndarray, thorough: bool) -> bytes:
     import etcpak
 
     params = etcpak.BC7CompressBlockParams()  # bc7enc's defaults: every mode, 64 partitions
+    # Errors in RGB, not YCbCr: the measure PSNR takes of stored codes; on the cumulus atlas
+    # 2× faster for +0.4 dB (README, "Engine textures").
+    params.m_perceptual = False
     if not thorough:
         # Mode 6 alone (RGBA 7.7.7.7 + p-bit, one subset): on the cumulus atlas 2.7× faster
         # for 0.3 dB; small levels (a few blocks a tile, sharp edges) need the other modes.
