@@ -175,3 +175,17 @@ def test_auto_takes_bc7_where_the_browser_has_it(bake):
     with _page(bake[0], "auto") as page:
         (loaded,) = page.page.evaluate("() => window.cloudbake.textures")
     assert (loaded["name"], loaded["loader"]) == ("ktx2-bc7", "KTX2Loader")
+
+
+def test_screenshot_from_a_texture_says_what_it_loaded(bake, tmp_path):
+    from click.testing import CliRunner
+    from cloudbake.cli.main import cli
+
+    out = tmp_path / "view.png"
+    result = CliRunner().invoke(cli, ["view", str(bake[0]), "--texture", "ktx2-uastc",
+                                      "--screenshot", str(out), "--eye", "0,1000,4000",
+                                      "--target", "0,1000,0", "--size", "160x90", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert [(t["name"], t["loader"]) for t in report["textures"]] == [("ktx2-uastc", "KTX2Loader")]
+    assert out.is_file()

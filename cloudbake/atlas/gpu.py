@@ -3,6 +3,8 @@ report say of them (README, "Engine textures"). The texture maths is cloudbake/t
 
 The colour atlas is sRGB, at the exposure of atlas.png; the six-way maps (any --maps map) are
 linear data. Every texture is premultiplied, with its full chain, the same tiling as the atlas.
+The depth map (--maps depth) is one channel: BC4 UNORM in the BC7 formats' containers, coded
+as depth.png is, (depth + 1) / 2, with the same chain (its mean depths box-filtered).
 """
 
 from __future__ import annotations
@@ -12,9 +14,18 @@ from pathlib import Path
 
 import numpy as np
 
+from cloudbake.atlas.depth import DEPTH
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.sixway import MAPS
-from cloudbake.textures.formats import FORMATS, gpu_bytes, level_sizes, texture_file
+from cloudbake.errors import CloudbakeError
+from cloudbake.textures.formats import (
+    FORMATS,
+    ONE_CHANNEL,
+    TextureFormat,
+    level_sizes,
+    texture_bytes,
+    texture_file,
+)
 from cloudbake.textures.mips import bleed_per_level, box_chain, clean_level_count
 from cloudbake.textures.write import ALPHA, make_chain, write_textures
 
@@ -25,6 +36,8 @@ MIP_RULE = ("per frame tile: 2×2 box filter in linear premultiplied light, leve
             "inside a content rect finds another frame's texels")
 SAMPLER = ("bilinear (or trilinear) with clamp-to-edge, max LOD clean_levels − 1: a read anywhere "
            "inside a frame's content rect then touches no other frame's texels")
+DEPTH_BLOCK = "BC4_UNORM"
+DEPTH_ENCODING = "value = (depth + 1) / 2 (as depth.png), depth = value × 2 − 1"
 
 
 def texture_stems(maps: Sequence[str]) -> dict[str, str]:
@@ -32,16 +45,38 @@ def texture_stems(maps: Sequence[str]) -> dict[str, str]:
     stems = {COLOUR_STEM: "srgb"}
     if "six-way" in maps:
         stems.update(dict.fromkeys(MAPS, "linear"))
+    if DEPTH in maps:
+        stems[DEPTH] = "linear"
     return stems
+
+
+def stem_format(stem: str, name: str) -> TextureFormat:
+    """The block format of `stem` in `--texture name`: the depth map's is one channel (BC4);
+    a format without one refuses it (one line)."""
+    if stem != DEPTH:
+        return FORMATS[name]
+    if name not in ONE_CHANNEL:
+        raise CloudbakeError(
+            f"--texture {name} cannot hold --maps depth: a depth map is one channel, which "
+            "cloudbake writes as BC4 (what engines keep one-channel maps in), in the BC7 "
+            "formats' containers only; use --texture dds-bc7 or ktx2-bc7 with --maps depth")
+    return ONE_CHANNEL[name]
+
+
+def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout) -> dict:
+    fmt = stem_format(stem, name)
+    entry = {"format": name, "color_space": "sRGB" if colour == "srgb" else "linear",
+             "gpu_bytes": texture_bytes(fmt, atlas.width, atlas.height)}
+    if stem == DEPTH:
+        entry.update(block=DEPTH_BLOCK, encoding=DEPTH_ENCODING)
+    return entry
 
 
 def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str]) -> dict:
     """The manifest's `textures` entry: files, chain, clean levels, alpha, what a sampler needs."""
     count = len(level_sizes(atlas.width, atlas.height))
-    files = {texture_file(stem, FORMATS[name]): {
-        "format": name, "color_space": "sRGB" if colour == "srgb" else "linear",
-        "gpu_bytes": gpu_bytes(name, atlas.width, atlas.height)}
-        for stem, colour in texture_stems(maps).items() for name in names}
+    files = {texture_file(stem, FORMATS[name]): _file_entry(stem, name, colour, atlas)
+             for stem, colour in texture_stems(maps).items() for name in names}
     return {
         "files": files, "alpha": ALPHA, "levels": count,
         "clean_levels": clean_level_count(atlas.cell, atlas.gutter, count),
@@ -52,19 +87,24 @@ def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str
 
 def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.ndarray],
                          cell: int, gutter: int, names: Sequence[str],
-                         map_kinds: Sequence[str]) -> dict:
+                         map_kinds: Sequence[str], depth: np.ndarray | None = None) -> dict:
     """Every texture of one cloud into `folder` (those texture_section declares for
-    `map_kinds`, the --maps); the report's facts (bytes on disk and GPU, measured bleed)."""
-    formats = [FORMATS[n] for n in names]
+    `map_kinds`, the --maps; `depth` the depth map in radii); the report's facts (bytes on
+    disk and GPU, measured bleed of each map with an alpha)."""
     stems = texture_stems(map_kinds)
     images = {COLOUR_STEM: (shown, "srgb"),
               **{m: (image, stems[m]) for m, image in maps.items() if m in stems}}
+    if depth is not None and DEPTH in stems:
+        images[DEPTH] = (np.clip((depth[..., None] + 1.0) * 0.5, 0.0, 1.0), "linear")
     files, bleed, clean = {}, {}, None
     for stem, (image, colour) in images.items():
         chain = make_chain(image, cell, gutter)
-        for name, facts in write_textures(folder, stem, chain, formats, colour).items():
+        formats = [stem_format(stem, n) for n in names]
+        alpha = "opaque" if stem == DEPTH else ALPHA
+        for name, facts in write_textures(folder, stem, chain, formats, colour, alpha).items():
             files[name] = facts
-        bleed[stem] = [round(b, 6) for b in chain.bleed]
+        if stem != DEPTH:  # the bleed measure reads alpha, which depth has not
+            bleed[stem] = [round(b, 6) for b in chain.bleed]
         clean = chain.clean_levels if clean is None else min(clean, chain.clean_levels)
     engine = bleed_per_level(box_chain(shown[..., 3:]), cell, gutter) if shown is not None else []
     return {"textures": {"files": files, "clean_levels": clean, "bleed": bleed,

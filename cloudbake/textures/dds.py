@@ -18,7 +18,9 @@ _DDPF_FOURCC = 0x4
 _CAPS = 0x8 | 0x1000 | 0x400000
 _TEXTURE2D = 3  #: D3D10_RESOURCE_DIMENSION_TEXTURE2D
 #: DDS_HEADER_DXT10.miscFlags2 (DDS_ALPHA_MODE_*).
-ALPHA_MODE = {"straight": 1, "premultiplied": 2}
+ALPHA_MODE = {"straight": 1, "premultiplied": 2, "opaque": 3}
+#: Bytes of a 4×4 block by DXGI format: BC4 UNORM 8, BC7 16.
+_BLOCK_BYTES = {80: 8, 98: 16, 99: 16}
 
 
 def dds_bytes(dxgi_format: int, width: int, height: int, levels: Sequence[bytes],
@@ -33,11 +35,12 @@ def dds_bytes(dxgi_format: int, width: int, height: int, levels: Sequence[bytes]
 
 def dds_header(data: bytes) -> dict:
     """What a reader checks first: {format (DXGI), width, height, levels, bytes (that its
-    levels of 4×4 blocks of 16 bytes need)}; ValueError where it is not a DX10 DDS."""
+    levels of 4×4 blocks need)}; ValueError where it is not a DX10 DDS."""
     if len(data) < 148 or data[:4] != MAGIC or data[84:88] != b"DX10":
         raise ValueError("not a DDS file with the DX10 header")
     height, width, _, _, levels = struct.unpack_from("<5I", data, 12)
     dxgi_format = struct.unpack_from("<I", data, 128)[0]
     sizes = level_sizes(width, height)[: max(1, levels)]
     return {"format": dxgi_format, "width": width, "height": height, "levels": len(sizes),
-            "bytes": len(MAGIC) + 124 + 20 + sum(level_bytes(w, h, (4, 4)) for w, h in sizes)}
+            "bytes": len(MAGIC) + 124 + 20 + sum(
+                level_bytes(w, h, (4, 4), _BLOCK_BYTES.get(dxgi_format, 16)) for w, h in sizes)}

@@ -15,7 +15,7 @@ import threading
 import numpy as np
 
 from cloudbake.atlas.images import srgb8
-from cloudbake.textures.formats import BLOCK_BYTES, TextureFormat, require_encoder
+from cloudbake.textures.formats import TextureFormat, require_encoder
 
 _GRID_BLOCKS = 1024  #: blocks per row of the gathered image (4096 texels of BC7)
 #: astcenc's and basisu's quality settings (measured in README, "Engine textures").
@@ -25,9 +25,13 @@ UASTC_QUALITY, UASTC_EFFORT = 80, 1
 
 def texel_codes(level: np.ndarray, colour: str) -> np.ndarray:
     """(h, w, 4) uint8 of a linear premultiplied level: colour sRGB-encoded (`colour` "srgb")
-    or stored linear ("linear"), alpha linear; all clipped to 0..1 and rounded."""
+    or stored linear ("linear"), alpha linear; all clipped to 0..1 and rounded. A level of
+    one channel (h, w, 1) is stored linear in red (what BC4 encodes), the rest 0."""
     level = np.asarray(level, dtype=np.float32)
     codes = np.zeros(level.shape[:2] + (4,), dtype=np.uint8)
+    if level.shape[2] == 1:
+        codes[..., 0] = _unorm8(level[..., 0])
+        return codes
     # Only the texels holding anything (a third of a cloud atlas): empty ones code to 0.
     texels = level.reshape(-1, 4)
     filled = np.flatnonzero((texels != 0.0).any(axis=1))
@@ -54,14 +58,14 @@ def _blocks(codes: np.ndarray, block: tuple[int, int]) -> np.ndarray:
 
 def encode_level(codes: np.ndarray, fmt: TextureFormat, colour: str, thorough: bool = False
                  ) -> bytes:
-    """The level's blocks in row-major order, 16 bytes each (the layout DDS and KTX2 store).
+    """The level's blocks in row-major order (the layout DDS and KTX2 store).
     `thorough`: every BC7 mode (for the small levels, where tiles shrink to a few blocks)."""
     require_encoder(fmt)
     blocks = _blocks(codes, fmt.block)
     rows, cols = blocks.shape[:2]
     flat = blocks.reshape(rows * cols, -1)
     filled = np.flatnonzero(flat.any(axis=1))
-    out = np.empty((rows * cols, BLOCK_BYTES), dtype=np.uint8)
+    out = np.empty((rows * cols, fmt.block_bytes), dtype=np.uint8)
     out[:] = np.frombuffer(_zero_block(fmt, colour), dtype=np.uint8)
     if len(filled):
         out[filled] = _encode_gathered(blocks.reshape(rows * cols, *blocks.shape[2:])[filled],
@@ -77,7 +81,7 @@ def _zero_block(fmt: TextureFormat, colour: str) -> bytes:
 
 def _encode_gathered(blocks: np.ndarray, fmt: TextureFormat, colour: str, thorough: bool
                      ) -> np.ndarray:
-    """(n, bh, bw, 4) blocks → (n, 16) encoded, as one image of rows of _GRID_BLOCKS blocks
+    """(n, bh, bw, 4) blocks → (n, block bytes) encoded, as one image of rows of _GRID_BLOCKS blocks
     (the last row padded with empty blocks)."""
     n, bh, bw, _ = blocks.shape
     cols = min(n, _GRID_BLOCKS)
@@ -87,7 +91,7 @@ def _encode_gathered(blocks: np.ndarray, fmt: TextureFormat, colour: str, thorou
     image = np.ascontiguousarray(grid.reshape(rows, cols, bh, bw, 4).transpose(0, 2, 1, 3, 4)
                                  .reshape(rows * bh, cols * bw, 4))
     encoded = np.frombuffer(_encode_image(image, fmt, colour, thorough), dtype=np.uint8)
-    return encoded.reshape(rows * cols, BLOCK_BYTES)[:n]
+    return encoded.reshape(rows * cols, fmt.block_bytes)[:n]
 
 
 def _encode_image(image: np.ndarray, fmt: TextureFormat, colour: str, thorough: bool = False
@@ -95,6 +99,10 @@ def _encode_image(image: np.ndarray, fmt: TextureFormat, colour: str, thorough: 
     """One image whose sides are whole blocks, encoded: its blocks in row-major order."""
     if fmt.codec == "bc7":
         return _bc7(image, thorough)
+    if fmt.codec == "bc4":
+        import etcpak
+
+        return etcpak.compress_bc4(image.tobytes(), image.shape[1], image.shape[0])
     if fmt.codec == "astc":
         return _astc(image, fmt.block, colour)
     return _uastc(image, colour)

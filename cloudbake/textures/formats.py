@@ -28,6 +28,7 @@ class TextureFormat:
     dxgi_linear: int = 0
     package: str = ""  #: the PyPI package of its encoder
     module: str = ""  #: the module that package installs
+    block_bytes: int = 16  #: bytes of one block
 
     @property
     def suffix(self) -> str:
@@ -46,6 +47,11 @@ FORMATS: dict[str, TextureFormat] = {f.name: f for f in (
                   package="alktx2", module="alktx2"),
 )}
 TEXTURE_NAMES = tuple(FORMATS)
+#: One-channel data (a depth map) in the containers of the --texture names that have a block
+#: format for it: BC4 UNORM (8-byte 4×4 blocks, one channel), what engines keep such maps in.
+ONE_CHANNEL: dict[str, TextureFormat] = {name: TextureFormat(
+    name, FORMATS[name].container, "bc4", (4, 4), 139, 139, dxgi_srgb=80, dxgi_linear=80,
+    package="etcpak", module="etcpak", block_bytes=8) for name in ("dds-bc7", "ktx2-bc7")}
 BLOCK_BYTES = 16
 #: GPU bytes per texel of the uncompressed outputs (README, "Outputs"): what an engine uploads.
 PLAIN_TEXEL_BYTES = {"png": 4, "exr": 8}
@@ -83,9 +89,15 @@ def level_sizes(width: int, height: int) -> list[tuple[int, int]]:
     return sizes
 
 
-def level_bytes(width: int, height: int, block: tuple[int, int]) -> int:
+def level_bytes(width: int, height: int, block: tuple[int, int],
+                block_bytes: int = BLOCK_BYTES) -> int:
     bw, bh = block
-    return -(-width // bw) * -(-height // bh) * BLOCK_BYTES
+    return -(-width // bw) * -(-height // bh) * block_bytes
+
+
+def texture_bytes(fmt: TextureFormat, width: int, height: int) -> int:
+    """Video memory of one width × height texture of `fmt`, full mip chain."""
+    return sum(level_bytes(w, h, fmt.block, fmt.block_bytes) for w, h in level_sizes(width, height))
 
 
 def gpu_bytes(name: str, width: int, height: int, mips: bool = True) -> int:

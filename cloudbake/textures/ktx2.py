@@ -6,6 +6,7 @@ key/value data and the mip levels, smallest first (§3.9), with optional zstd su
 
 from __future__ import annotations
 
+import math
 import struct
 from collections.abc import Sequence
 
@@ -17,18 +18,19 @@ _HEADER = struct.Struct("<9I")  #: vkFormat … supercompressionScheme (§3.2)
 _INDEX = struct.Struct("<4I2Q")  #: dfd offset, length, kvd offset, length, sgd offset, length
 _LEVEL = struct.Struct("<3Q")  #: byteOffset, byteLength, uncompressedByteLength (§3.6)
 #: Khronos Data Format Specification §5.6 colour models, §5.8 transfer functions, §5.13 flags.
-DF_MODEL = {"bc7": 134, "astc": 162, "uastc": 166}
+DF_MODEL = {"bc4": 131, "bc7": 134, "astc": 162, "uastc": 166}
 DF_PRIMARIES_BT709 = 1
 DF_TRANSFER = {"linear": 1, "srgb": 2}
 DF_FLAG_ALPHA_PREMULTIPLIED = 1
-#: The one sample's channel id: BC7 and ASTC data are channel 0; UASTC RGBA is 3 (§5.18).
-DF_CHANNEL = {"bc7": 0, "astc": 0, "uastc": 3}
+#: The one sample's channel id: BC4, BC7 and ASTC data are channel 0; UASTC RGBA is 3 (§5.18).
+DF_CHANNEL = {"bc4": 0, "bc7": 0, "astc": 0, "uastc": 3}
 _ZSTD_LEVEL = 19
 
 
 def data_format_descriptor(codec: str, block: tuple[int, int], colour: str,
-                           premultiplied: bool) -> bytes:
-    """The DFD: its total size, then one basic descriptor block with one 128-bit sample."""
+                           premultiplied: bool, block_bytes: int = 16) -> bytes:
+    """The DFD: its total size, then one basic descriptor block with one sample: the whole
+    block of `block_bytes`."""
     bw, bh = block
     words = [
         0,  # vendorId 0 (Khronos) | descriptorType 0 (basic)
@@ -36,8 +38,8 @@ def data_format_descriptor(codec: str, block: tuple[int, int], colour: str,
         DF_MODEL[codec] | DF_PRIMARIES_BT709 << 8 | DF_TRANSFER[colour] << 16
         | (DF_FLAG_ALPHA_PREMULTIPLIED if premultiplied else 0) << 24,
         (bw - 1) | (bh - 1) << 8,  # texelBlockDimension0..3, each minus one
-        16, 0,  # bytesPlane0 = 16 bytes a block, planes 1..7 unused
-        0 | 127 << 16 | DF_CHANNEL[codec] << 24,  # bitOffset 0, bitLength 128 − 1, channel
+        block_bytes, 0,  # bytesPlane0 = bytes a block, planes 1..7 unused
+        0 | (8 * block_bytes - 1) << 16 | DF_CHANNEL[codec] << 24,  # bitOffset 0, bitLength − 1
         0,  # samplePosition 0, 0, 0, 0
         0, 0xFFFFFFFF,  # sampleLower, sampleUpper
     ]
@@ -58,7 +60,7 @@ def _align(offset: int, step: int) -> int:
 
 
 def ktx2_bytes(vk_format: int, width: int, height: int, levels: Sequence[bytes], dfd: bytes,
-               supercompression: int = SUPERCOMPRESSION_NONE) -> bytes:
+               supercompression: int = SUPERCOMPRESSION_NONE, block_bytes: int = 16) -> bytes:
     """A whole 2D KTX2 file: `levels` are the blocks of level 0, 1, … (uncompressed)."""
     stored = list(levels)
     if supercompression == SUPERCOMPRESSION_ZSTD:
@@ -70,9 +72,9 @@ def ktx2_bytes(vk_format: int, width: int, height: int, levels: Sequence[bytes],
     dfd_offset = len(IDENTIFIER) + _HEADER.size + _INDEX.size + _LEVEL.size * len(levels)
     kvd_offset = dfd_offset + len(dfd)
     offset = kvd_offset + len(kvd)
-    # Levels, smallest first; each on a 16-byte boundary, lcm(block size, 4) (§3.9.7), unless
+    # Levels, smallest first; each on a boundary of lcm(block size, 4) (§3.9.7), unless
     # supercompressed (then 1).
-    step = 1 if supercompression else 16
+    step = 1 if supercompression else math.lcm(block_bytes, 4)
     placed: dict[int, int] = {}
     body = b""
     for m in reversed(range(len(stored))):

@@ -17,7 +17,7 @@ import numpy as np
 
 from cloudbake.textures.dds import dds_bytes
 from cloudbake.textures.encode import encode_level, texel_codes
-from cloudbake.textures.formats import TextureFormat, gpu_bytes, texture_file
+from cloudbake.textures.formats import TextureFormat, texture_bytes, texture_file
 from cloudbake.textures.ktx2 import (
     SUPERCOMPRESSION_NONE,
     SUPERCOMPRESSION_ZSTD,
@@ -49,20 +49,22 @@ def make_chain(rgba: np.ndarray, cell: int, gutter: int) -> TextureSet:
 
 
 def file_bytes(fmt: TextureFormat, width: int, height: int, blocks: Sequence[bytes],
-               colour: str) -> bytes:
-    """The container of `fmt` around the encoded levels."""
+               colour: str, alpha: str = ALPHA) -> bytes:
+    """The container of `fmt` around the encoded levels; `alpha` "opaque" for data without
+    an alpha channel (BC4)."""
     srgb = colour == "srgb"
     if fmt.container == "dds":
         return dds_bytes(fmt.dxgi_srgb if srgb else fmt.dxgi_linear, width, height, blocks,
-                         ALPHA)
-    dfd = data_format_descriptor(fmt.codec, fmt.block, colour, ALPHA == "premultiplied")
+                         alpha)
+    dfd = data_format_descriptor(fmt.codec, fmt.block, colour, alpha == "premultiplied",
+                                 fmt.block_bytes)
     scheme = SUPERCOMPRESSION_ZSTD if fmt.codec == "uastc" else SUPERCOMPRESSION_NONE
     return ktx2_bytes(fmt.vk_srgb if srgb else fmt.vk_linear, width, height, blocks, dfd,
-                      scheme)
+                      scheme, fmt.block_bytes)
 
 
 def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence[TextureFormat],
-                   colour: str) -> dict[str, dict]:
+                   colour: str, alpha: str = ALPHA) -> dict[str, dict]:
     """`stem`.dds / `stem`.ktx2 of each format into `folder`; file name → its facts."""
     codes = [texel_codes(level, colour) for level in chain.levels]
     height, width = codes[0].shape[:2]
@@ -76,8 +78,8 @@ def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence
                 for m, c in enumerate(codes)]
             chain.seconds[fmt.codec] = time.perf_counter() - t0
         name = texture_file(stem, fmt)
-        data = file_bytes(fmt, width, height, encoded[fmt.codec], colour)
+        data = file_bytes(fmt, width, height, encoded[fmt.codec], colour, alpha)
         (folder / name).write_bytes(data)
         facts[name] = {"format": fmt.name, "levels": len(codes), "bytes": len(data),
-                       "gpu_bytes": gpu_bytes(fmt.name, width, height)}
+                       "gpu_bytes": texture_bytes(fmt, width, height)}
     return facts

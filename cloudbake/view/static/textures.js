@@ -73,7 +73,7 @@ export async function compressedTexture(url, name, renderer, levels) {
   const problem = unsupported(name, renderer);
   if (problem) throw new Error(`${url}: ${problem}`);
   const texture = name.startsWith("dds") ? await ddsTexture(url) : await ktx2Texture(url, renderer);
-  texture.mipmaps = texture.mipmaps.slice(0, levels);
+  texture.mipmaps = texture.mipmaps.slice(0, Math.max(1, levels));
   texture.flipY = false;  // rows top-down, as the PNG's
   texture.minFilter = levels > 1 ? THREE.LinearMipmapLinearFilter : THREE.LinearFilter;
   texture.magFilter = THREE.LinearFilter;
