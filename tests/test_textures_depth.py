@@ -81,6 +81,7 @@ def test_decoded_bc4_is_the_depth_map(bake):
     assert span.max() > 0.05  # the map has relief: a flat one would pass trivially
 
 
+@pytest.mark.slow  # a Node checker
 def test_ktx_parse_reads_bc4(bake, tmp_path):
     parsed = ktx_parse(bake / "depth.ktx2", tmp_path)
     manifest = json.loads((bake / "atlas.json").read_text())
