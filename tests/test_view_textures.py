@@ -189,3 +189,44 @@ def test_screenshot_from_a_texture_says_what_it_loaded(bake, tmp_path):
     report = json.loads(result.stdout)
     assert [(t["name"], t["loader"]) for t in report["textures"]] == [("ktx2-uastc", "KTX2Loader")]
     assert out.is_file()
+
+
+@pytest.mark.parametrize("name", ["ktx2-bc7", "dds-bc7"])
+def test_six_way_textures_are_relit_as_relight_over_their_blocks(tmp_path_factory, tmp_path,
+                                                                 name):
+    """A six-way bake drawn from its textures: the maps' level 0 decoded by texture2ddecoder
+    (linear, premultiplied as written) relit by `relight()` is what the page shows."""
+    from cloudbake.atlas.relight import relight
+    from tests.test_view_sixway import COLOUR, _exposed, _probe, _set_sun
+    from tests.view_page import towards_sun
+
+    folder = tiny_bake(tmp_path_factory.mktemp("sixway-textures"), maps=["six-way"],
+                       texture=["ktx2-bc7", "dds-bc7"])
+    manifest = json.loads((folder / "cumulus" / "atlas.json").read_text())
+    w, h = manifest["meta"]["size"]["w"], manifest["meta"]["size"]["h"]
+    maps = []
+    for stem in ("sixway_positive", "sixway_negative"):
+        data = (folder / "cumulus" / texture_file(stem, FORMATS[name])).read_bytes()
+        level0 = data[148: 148 + w * h] if name.startswith("dds") else read_levels(data)[0]
+        maps.append(decode_blocks("bc7", level0, w, h).astype(np.float64) / 255.0)
+    rng = np.random.default_rng(5)
+    worst, spread = 0.0, []
+    with _page(folder, name) as page:
+        assert page.state()["state"] == "ready", page.state()
+        loaded = page.page.evaluate("() => window.cloudbake.textures")
+        for view in random_directions(4, seed=11, upper=False):
+            wants = []
+            for _ in range(3):
+                azimuth, elevation = rng.uniform(0, 360), rng.uniform(-60, 85)
+                _set_sun(page, azimuth, elevation)
+                want = _exposed(relight(*maps, manifest, -towards_sun(azimuth, elevation),
+                                        np.asarray(COLOUR), view=view), manifest, "cumulus")
+                worst = max(worst, _rms(_probe(page, 0, view), want))
+                wants.append(want)
+            spread.append(max(_rms(x, wants[0]) for x in wants))
+        assert not page.errors, page.errors
+    assert sorted(t["url"].rsplit("/", 1)[1] for t in loaded) == sorted(
+        texture_file(s, FORMATS[name]) for s in ("atlas", "sixway_positive", "sixway_negative"))
+    print(f"{name} six-way: worst RMS {worst:.2e} against relight() over the decoded blocks")
+    assert np.median(spread) > 5 * TOL.view_rms  # the suns differ visibly
+    assert worst <= TOL.view_rms
