@@ -18,12 +18,11 @@ from cloudbake.bench.names import BENCHMARK_NAMES
 from cloudbake.config import BakeOptions, load_config, resolve_options
 from cloudbake.generate import KINDS as GENERATOR_KINDS
 from cloudbake.textures.formats import TEXTURE_NAMES
-from cloudbake.view.textures import VIEW_TEXTURES
 
 if TYPE_CHECKING:
     from cloudbake.fly.flight import FlyOptions
 
-#: What only `fly` and `bake-many` need, imported when first asked for (PEP 562), so a bake
+#: What only `fly`, `view` and `bake-many` need, imported when first asked for (PEP 562), so a bake
 #: never imports fly's renderer or the farm: name → (module, attribute).
 _LAZY = {
     "FlyOptions": ("cloudbake.fly.flight", "FlyOptions"),
@@ -32,6 +31,7 @@ _LAZY = {
     "FLY_MODES": ("cloudbake.fly.render", "MODES"),
     "MANY_RECONNECT_S": ("cloudbake.many", "DEFAULT_RECONNECT_S"),
     "MANY_TIMEOUT_S": ("cloudbake.many", "DEFAULT_TIMEOUT_S"),
+    "VIEW_TEXTURES": ("cloudbake.view.textures", "VIEW_TEXTURES"),
 }
 
 
@@ -42,6 +42,7 @@ def __getattr__(name: str):
     value = getattr(import_module(module), attribute)
     globals()[name] = value
     return value
+
 
 __all__ = [  # noqa: F822  (the _LAZY names are given by __getattr__)
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
