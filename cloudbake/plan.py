@@ -10,8 +10,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cloudbake.atlas.depth import DEPTH
-from cloudbake.atlas.gpu import stem_format
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.pack import Block, Packing, fits, pack_within
 from cloudbake.atlas.sixway import MAPS
@@ -109,8 +107,6 @@ def _check_textures(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> N
     for name in options.texture:
         fmt = texture_format(name)
         require_encoder(fmt)
-        if DEPTH in options.maps:
-            stem_format(DEPTH, name)  # a format with no one-channel block refuses depth
         if fmt.block == (4, 4) and atlas.cell % 4:
             raise CloudbakeError(
                 f"--texture {name}: a {atlas.cell} px tile is not a multiple of 4, so its 4×4 "

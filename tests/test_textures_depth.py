@@ -1,7 +1,7 @@
 """`--maps depth --texture`: the depth map as BC4 UNORM (one channel) in the BC7 formats'
 containers, checked by readers we did not write: texture2ddecoder (BC4 blocks), Khronos'
 ktx-parse (the KTX2 container), the DDS header by its Microsoft layout; the other formats
-refuse a depth map in one line (README, "Engine textures")."""
+keep the depth map in depth.exr/png alone (README, "Engine textures")."""
 
 from __future__ import annotations
 
@@ -96,14 +96,19 @@ def test_ktx_parse_reads_bc4(bake, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["ktx2-astc", "ktx2-uastc"])
-def test_a_format_without_one_channel_blocks_refuses_depth(tmp_path, name):
+def test_a_format_without_one_channel_blocks_keeps_depth_in_its_images(tmp_path, name):
+    """Depth is on by default, so an ASTC or UASTC bake must not be refused for it: the
+    colour gets its texture, the depth map stays depth.exr/png, and the manifest says so."""
     result = run("bake", EXAMPLES / "cumulus.usda", "-o", tmp_path / "o", "--frames", "4",
                  "--tile", "64", "--maps", "depth", "--texture", name)
-    assert result.exit_code == 1
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert len(lines) == 1 and f"--texture {name} cannot hold --maps depth" in lines[0]
-    assert "BC4" in lines[0] and "Traceback" not in result.output
-    assert not (tmp_path / "o").exists()
+    assert result.exit_code == 0, result.output
+    folder = tmp_path / "o" / "cumulus"
+    names = {p.name for p in folder.iterdir()}
+    assert {"depth.exr", "depth.png"} <= names
+    assert not {n for n in names if n.startswith("depth.") and n.endswith((".ktx2", ".dds"))}
+    files = json.loads((folder / "atlas.json").read_text())["cloudbake"]["textures"]["files"]
+    assert files and not [f for f in files if f.startswith("depth")], files
+    assert {n for n in names if n.endswith(".ktx2")} == set(files)
 
 
 def test_depth_textures_are_deterministic(bake, tmp_path):

@@ -17,7 +17,6 @@ import numpy as np
 from cloudbake.atlas.depth import DEPTH
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.sixway import MAPS
-from cloudbake.errors import CloudbakeError
 from cloudbake.textures.formats import (
     FORMATS,
     ONE_CHANNEL,
@@ -50,17 +49,16 @@ def texture_stems(maps: Sequence[str]) -> dict[str, str]:
     return stems
 
 
+def has_stem(stem: str, name: str) -> bool:
+    """Whether `--texture name` gets a texture of `stem`. The depth map is one channel, which
+    cloudbake writes as BC4 (what engines keep one-channel maps in), in the BC7 formats'
+    containers only: ASTC and UASTC bakes keep their depth map in depth.exr/png alone."""
+    return stem != DEPTH or name in ONE_CHANNEL
+
+
 def stem_format(stem: str, name: str) -> TextureFormat:
-    """The block format of `stem` in `--texture name`: the depth map's is one channel (BC4);
-    a format without one refuses it (one line)."""
-    if stem != DEPTH:
-        return FORMATS[name]
-    if name not in ONE_CHANNEL:
-        raise CloudbakeError(
-            f"--texture {name} cannot hold --maps depth: a depth map is one channel, which "
-            "cloudbake writes as BC4 (what engines keep one-channel maps in), in the BC7 "
-            "formats' containers only; use --texture dds-bc7 or ktx2-bc7 with --maps depth")
-    return ONE_CHANNEL[name]
+    """The block format of `stem` in `--texture name` (where has_stem): BC4 for depth."""
+    return ONE_CHANNEL[name] if stem == DEPTH else FORMATS[name]
 
 
 def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout) -> dict:
@@ -76,7 +74,8 @@ def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str
     """The manifest's `textures` entry: files, chain, clean levels, alpha, what a sampler needs."""
     count = len(level_sizes(atlas.width, atlas.height))
     files = {texture_file(stem, FORMATS[name]): _file_entry(stem, name, colour, atlas)
-             for stem, colour in texture_stems(maps).items() for name in names}
+             for stem, colour in texture_stems(maps).items() for name in names
+             if has_stem(stem, name)}
     return {
         "files": files, "alpha": ALPHA, "levels": count,
         "clean_levels": clean_level_count(atlas.cell, atlas.gutter, count),
@@ -98,8 +97,10 @@ def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.nda
         images[DEPTH] = (np.clip((depth[..., None] + 1.0) * 0.5, 0.0, 1.0), "linear")
     files, bleed, clean = {}, {}, None
     for stem, (image, colour) in images.items():
+        formats = [stem_format(stem, n) for n in names if has_stem(stem, n)]
+        if not formats:
+            continue
         chain = make_chain(image, cell, gutter)
-        formats = [stem_format(stem, n) for n in names]
         alpha = "opaque" if stem == DEPTH else ALPHA
         for name, facts in write_textures(folder, stem, chain, formats, colour, alpha).items():
             files[name] = facts
