@@ -10,22 +10,43 @@ needs them, so importing this one stays cheap.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from importlib import import_module
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cloudbake.bench.names import BENCHMARK_NAMES
 from cloudbake.config import BakeOptions, load_config, resolve_options
-from cloudbake.fly.flight import FlyOptions
-from cloudbake.fly.impostor import DEFAULT_TOLERANCE_DEG as FLY_TOLERANCE_DEG
-from cloudbake.fly.path import PATHS as FLY_PATHS
-from cloudbake.fly.render import MODES as FLY_MODES
 from cloudbake.generate import KINDS as GENERATOR_KINDS
-from cloudbake.many import DEFAULT_RECONNECT_S as MANY_RECONNECT_S
-from cloudbake.many import DEFAULT_TIMEOUT_S as MANY_TIMEOUT_S
 from cloudbake.textures.formats import TEXTURE_NAMES
 
-__all__ = [
+if TYPE_CHECKING:
+    from cloudbake.fly.flight import FlyOptions
+
+#: What only `fly`, `view` and `bake-many` need, imported when first asked for (PEP 562), so a bake
+#: never imports fly's renderer or the farm: name → (module, attribute).
+_LAZY = {
+    "FlyOptions": ("cloudbake.fly.flight", "FlyOptions"),
+    "FLY_TOLERANCE_DEG": ("cloudbake.fly.impostor", "DEFAULT_TOLERANCE_DEG"),
+    "FLY_PATHS": ("cloudbake.fly.path", "PATHS"),
+    "FLY_MODES": ("cloudbake.fly.render", "MODES"),
+    "MANY_RECONNECT_S": ("cloudbake.many", "DEFAULT_RECONNECT_S"),
+    "MANY_TIMEOUT_S": ("cloudbake.many", "DEFAULT_TIMEOUT_S"),
+    "VIEW_TEXTURES": ("cloudbake.view.textures", "VIEW_TEXTURES"),
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, attribute = _LAZY[name]
+    value = getattr(import_module(module), attribute)
+    globals()[name] = value
+    return value
+
+
+__all__ = [  # noqa: F822  (the _LAZY names are given by __getattr__)
     "GENERATOR_KINDS", "FLY_MODES", "FLY_PATHS", "FLY_TOLERANCE_DEG", "FlyOptions",
-    "BENCHMARK_NAMES", "TEXTURE_NAMES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
+    "BENCHMARK_NAMES", "TEXTURE_NAMES", "VIEW_TEXTURES", "MANY_TIMEOUT_S", "MANY_RECONNECT_S",
     "options_from", "bake", "shade", "inspect", "compare", "generate", "generate_skybox", "fly",
     "view", "screenshot", "bake_many", "bench", "benchmarks",
 ]
@@ -122,7 +143,7 @@ def fly(input_path: str, out: str, options: FlyOptions | None = None, *,
         overwrite: bool = False, show_progress: bool = False) -> dict:
     """Fly a camera through the clouds of `input_path` (README, "Flying through the clouds"):
     frames, flight.mp4, flight.csv and report.json in the folder `out`; the report."""
-    from cloudbake.fly.flight import fly_stage
+    from cloudbake.fly.flight import FlyOptions, fly_stage
 
     return fly_stage(input_path, out, options or FlyOptions(), overwrite=overwrite,
                      show_progress=show_progress)
@@ -132,26 +153,28 @@ def view(folder: str, *, port: int = 0, skybox: str | None = None, open_browser:
          on_serving: Callable[[dict], None] | None = None,
          echo: Callable[[str], None] = print, wait: Callable[[], None] | None = None,
          eye: Sequence[float] | None = None, target: Sequence[float] | None = None,
-         fov: float | None = None, sun: Sequence[float] | None = None) -> None:
+         fov: float | None = None, sun: Sequence[float] | None = None,
+         texture: str = "png") -> None:
     """Serve the bake `folder` as a three.js page on 127.0.0.1 until interrupted (or `wait`
-    returns). `on_serving` gets {folder, url, port} once it serves; `echo` any notes."""
+    returns), drawn from `texture` (png, auto or a --texture format). `on_serving` gets
+    {folder, url, port} once it serves; `echo` any notes."""
     from cloudbake.view import app
 
     app.serve(folder, port=port, skybox=skybox, open_browser=open_browser,
               on_serving=on_serving, echo=echo, wait=wait, eye=eye, target=target, fov=fov,
-              sun=sun)
+              sun=sun, texture=texture)
 
 
 def screenshot(folder: str, out: str, *, eye: Sequence[float], target: Sequence[float],
                size: tuple[int, int] = (1280, 720), fov: float = 60.0,
                skybox: str | None = None, overwrite: bool = False,
-               sun: Sequence[float] | None = None) -> dict:
-    """One view of the bake `folder` rendered by the page in headless Chromium, written to
-    `out` (whole or not at all); {file, size, chromium}."""
+               sun: Sequence[float] | None = None, texture: str = "png") -> dict:
+    """One view of the bake `folder` rendered by the page in headless Chromium, drawn from
+    `texture`, written to `out` (whole or not at all); {file, size, chromium, textures}."""
     from cloudbake.view import app
 
     return app.screenshot(folder, out, eye=eye, target=target, size=size, fov=fov,
-                          skybox=skybox, overwrite=overwrite, sun=sun)
+                          skybox=skybox, overwrite=overwrite, sun=sun, texture=texture)
 
 
 def bake_many(inputs: list[str], outroot: str, **kwargs) -> dict:
