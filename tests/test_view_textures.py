@@ -21,7 +21,7 @@ from contextlib import contextmanager
 import numpy as np
 import pytest
 
-from cloudbake.atlas.images import srgb_decode
+from cloudbake.atlas.images import read_image, srgb_decode
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.textures.formats import FORMATS, texture_file
 from cloudbake.textures.ktx2 import read_levels
@@ -65,7 +65,8 @@ for (const proto of [WebGLRenderingContext.prototype, WebGL2RenderingContext.pro
 @pytest.fixture(scope="module")
 def bake(tmp_path_factory):
     require_browser()
-    folder = tiny_bake(tmp_path_factory.mktemp("view-textures"), texture=list(NAMES))
+    folder = tiny_bake(tmp_path_factory.mktemp("view-textures"), texture=list(NAMES),
+                       maps=[])  # the colour textures alone (depth: test_view_conformance)
     path = folder / "cumulus" / "atlas.json"
     return folder, path, json.loads(path.read_text())
 
@@ -229,4 +230,29 @@ def test_six_way_textures_are_relit_as_relight_over_their_blocks(tmp_path_factor
         texture_file(s, FORMATS[name]) for s in ("atlas", "sixway_positive", "sixway_negative"))
     print(f"{name} six-way: worst RMS {worst:.2e} against relight() over the decoded blocks")
     assert np.median(spread) > 5 * TOL.view_rms  # the suns differ visibly
+    assert worst <= TOL.view_rms
+
+
+def test_a_compressed_atlas_is_blended_through_its_depth_map(tmp_path_factory, tmp_path):
+    """The default bake has a depth map: the page draws the BC7 atlas through parallax, as
+    reconstruct(depth=) does over the decoded blocks and depth.exr."""
+    require_browser()
+    folder = tiny_bake(tmp_path_factory.mktemp("depth-textures"), texture=["ktx2-bc7"])
+    manifest = json.loads((folder / "cumulus" / "atlas.json").read_text())
+    assert "depth" in manifest["cloudbake"]["maps"]
+    depth = read_image(folder / "cumulus" / "depth.exr")
+    decoded = _decoded(folder, "ktx2-bc7", tmp_path)
+    directions = random_directions(4, seed=13, upper=False)
+    with _page(folder, "ktx2-bc7") as page:
+        assert page.state()["state"] == "ready", page.state()
+        loaded = page.page.evaluate("() => window.cloudbake.textures")
+        drawn = _probes(page, directions)
+        assert not page.errors, page.errors
+    assert [t["loader"] for t in loaded if t["url"].endswith(".ktx2")] == ["KTX2Loader"]
+    worst, moved = 0.0, 0.0
+    for d, image in zip(directions, drawn, strict=True):
+        want = reconstruct(decoded, manifest, d, depth=depth)
+        worst = max(worst, _rms(image, want))
+        moved = max(moved, _rms(want, reconstruct(decoded, manifest, d)))
+    assert moved > 10 * TOL.view_rms  # the depth map changes the picture
     assert worst <= TOL.view_rms
