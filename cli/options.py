@@ -260,7 +260,7 @@ def bake_output_options(func):
                      show_default="auto",
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
-        option("--maps", callback=_maps, metavar="LIST", show_default=",".join(BakeOptions.maps),
+        option("--maps", callback=_maps, metavar="LIST", show_default="none",
                      help="Maps beside the colour atlas: six-way (README, Relightable frames), "
                      "depth (README, Depth maps), or none."),
         option("--maps-method", type=click.Choice(["fast", "exact"]),
