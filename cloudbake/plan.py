@@ -122,7 +122,8 @@ def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOption
         return plans
     fmt = budget_format(options.format, options.texture)
     items = [BudgetCloud(c.path, p.atlas.cols, p.atlas.rows, p.atlas.cell, p.atlas.gutter,
-                         p.tile.required_texels, 1 + len(MAPS) * ("six-way" in options.maps))
+                         p.tile.required_texels, 1 + len(MAPS) * ("six-way" in options.maps),
+                         depth="depth" in options.maps)
              for c, p in zip(clouds, plans, strict=True)]
     if options.tile != "auto":
         items = [replace(item, gutter=item.cell) for item in items]  # nothing may halve

@@ -76,10 +76,11 @@ def cloud_entry(cloud: Cloud, plan: CloudPlan, options: BakeOptions,
 
 
 def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:
-    """GPU bytes of one cloud's images (atlas and maps) in every format the bake writes."""
+    """GPU bytes of one cloud's images (atlas and maps, the depth map included) in every
+    format the bake writes."""
     images = 1 + len(MAPS) * ("six-way" in options.maps)
     return cloud_vram(plan.atlas.cols, plan.atlas.rows, plan.atlas.cell, images,
-                      [*options.format, *options.texture])
+                      [*options.format, *options.texture], depth="depth" in options.maps)
 
 
 def vram_record(clouds: list[dict], options: BakeOptions) -> dict:

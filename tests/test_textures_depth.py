@@ -118,3 +118,20 @@ def test_depth_textures_are_deterministic(bake, tmp_path):
     assert result.exit_code == 0, result.output
     for name in ("depth.dds", "depth.ktx2"):
         assert (out / "cumulus" / name).read_bytes() == (bake / name).read_bytes()
+
+
+def test_video_memory_counts_the_depth_map(bake):
+    """report.json's vram holds each format's atlas and depth map, full chains: for the DDS
+    that is the two files' bytes after their headers (the DDS holds every level); for the
+    plain outputs RGBA8 and R16 (png), RGBA16F and R16F (exr), level by level."""
+    report = json.loads((bake.parent / "report.json").read_text())
+    (cloud,) = report["clouds"]
+    manifest = json.loads((bake / "atlas.json").read_text())
+    w, h = manifest["meta"]["size"]["w"], manifest["meta"]["size"]["h"]
+    header = 4 + 124 + 20  # magic, DDS_HEADER, DDS_HEADER_DXT10
+    on_disk = sum((bake / name).stat().st_size - header for name in ("atlas.dds", "depth.dds"))
+    assert cloud["vram"]["dds-bc7"] == on_disk
+    texels = sum(lw * lh for lw, lh in level_sizes(w, h))
+    assert cloud["vram"]["png"] == texels * (4 + 2)
+    assert cloud["vram"]["exr"] == texels * (8 + 2)
+    assert report["vram"]["bytes"]["dds-bc7"] == on_disk

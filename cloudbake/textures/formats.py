@@ -100,6 +100,24 @@ def texture_bytes(fmt: TextureFormat, width: int, height: int) -> int:
     return sum(level_bytes(w, h, fmt.block, fmt.block_bytes) for w, h in level_sizes(width, height))
 
 
+#: GPU bytes per texel of the one-channel depth map in the plain outputs: depth.png is 16-bit
+#: (R16), depth.exr half (R16F).
+DEPTH_TEXEL_BYTES = {"png": 2, "exr": 2}
+
+
+def depth_gpu_bytes(name: str, width: int, height: int) -> int:
+    """Video memory of a width × height depth map as format `name` holds it, full mip chain:
+    R16 / R16F for png / exr, BC4 in the BC7 formats' containers, none in ASTC or UASTC
+    (which hold no one-channel block: their depth map stays depth.exr/png)."""
+    sizes = level_sizes(width, height)
+    if name in DEPTH_TEXEL_BYTES:
+        return sum(w * h * DEPTH_TEXEL_BYTES[name] for w, h in sizes)
+    if name in ONE_CHANNEL:
+        fmt = ONE_CHANNEL[name]
+        return sum(level_bytes(w, h, fmt.block, fmt.block_bytes) for w, h in sizes)
+    return 0
+
+
 def gpu_bytes(name: str, width: int, height: int, mips: bool = True) -> int:
     """Video memory of one width × height texture in format `name` (a `--texture` name, or
     png / exr), with its full mip chain unless `mips` is False."""

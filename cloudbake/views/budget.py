@@ -15,13 +15,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.textures.formats import FORMATS, gpu_bytes
+from cloudbake.textures.formats import FORMATS, depth_gpu_bytes, gpu_bytes
 
 MIB = 1 << 20
 BUDGET_RULE = ("tiles from Harris's zoom rule (powers of two), then, while the bake is over "
                "budget, halve the tile whose zoom error after halving is the smallest (ties: "
                "the prim path) — the smallest largest zoom error that fits; each cloud counted "
-               "in the budget format with its full mip chain, maps included")
+               "in the budget format with its full mip chain, maps (the depth map too) "
+               "included")
 
 
 @dataclass(frozen=True)
@@ -35,15 +36,19 @@ class BudgetCloud:
     gutter: int
     required_texels: float  #: Harris's zoom rule: texels across the cloud at the nearest view
     images: int = 1  #: the colour atlas and its maps, each a texture of the atlas' size
+    depth: bool = False  #: a depth map too (one channel: formats.depth_gpu_bytes)
 
     def zoom_error(self, cell: int) -> float:
         return self.required_texels / (cell - 2 * self.gutter)
 
 
-def cloud_vram(cols: int, rows: int, cell: int, images: int, formats: Sequence[str]
-               ) -> dict[str, int]:
-    """GPU bytes of one cloud in each format (png, exr, --texture names), full mip chains."""
-    return {f: images * gpu_bytes(f, cols * cell, rows * cell) for f in formats}
+def cloud_vram(cols: int, rows: int, cell: int, images: int, formats: Sequence[str],
+               depth: bool = False) -> dict[str, int]:
+    """GPU bytes of one cloud in each format (png, exr, --texture names), full mip chains:
+    `images` RGBA textures of the atlas' size, and with `depth` its depth map."""
+    w, h = cols * cell, rows * cell
+    return {f: images * gpu_bytes(f, w, h) + (depth_gpu_bytes(f, w, h) if depth else 0)
+            for f in formats}
 
 
 def budget_format(formats: Sequence[str], textures: Sequence[str]) -> str:
@@ -55,7 +60,7 @@ def budget_format(formats: Sequence[str], textures: Sequence[str]) -> str:
 
 
 def _bytes(cloud: BudgetCloud, cell: int, fmt: str) -> int:
-    return cloud_vram(cloud.cols, cloud.rows, cell, cloud.images, [fmt])[fmt]
+    return cloud_vram(cloud.cols, cloud.rows, cell, cloud.images, [fmt], cloud.depth)[fmt]
 
 
 def _can_halve(cloud: BudgetCloud, cell: int, fmt: str) -> bool:
