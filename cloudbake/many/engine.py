@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import queue
+import sys
 import threading
 import time
 import uuid
@@ -57,9 +58,29 @@ class Farm:
     reconnect_s: float = 60.0  #: to wait for a scheduler that went away
 
 
+def _quiet_dead_clients() -> None:
+    """A Client dropped once its IOLoop has stopped (one whose connection failed, or whose
+    close a signal cut short) closes itself again in __del__ and prints "IOLoop is closed"
+    as an ignored exception with its traceback. There is nothing left to close then; that
+    one message is dropped, and every other unraisable exception goes to the hook before."""
+    previous = sys.unraisablehook
+    if getattr(previous, "cloudbake_quiet_clients", False):
+        return
+
+    def hook(unraisable) -> None:
+        owner = getattr(unraisable.object, "__qualname__", "")
+        if not (owner == "Client.__del__" and isinstance(unraisable.exc_value, RuntimeError)
+                and str(unraisable.exc_value) == "IOLoop is closed"):
+            previous(unraisable)
+
+    hook.cloudbake_quiet_clients = True
+    sys.unraisablehook = hook
+
+
 def _connect(address: str, timeout: float):
     from distributed import Client
 
+    _quiet_dead_clients()
     try:
         return Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
@@ -121,8 +142,10 @@ class Engine:
     def _detach(self) -> None:
         try:
             self.client.close(timeout=2)
-        except Exception:
-            # A close cut short (a timeout under load, a scheduler gone) leaves the client
+        except Exception:  # a timeout under load, a scheduler gone: nothing more to do
+            pass
+        finally:
+            # A close cut short (by an exception, or a signal's Interrupted) leaves the client
             # "closing": its __del__ would close it again on an IOLoop gone by then, and print
             # that traceback as the process ends. What is left of it goes with the process.
             self.client.status = "closed"
