@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import queue
-import sys
 import threading
 import time
 import uuid
@@ -28,6 +27,7 @@ from cloudbake.many.keys import output_key
 from cloudbake.many.records import AssetRecord, Cause, Status
 from cloudbake.many.task import TryOutcome, TryStart, bake_asset
 from cloudbake.many.tries import AssetRun
+from cloudbake.many.worker_setup import quiet_dead_clients
 
 #: Seconds to reach a scheduler at first.
 CONNECT_TIMEOUT_S = 10
@@ -58,29 +58,10 @@ class Farm:
     reconnect_s: float = 60.0  #: to wait for a scheduler that went away
 
 
-def _quiet_dead_clients() -> None:
-    """A Client dropped once its IOLoop has stopped (one whose connection failed, or whose
-    close a signal cut short) closes itself again in __del__ and prints "IOLoop is closed"
-    as an ignored exception with its traceback. There is nothing left to close then; that
-    one message is dropped, and every other unraisable exception goes to the hook before."""
-    previous = sys.unraisablehook
-    if getattr(previous, "cloudbake_quiet_clients", False):
-        return
-
-    def hook(unraisable) -> None:
-        owner = getattr(unraisable.object, "__qualname__", "")
-        if not (owner == "Client.__del__" and isinstance(unraisable.exc_value, RuntimeError)
-                and str(unraisable.exc_value) == "IOLoop is closed"):
-            previous(unraisable)
-
-    hook.cloudbake_quiet_clients = True
-    sys.unraisablehook = hook
-
-
 def _connect(address: str, timeout: float):
     from distributed import Client
 
-    _quiet_dead_clients()
+    quiet_dead_clients()
     try:
         return Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
