@@ -286,16 +286,6 @@ def test_a_signal_stops_the_run_cleans_up_and_says_interrupted(tmp_path, signum)
     assert "interrupted" in {r["cause"] for r in summary["assets"]}
 
 
-def _worker_processes(run: Run) -> list[psutil.Process]:
-    """The worker processes Dask's nannies spawned (multiprocessing's "spawn" children)."""
-    found = []
-    for process in run.tree():
-        with contextlib.suppress(psutil.Error):
-            if "--multiprocessing-fork" in process.cmdline():
-                found.append(process)
-    return found
-
-
 def test_a_ctrl_c_while_the_workers_start_reaches_bake_many_alone(tmp_path):
     """The terminal's SIGINT reaches the whole group the moment a worker process exists,
     while it is still importing Dask: the workers start with SIGINT ignored, so none prints
@@ -307,7 +297,7 @@ def test_a_ctrl_c_while_the_workers_start_reaches_bake_many_alone(tmp_path):
     # Python takes a few tenths of a second to start and install its SIGINT handler; the
     # worker's imports (Dask) take a second more.
     wait_for(lambda: any(time.time() - p.create_time() > STARTING_S
-                         for p in _worker_processes(run)), "a worker process starting")
+                         for p in _workers(run)), "a worker process starting")
     os.killpg(run.process.pid, signal.SIGINT)
     assert run.finish() == 130, run.stderr
     run.assert_clean_exit()

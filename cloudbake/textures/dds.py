@@ -8,7 +8,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from cloudbake.textures.formats import level_bytes, level_sizes
+from cloudbake.textures.formats import FORMATS, ONE_CHANNEL, level_bytes, level_sizes
 
 MAGIC = b"DDS "
 #: DDS_HEADER.dwFlags: CAPS | HEIGHT | WIDTH | PIXELFORMAT | MIPMAPCOUNT | LINEARSIZE.
@@ -19,8 +19,9 @@ _CAPS = 0x8 | 0x1000 | 0x400000
 _TEXTURE2D = 3  #: D3D10_RESOURCE_DIMENSION_TEXTURE2D
 #: DDS_HEADER_DXT10.miscFlags2 (DDS_ALPHA_MODE_*).
 ALPHA_MODE = {"straight": 1, "premultiplied": 2, "opaque": 3}
-#: Bytes of a 4×4 block by DXGI format: BC4 UNORM 8, BC7 16.
-_BLOCK_BYTES = {80: 8, 98: 16, 99: 16}
+#: Bytes of a 4×4 block by DXGI format, from the formats cloudbake writes in DDS.
+_BLOCK_BYTES = {code: fmt.block_bytes for fmt in (*FORMATS.values(), *ONE_CHANNEL.values())
+                if fmt.container == "dds" for code in (fmt.dxgi_srgb, fmt.dxgi_linear)}
 
 
 def dds_bytes(dxgi_format: int, width: int, height: int, levels: Sequence[bytes],

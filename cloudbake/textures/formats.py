@@ -109,13 +109,9 @@ def depth_gpu_bytes(name: str, width: int, height: int) -> int:
     """Video memory of a width × height depth map as format `name` holds it, full mip chain:
     R16 / R16F for png / exr, BC4 in the BC7 formats' containers, none in ASTC or UASTC
     (which hold no one-channel block: their depth map stays depth.exr/png)."""
-    sizes = level_sizes(width, height)
     if name in DEPTH_TEXEL_BYTES:
-        return sum(w * h * DEPTH_TEXEL_BYTES[name] for w, h in sizes)
-    if name in ONE_CHANNEL:
-        fmt = ONE_CHANNEL[name]
-        return sum(level_bytes(w, h, fmt.block, fmt.block_bytes) for w, h in sizes)
-    return 0
+        return sum(w * h * DEPTH_TEXEL_BYTES[name] for w, h in level_sizes(width, height))
+    return texture_bytes(ONE_CHANNEL[name], width, height) if name in ONE_CHANNEL else 0
 
 
 def gpu_bytes(name: str, width: int, height: int, mips: bool = True) -> int:
