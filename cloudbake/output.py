@@ -224,11 +224,12 @@ def _parent_folder(target: Path) -> Iterator[Path]:
     parent = target.parent
     missing = [p for p in (parent, *parent.parents) if not p.exists()]  # innermost first
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CloudbakeError(f"cannot make the output's parent folder ({exc.strerror})",
-                             file=str(target)) from None
-    try:
+        with held():  # a signal now is raised inside the `try`, which removes what was made
+            try:
+                parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise CloudbakeError(f"cannot make the output's parent folder "
+                                     f"({exc.strerror})", file=str(target)) from None
         yield parent
     except BaseException:
         for folder in missing:  # only those made here, and only while empty
@@ -259,15 +260,19 @@ def staged_directory(out: str | Path, *, overwrite: bool = False,
     with _parent_folder(target) as parent:
         remove_stale_staging(target)
         prefix, suffix = _staging_name(target, _PARTIAL)
+        staging: Path | None = None
         try:
-            staging = Path(tempfile.mkdtemp(prefix=prefix, suffix=suffix, dir=parent))
-        except OSError as exc:
-            raise _cannot_write(shown, exc) from None
-        try:
+            # Held: a signal just after the mkdir is raised inside the `try` that removes it.
+            with held():
+                try:
+                    staging = Path(tempfile.mkdtemp(prefix=prefix, suffix=suffix, dir=parent))
+                except OSError as exc:
+                    raise _cannot_write(shown, exc) from None
             yield staging
             _replace(staging, target)
         except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
+            if staging is not None:
+                shutil.rmtree(staging, ignore_errors=True)
             raise
 
 
@@ -286,18 +291,21 @@ def staged_file(out: str | Path, *, overwrite: bool = False,
     with _parent_folder(target) as parent:
         remove_stale_staging(target)
         prefix, suffix = _staging_name(target, target.suffix)
+        staging: Path | None = None
         try:
-            fd, name = tempfile.mkstemp(prefix=prefix, suffix=suffix, dir=parent)
-        except OSError as exc:
-            raise _cannot_write(shown, exc) from None
-        os.close(fd)
-        staging = Path(name)
-        os.chmod(staging, 0o666 & ~_umask())  # mkstemp makes it 0600
-        try:
+            with held():  # as in staged_directory
+                try:
+                    fd, name = tempfile.mkstemp(prefix=prefix, suffix=suffix, dir=parent)
+                except OSError as exc:
+                    raise _cannot_write(shown, exc) from None
+                staging = Path(name)
+                os.close(fd)
+            os.chmod(staging, 0o666 & ~_umask())  # mkstemp makes it 0600
             yield staging
             os.replace(staging, target)
         except BaseException:
-            staging.unlink(missing_ok=True)
+            if staging is not None:
+                staging.unlink(missing_ok=True)
             raise
 
 
@@ -312,9 +320,9 @@ def _replace(staging: Path, target: Path) -> None:
     if not target.exists():
         os.replace(staging, target)
         return
-    old = Path(tempfile.mkdtemp(prefix=_staging_name(target, _OLD)[0], suffix=_OLD,
-                                dir=target.parent))
     with held():  # a signal now would leave neither the old output nor the new one in place
+        old = Path(tempfile.mkdtemp(prefix=_staging_name(target, _OLD)[0], suffix=_OLD,
+                                    dir=target.parent))
         os.replace(target, old)  # over the empty folder mkdtemp made
         os.replace(staging, target)
-    shutil.rmtree(old, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)  # before a held signal is raised, or it stays

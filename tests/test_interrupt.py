@@ -118,3 +118,57 @@ def test_a_signal_during_a_program_build_is_raised_after_it(build):
                       else {"source": "c"}))
         time.sleep(1)  # never reached whole: the held signal is raised as the build returns
     assert ctx.finished  # the build ran to its end; the signal came after it
+
+
+def _signal_as_it_returns(make, signum=signal.SIGTERM):
+    """`make`, then a signal that reaches the main thread before `make` has returned: the
+    moment just after the mkdir of a staging folder, before anything could remove it."""
+
+    def made_then_signalled(*args, **kwargs):
+        made = make(*args, **kwargs)
+        os.kill(os.getpid(), signum)
+        deadline = time.monotonic() + 5
+        while interrupt._state["pending"] is None and time.monotonic() < deadline:
+            time.sleep(0.01)  # Python bytecode runs: an unheld signal is raised here
+        return made
+
+    return made_then_signalled
+
+
+@pytest.mark.parametrize("staged", ["folder", "file"])
+def test_a_signal_as_the_staging_is_made_leaves_nothing(tmp_path, monkeypatch, staged):
+    """CI saw a SIGTERM'd bake leave its .partial folder once in dozens of runs: the signal
+    landed between mkdtemp and the `try` that removes the folder."""
+    import tempfile
+
+    from cloudbake.output import staged_directory, staged_file
+
+    name = "mkdtemp" if staged == "folder" else "mkstemp"
+    monkeypatch.setattr(tempfile, name, _signal_as_it_returns(getattr(tempfile, name)))
+    stage = staged_directory if staged == "folder" else staged_file
+    out = tmp_path / "deeper" / ("out" if staged == "folder" else "out.usda")
+    entered = []
+    with pytest.raises(interrupt.Interrupted), interrupt.signals_raise():
+        with stage(out) as staging:
+            entered.append(staging)
+    assert entered == []  # the held signal was raised before the block ran
+    assert list(tmp_path.iterdir()) == []  # no staging and no parent folder made for it
+
+
+def test_a_signal_during_the_swap_leaves_the_new_output_and_no_old_copy(tmp_path, monkeypatch):
+    import tempfile
+
+    from cloudbake.output import mark_as_ours, staged_directory
+
+    out = tmp_path / "out"
+    out.mkdir()
+    mark_as_ours(out)
+    (out / "file").write_text("old")
+    with pytest.raises(interrupt.Interrupted), interrupt.signals_raise():
+        with staged_directory(out, overwrite=True) as staging:
+            mark_as_ours(staging)
+            (staging / "file").write_text("new")
+            # The swap's own mkdtemp (of the .old folder) is where the signal comes.
+            monkeypatch.setattr(tempfile, "mkdtemp", _signal_as_it_returns(tempfile.mkdtemp))
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+    assert (out / "file").read_text() == "new"  # the swap, once begun, was finished
