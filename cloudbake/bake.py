@@ -103,8 +103,8 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
                 t0 = time.perf_counter()
                 writes.wait(last)  # the last cloud's files, written while this one rendered
                 region = {} if packed is None else {"region": packed.add(result)}
-                region.update(result.measured)
                 last = early + submit_cloud(result, options, writes, LATE_WRITERS)
+                region.update(_measure(ctx, scene, plan, shaded, result, options, timings))
                 written.append((cloud, plan, shaded, last, region))
                 timings[f"{cloud.name}.files"] = time.perf_counter() - t0
                 results.append(replace(result, image=None, display=None, maps={}, half=None,
@@ -156,12 +156,6 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
     if read_back.result is None:  # supersampled: the atlas was box-filtered on the host
         read_back.submit(replace(result, image=image, half=half))
     result = replace(read_back.result, depth=depth)
-    if depth is not None:  # the runtime's error with and without parallax, measured
-        t2 = time.perf_counter()
-        result = replace(result, measured={"reconstruction": reconstruction_error(
-            ctx, cloud, scene.lights, shaded.eye_lit, options.model, plan.layout, image, depth,
-            manifest)})
-        timings[f"{cloud.name}.reconstruction"] = time.perf_counter() - t2
     maps = {}
     if "six-way" in options.maps:
         t2 = time.perf_counter()
@@ -176,6 +170,20 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                                              exposure=exposure.manifest_entry()))
     return (with_exposure(replace(result, manifest=manifest, maps=maps), exposure), shaded,
             read_back.early)
+
+
+def _measure(ctx, scene: Scene, plan: CloudPlan, shaded: ShadeResult, result: CloudResult,
+             options: BakeOptions, timings: dict) -> dict:
+    """With a depth map, the runtime's error with and without parallax (the report's
+    `reconstruction`), measured while the cloud's files encode on the writer threads."""
+    if result.depth is None:
+        return {}
+    t0 = time.perf_counter()
+    measured = reconstruction_error(ctx, result.cloud, scene.lights, shaded.eye_lit,
+                                    options.model, plan.layout, result.image, result.depth,
+                                    result.manifest)
+    timings[f"{result.cloud.name}.reconstruction"] = time.perf_counter() - t0
+    return {"reconstruction": measured}
 
 
 class _ReadBack:

@@ -62,8 +62,6 @@ class CloudResult:
     half: np.ndarray | None = None
     #: --maps depth: (H, W) float32 depth in radii, tiled like `image` (atlas/depth.py)
     depth: np.ndarray | None = None
-    #: What the bake measured on the atlas for report.json (reconstruction.py), if anything
-    measured: dict = field(default_factory=dict)
     #: atlas.png's (H, W, 4) uint8 texels as PNG's Paeth filter makes them, by the GL
     #: (atlas/gl_pixels.py; None: the writer makes the texels from `shown`)
     png_residuals: np.ndarray | None = None

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from cloudbake.atlas.gl_pixels import gl_png_pixels
-from cloudbake.atlas.images import read_image, write_rgba8
-from cloudbake.atlas.png_file import STRIP_ROWS, write_png_residuals
+from cloudbake.atlas.images import _write, read_image, write_rgba8
+from cloudbake.atlas.png_file import STRIP_ROWS, write_grey16_png, write_png_residuals
 
 
 def _chunks(path: Path) -> list[tuple[bytes, bytes]]:
@@ -121,3 +121,52 @@ def test_size_is_oiios_within_five_percent(atlas_on_gl, tmp_path):
 def test_residuals_of_the_wrong_shape_are_refused(tmp_path):
     with pytest.raises(ValueError, match="residuals"):
         write_png_residuals(tmp_path / "a.png", np.zeros((4, 4, 3), np.uint8))
+
+
+# --- depth.png: 16-bit grey, Up-filtered (atlas/png_file.write_grey16_png) -----------------
+
+def _depth_codes(h: int, w: int) -> np.ndarray:
+    """Smooth depth codes with steps, as a dilated depth map has, over the full 16 bits."""
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    depth = 0.8 * np.sin(x / 23.0) * np.cos(y / 31.0) + 0.15 * ((x // 40 + y // 40) % 2)
+    return np.rint((np.clip(depth, -1, 1) + 1) * 32767.5).astype(np.uint16)
+
+
+def test_depth_png_decodes_to_its_codes_in_three_readers(tmp_path):
+    from cloudbake.atlas.depth import decode_png, png_codes, write_depth_png
+
+    codes = _depth_codes(STRIP_ROWS + 37, 29)
+    codes[0, :3] = [0, 65535, 1]  # both ends of the range
+    path = tmp_path / "d.png"
+    write_grey16_png(path, codes, threads=2)
+    assert np.array_equal(np.rint(read_image(path)[..., 0] * 65535).astype(np.uint16), codes)
+    rows = np.frombuffer(_filtered_rows(path), np.uint8).reshape(codes.shape[0], -1)
+    assert np.all(rows[:, 0] == 2)  # Up: undone by a running sum down the columns, mod 256
+    raw = np.cumsum(rows[:, 1:].astype(np.int64), axis=0) % 256
+    assert np.array_equal(raw[:, 0::2] * 256 + raw[:, 1::2], codes)  # big-endian samples
+    image = pytest.importorskip("PIL.Image", reason="Pillow is the third, optional reader")
+    with image.open(path) as png:
+        assert png.mode.startswith("I") and np.array_equal(np.asarray(png), codes)
+    depth = decode_png(codes).astype(np.float32)  # what the bake's writer is handed
+    write_depth_png(tmp_path, depth)
+    assert (tmp_path / "depth.png").read_bytes() == path.read_bytes()
+    assert np.array_equal(png_codes(depth)[..., 0], codes)
+
+
+def test_depth_png_bytes_do_not_depend_on_threads_and_chunks_are_oiios(tmp_path):
+    codes = _depth_codes(2 * STRIP_ROWS + 3, 70)
+    for threads in (1, 3):
+        write_grey16_png(tmp_path / f"{threads}.png", codes, threads)
+    assert (tmp_path / "1.png").read_bytes() == (tmp_path / "3.png").read_bytes()
+    oiio = tmp_path / "oiio.png"
+    _write(oiio, codes[..., None], "uint16", {"oiio:ColorSpace": "linear"})  # what it replaced
+    ours = [c for c in _chunks(tmp_path / "1.png") if c[0] != b"IDAT"]
+    assert ours == [c for c in _chunks(oiio) if c[0] != b"IDAT"]  # IHDR, gAMA 1.0, …
+    ratio = (tmp_path / "1.png").stat().st_size / oiio.stat().st_size
+    print(f"size: {ratio:.3f}× OIIO's (libpng, Paeth)")
+    assert ratio < 1.5  # Up costs some bytes against Paeth on smooth depth, never a blow-up
+
+
+def test_depth_png_codes_of_the_wrong_type_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="uint16"):
+        write_grey16_png(tmp_path / "a.png", np.zeros((4, 4), np.float32))

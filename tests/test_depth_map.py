@@ -119,7 +119,7 @@ def test_png_codes_span_minus_one_to_one():
                                atol=1.0 / 65535.0 + TOL.float32)  # half a code step
 
 
-@pytest.mark.parametrize("cell", [8, 12, 7])
+@pytest.mark.parametrize("cell", [8, 32, 12, 7])  # 8 and 32 take the whole-atlas pyramid
 def test_cells_are_dilated_as_the_atlas_dilation_does_one_image(cell):
     # The batched push-pull of every cell against images.dilate run on each cell alone.
     atlas = AtlasLayout(3, 2, cell, 1)
@@ -138,3 +138,25 @@ def test_cells_are_dilated_as_the_atlas_dilation_does_one_image(cell):
                 else np.zeros((h, w)))
         np.testing.assert_allclose(got[y:y + h, x:x + w], want, rtol=TOL.float32,
                                    atol=TOL.float32)
+
+
+@pytest.mark.parametrize("empty", [0.8, 0.999])
+def test_the_whole_atlas_pyramid_gives_the_per_cell_push_pulls_bits(empty):
+    # Power-of-two cells take one pyramid over the atlas; it must equal, bit for bit, the
+    # per-cell push-pull that other cell sizes take (mostly empty cells: wisps).
+    from cloudbake.atlas.depth import _push_pull
+
+    atlas = AtlasLayout(4, 3, 16, 2)
+    rng = np.random.default_rng(7)
+    alpha = np.where(rng.uniform(size=(atlas.height, atlas.width)) < empty, 0.0,
+                     rng.uniform(0.1, 1.0, (atlas.height, atlas.width))).astype(np.float32)
+    weighted = (alpha * rng.uniform(-1, 1, alpha.shape)).astype(np.float32)
+    got = depth_map(weighted, alpha, atlas)
+    filled = alpha > 0.5 / 255.0
+    raw = np.where(filled, weighted / np.where(filled, alpha, 1.0), 0.0).astype(np.float32)
+    c = atlas.cell
+    cells = raw.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
+    mask = filled.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
+    want = (_push_pull(cells, mask).reshape(atlas.rows, atlas.cols, c, c).swapaxes(1, 2)
+            .reshape(raw.shape))
+    assert got.dtype == np.float32 and np.array_equal(got, want)

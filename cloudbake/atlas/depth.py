@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import _EMPTY_ALPHA, _PNG_ATTRIBUTES, _write
+from cloudbake.atlas.images import _EMPTY_ALPHA, _write
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.png_file import png_threads, write_grey16_png
 from cloudbake.errors import CloudbakeError
 
 DEPTH = "depth"
@@ -43,18 +44,42 @@ def depth_map(weighted: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout) -> np
     empty texels dilated within their cell."""
     alpha = np.asarray(alpha, dtype=np.float32)
     filled = alpha > _EMPTY_ALPHA
-    depth = np.where(filled, np.asarray(weighted, dtype=np.float32)
-                     / np.where(filled, alpha, 1.0), 0.0).astype(np.float32)
+    depth = np.zeros(alpha.shape, dtype=np.float32)
+    np.divide(np.asarray(weighted, dtype=np.float32), alpha, out=depth, where=filled)
     np.clip(depth, -1.0, 1.0, out=depth)  # rounding only: every centre lies in the sphere
     if filled.all():
         return depth
     c = atlas.cell
+    if c & (c - 1) == 0:  # a power of two: the pyramid's blocks never straddle two cells
+        return _push_pull_aligned(depth, filled, c.bit_length() - 1)
     # Every cell at once: (rows · cols, cell, cell), dilated within itself.
     cells = depth.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
     mask = filled.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
     out = _push_pull(cells, mask)
     return np.ascontiguousarray(out.reshape(atlas.rows, atlas.cols, c, c).swapaxes(1, 2)
                                 .reshape(depth.shape))
+
+
+def _push_pull_aligned(values: np.ndarray, filled: np.ndarray, levels: int) -> np.ndarray:
+    """_push_pull of every 2^levels cell of (H, W) `values` at once, in place: the same sums
+    in the same order (so the same bits), with no per-cell copies. `values` is 0 where not
+    `filled` (as depth_map makes it)."""
+    pyramid = [(values, filled)]
+    for _ in range(levels):
+        v, f = pyramid[-1]
+        if f.all():
+            break
+        sums = v[0::2, 0::2] + v[0::2, 1::2] + v[1::2, 0::2] + v[1::2, 1::2]
+        counts = (f[0::2, 0::2].astype(np.uint8) + f[0::2, 1::2] + f[1::2, 0::2]
+                  + f[1::2, 1::2])
+        sums /= np.maximum(counts, 1).astype(np.float32)
+        pyramid.append((sums, counts > 0))
+    # A cell's top level (one texel) holds 0 where it has nothing: `sums` is already 0 there.
+    for (fine, fine_filled), (coarse, _) in zip(pyramid[-2::-1], pyramid[:0:-1], strict=True):
+        h, w = fine.shape
+        np.copyto(fine.reshape(h // 2, 2, w // 2, 2), coarse[:, None, :, None],
+                  where=~fine_filled.reshape(h // 2, 2, w // 2, 2))
+    return values
 
 
 def _push_pull(values: np.ndarray, filled: np.ndarray) -> np.ndarray:
@@ -132,8 +157,7 @@ def write_depth_exr(folder: Path, depth: np.ndarray) -> None:
 
 
 def write_depth_png(folder: Path, depth: np.ndarray) -> None:
-    _write(folder / "depth.png", png_codes(depth), "uint16",
-           {"oiio:ColorSpace": "linear", **_PNG_ATTRIBUTES})
+    write_grey16_png(folder / "depth.png", png_codes(depth), png_threads())
 
 
 def depth_jobs(folder: Path, depth: np.ndarray, formats: Sequence[str]

@@ -94,22 +94,25 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     if depth.shape[:2] != atlas.shape[:2]:
         raise ValueError(f"the depth atlas is {depth.shape[1]}×{depth.shape[0]}, the colour "
                          f"atlas {atlas.shape[1]}×{atlas.shape[0]}: they must be tiled alike")
-    bases = frame_bases(manifest, cloud)
+    records = {(r["row"], r["col"]): r for r in cloud_section(manifest, cloud)["frames"]}
     view = target_basis(np.asarray(direction, dtype=np.float64))
     size = size or next(iter(rects.values()))[2]
 
     def seen(rc: tuple[int, int]) -> np.ndarray:
         return reprojected(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]), view,
-                           bases[rc], size, steps)
+                           _frame_basis(records[rc]), size, steps)
     return blend_view(manifest, direction, seen, cloud).astype(np.float32)
 
 
 def frame_bases(manifest: dict, cloud: str | None = None) -> dict[tuple[int, int], np.ndarray]:
     """(row, col) → (3, 3) rows right, up, direction of each frame, from its recorded
     direction and up (views/camera.view_basis)."""
-    return {(r["row"], r["col"]): view_basis(np.asarray(r["direction"], dtype=np.float64),
-                                             np.asarray(r["up"], dtype=np.float64))
-            for r in cloud_section(manifest, cloud)["frames"]}
+    return {(r["row"], r["col"]): _frame_basis(r) for r in cloud_section(manifest, cloud)["frames"]}
+
+
+def _frame_basis(record: dict) -> np.ndarray:
+    return view_basis(np.asarray(record["direction"], dtype=np.float64),
+                      np.asarray(record["up"], dtype=np.float64))
 
 
 def blend_view(manifest: dict, direction: np.ndarray,

@@ -85,17 +85,18 @@ def _cloudbake_command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "cloudbake.cli.main"]
 
 
-def _whole_bake(stage: Path, out: Path, frames: int, cell: int
+def _whole_bake(stage: Path, out: Path, frames: int, cell: int, *extra: str
                 ) -> tuple[tuple[float, float], dict]:
     """(wall, CPU) seconds of one `cloudbake bake STAGE -o OUT` process (CPU: all its
     threads, from the kernel's account of the finished child), and its report. 16 × 16
     frames of 256 px are the defaults' choice for the generator's cumulus, so the command
     runs with the defaults (choosing them included); other sizes (small test runs) are given
-    explicitly. Either way the caller checks the atlas is the bare draw's."""
+    explicitly. Either way the caller checks the atlas is the bare draw's. `extra`: more
+    options (`--maps depth`)."""
     given = [] if (frames, cell) == DEFAULT_ATLAS else ["--frames", str(frames), "--tile",
                                                         str(cell)]
     command = [*_cloudbake_command(), "bake", str(stage), "-o", str(out), "--overwrite", "-q",
-               *given]
+               *given, *extra]
     cpu_before = _children_cpu()
     started = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, check=False)
@@ -113,7 +114,8 @@ def _children_cpu() -> float:
 def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutter: int = 8,
                seed: int = 0, repeats: int = 3, whole: bool = True) -> dict:
     """Seconds of a bake's GL work, of the bare floor and (with `whole`) of the whole
-    `cloudbake bake` process; the best of `repeats` each."""
+    `cloudbake bake` process, without and with `--maps depth` (issue #24's "at most 25 %
+    more bake time"); the best of `repeats` each, all alternating."""
     ctx = shared_context()
     clouds, lights = generate("cumulus", seed, particles)
     cloud: Cloud = clouds[0]
@@ -125,7 +127,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bare = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
     shade(ctx, cloud, lights, params)  # compile the light pass outside the timing
     folder = Path(tempfile.mkdtemp(prefix="cloudbake-bench-"))
-    bake_runs, bare_runs, whole_runs, files = [], [], [], {}
+    bake_runs, bare_runs, whole_runs, depth_runs, files = [], [], [], [], {}
     try:
         if whole:
             from cloudbake.generate import generate_stage
@@ -142,6 +144,10 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
                                               frames, cell)
                 _check_same_atlas(report, layout, atlas)
                 whole_runs.append(seconds)
+                seconds, report = _whole_bake(folder / "cumulus.usda", folder / "depth",
+                                              frames, cell, "--maps", "depth")
+                _check_same_atlas(report, layout, atlas)
+                depth_runs.append(seconds)
         if whole:  # the files alone, from an atlas already rendered (bench/bake_files.py)
             given = (frames, cell) != DEFAULT_ATLAS
             files = files_seconds(folder / "cumulus.usda", frames if given else "auto",
@@ -151,8 +157,8 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
         shutil.rmtree(folder, ignore_errors=True)
     bake_s, bake_cpu = (min(run[i] for run in bake_runs) for i in (0, 1))
     bare_s, bare_cpu = (min(run[i] for run in bare_runs) for i in (0, 1))
-    whole_s, whole_cpu = ((min(run[i] for run in whole_runs) for i in (0, 1)) if whole_runs
-                          else (None, None))
+    whole_s, whole_cpu = _best(whole_runs)
+    depth_s, depth_cpu = _best(depth_runs)
     return {"particles": len(cloud), "frames": f"{layout.cols}x{layout.rows}", "tile": cell,
             "atlas": f"{atlas.width}x{atlas.height}", "bake_s": bake_s, "bare_s": bare_s,
             "ratio": bake_s / bare_s, "whole_s": whole_s,
@@ -160,8 +166,18 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
             "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
             "cpu_ratio": bake_cpu / bare_cpu, "whole_cpu_s": whole_cpu,
             "whole_cpu_ratio": None if whole_cpu is None else whole_cpu / bare_cpu,
+            "depth_s": depth_s, "depth_cpu_s": depth_cpu,
+            "depth_ratio": None if depth_s is None else depth_s / whole_s,
+            "depth_cpu_ratio": None if depth_cpu is None else depth_cpu / whole_cpu,
             "repeats": repeats, "files": files,
             "renderer": renderer_info(ctx)["renderer"]}
+
+
+def _best(runs: list[tuple[float, float]]) -> tuple[float | None, float | None]:
+    """The least wall and the least CPU seconds of (wall, CPU) runs; None, None for none."""
+    if not runs:
+        return None, None
+    return min(run[0] for run in runs), min(run[1] for run in runs)
 
 
 def _check_same_atlas(report: dict, layout, atlas: AtlasLayout) -> None:
@@ -191,5 +207,12 @@ def format_bake_table(rows: list[dict]) -> str:
     lines.append(f"(best of {rows[0]['repeats']}, bake, bare and whole alternating; bake: light "
                  "pass, upload, frames, read-back; bare: frames; whole: the `cloudbake bake` "
                  "process, timed from outside)")
+    depth = [row for row in rows if row.get("depth_s") is not None]
+    if depth:
+        lines.append("depth map (issue #24: at most 1.25×): the whole process with --maps "
+                     "depth against the same without")
+        lines.extend(f"{row['particles']:>9}  wall {row['depth_s']:.3f} s = "
+                     f"{row['depth_ratio']:.3f}×, CPU {row['depth_cpu_s']:.3f} s = "
+                     f"{row['depth_cpu_ratio']:.3f}×" for row in depth)
     files = format_files_table(rows)
     return "\n".join(lines + ([files] if files else []))
