@@ -150,6 +150,9 @@ def planning_options(func):
         option("--texture", "textures", multiple=True, type=click.Choice(api.TEXTURE_NAMES),
                      help="GPU texture beside the atlas (repeatable): dds-bc7, ktx2-bc7, "
                      "ktx2-astc (6×6), ktx2-uastc (README, Engine textures)."),
+        option("--maps", callback=_maps, metavar="LIST", show_default=",".join(BakeOptions.maps),
+                     help="Maps beside the colour atlas: six-way (README, Relightable frames), "
+                     "depth (README, Depth maps), or none; the maps count in the video memory."),
         option("--vram-budget", type=click.FloatRange(min=0, min_open=True), metavar="MIB",
                      help="Video memory all clouds' textures may take: tiles are halved "
                      "(largest zoom error kept smallest) until they fit."),
@@ -260,9 +263,6 @@ def bake_output_options(func):
                      show_default="auto",
                      help="Factor on atlas.png, preview.png and glTF colours (never the EXR); "
                      "auto: at most 1% of opaque texels clip."),
-        option("--maps", callback=_maps, metavar="LIST", show_default="none",
-                     help="Maps beside the colour atlas: six-way (README, Relightable frames), "
-                     "depth (README, Depth maps), or none."),
         option("--maps-method", type=click.Choice(["fast", "exact"]),
                      show_default=BakeOptions.maps_method,
                      help="Six-way lights: interpolated light passes (fast) or six per frame."),

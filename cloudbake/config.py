@@ -55,7 +55,9 @@ class BakeOptions:
     alpha: str = "straight"
     method: str = "exact"
     pack: bool = False
-    maps: tuple[str, ...] = ()  #: maps to bake beside the colour atlas ("six-way", "depth")
+    #: maps to bake beside the colour atlas ("six-way", "depth"); () for none. Depth is on by
+    #: default: parallax halves the runtimes' error for about 5 % of the bake (README).
+    maps: tuple[str, ...] = ("depth",)
     maps_method: str = "fast"  #: how the six-way maps' lights are computed: fast or exact
     default_radius: float = 0.5
     exposure: float | str = "auto"  #: "auto" or a factor for the PNG, preview and glTF colours

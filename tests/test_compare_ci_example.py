@@ -142,8 +142,9 @@ def test_the_real_cli_makes_goldens_of_kib_that_then_pass(tmp_path):
     update = _run_real(project, CLOUDBAKE_UPDATE_GOLDENS="1")
     assert update.returncode == 0, update.stderr
     files = sorted(p for p in (project / "golden").rglob("*") if p.is_file())
-    assert {p.name for p in files} == {"atlas.json", "atlas.png", "atlas.exr", "preview.png"}
-    assert sum(p.stat().st_size for p in files) < 300 * 1024  # the README says about 235 KiB
+    assert {p.name for p in files} == {"atlas.json", "atlas.png", "atlas.exr", "preview.png",
+                                       "depth.exr", "depth.png"}
+    assert sum(p.stat().st_size for p in files) < 350 * 1024  # the README says about 290 KiB
     check = _run_real(project)
     assert check.returncode == 0, check.stdout + check.stderr
 

@@ -64,20 +64,20 @@ def test_depth_changes_nothing_else(bakes):
                                     )["cloudbake"]
 
 
-def test_none_is_the_default_and_overrides_a_configs_maps(bakes, tmp_path):
-    """`--maps none` bakes what a bake without --maps bakes, byte for byte, also over a
-    config that asks for maps (a config's `maps = []` likewise)."""
-    config = tmp_path / "depth.toml"
-    config.write_text('[bake]\nmaps = ["depth"]\n')
-    overridden = _bake(tmp_path / "none", "--config", str(config), "--maps", "none")
+def test_depth_is_on_by_default_and_none_turns_it_off(bakes, tmp_path):
+    """A bake without --maps is the --maps depth bake, byte for byte; --maps none (or maps =
+    [] in the config) is the bake from before depth maps."""
     default = _bake(tmp_path / "default")
-    files = sorted(p.name for p in (bakes["plain"] / "cumulus").iterdir())
-    assert "depth.exr" not in files
-    for folder in (overridden, default):
-        assert sorted(p.name for p in (folder / "cumulus").iterdir()) == files
-        for name in ("atlas.json", "atlas.png", "atlas.exr"):
-            assert (folder / "cumulus" / name).read_bytes() == \
-                (bakes["plain"] / "cumulus" / name).read_bytes(), name
+    files = sorted(p.name for p in (bakes["depth"] / "cumulus").iterdir())
+    assert sorted(p.name for p in (default / "cumulus").iterdir()) == files
+    for name in files:
+        assert (default / "cumulus" / name).read_bytes() == \
+            (bakes["depth"] / "cumulus" / name).read_bytes(), name
+    config = tmp_path / "none.toml"
+    config.write_text("[bake]\nmaps = []\n")
+    from_config = _bake(tmp_path / "config", "--config", str(config))
+    assert sorted(p.name for p in (from_config / "cumulus").iterdir()) == \
+        sorted(p.name for p in (bakes["plain"] / "cumulus").iterdir())
 
 
 def test_depth_is_deterministic(bakes, tmp_path):

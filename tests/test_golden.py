@@ -24,7 +24,7 @@ CASES = [
      ["--frames", "3", "--tile", "64", "--phase", "henyey-greenstein", "--g", "0.6"]),
 ]
 #: What a golden keeps: the files `compare` judges (it does not read report, glb or usda).
-KEPT = {"atlas.json", "atlas.png", "atlas.exr", "preview.png"}
+KEPT = {"atlas.json", "atlas.png", "atlas.exr", "preview.png", "depth.exr", "depth.png"}
 
 
 def bake(tmp_path: Path, source: str, options: list[str]) -> Path:

@@ -57,7 +57,8 @@ def test_one_atlas_one_manifest_and_per_cloud_particles(bakes):
     report, manifest = _json(packed / "report.json"), _json(packed / "atlas.json")
     assert validation_errors(report, "report") == []
     assert validation_errors(manifest, "manifest") == []
-    expected = {"report.json", "particles.usda", "atlas.json", "atlas.png", "atlas.exr"}
+    expected = {"report.json", "particles.usda", "atlas.json", "atlas.png", "atlas.exr",
+                "depth.png", "depth.exr"}  # the depth map: on by default, packed as the atlas
     expected |= {f"{c}/{f}" for c in CLOUDS for f in ("particles.glb", "preview.png")}
     assert _files(packed) == expected == set(report["outputs"])
     assert report["settings"]["pack"] is True and report["packing"]["clouds"] == 2
@@ -215,7 +216,8 @@ def test_compare_checks_a_packed_bake_atlas_and_every_preview(bakes, tmp_path):
     same = compare_bakes(packed, new, Thresholds())
     assert same.passed and [c.name for c in same.clouds] == [PACKED]
     compared = {image.name for image in same.clouds[0].images}
-    assert compared == {f"{PACKED}/{n}" for n in ("atlas.exr", "atlas.png",
+    assert compared == {f"{PACKED}/{n}" for n in ("atlas.exr", "atlas.png", "depth.exr",
+                                                   "depth.png",
                                                    *(f"{c}/preview.png" for c in CLOUDS))}
     atlas = read_image(new / "atlas.exr")
     atlas[3, 3] += 0.5  # one texel well over hardfail

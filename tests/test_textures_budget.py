@@ -93,6 +93,23 @@ def test_forty_clouds_fit_256_mib(forty_clouds):
     assert plain["vram"]["bytes"]["dds-bc7"] > 256 * MIB
 
 
+def test_the_depth_map_counts_and_maps_none_plans_without_it(forty_clouds):
+    """inspect plans with the bake's maps: the default depth map's BC4 chain is half a BC7
+    chain (8 bytes a 4x4 block against 16), so the budget halves more tiles with it."""
+    def plan(*args):
+        result = CliRunner().invoke(cli, ["inspect", str(forty_clouds), "--json", "--texture",
+                                          "dds-bc7", *args])
+        assert result.exit_code == 0, result.output
+        return json.loads(result.output)["vram"]
+
+    with_depth, without = plan(), plan("--maps", "none")
+    assert with_depth["bytes"]["dds-bc7"] * 2 == without["bytes"]["dds-bc7"] * 3
+    budget_depth, budget_none = plan("--vram-budget", "256"), plan("--vram-budget", "256",
+                                                                   "--maps", "none")
+    assert max(budget_depth["bytes"]["dds-bc7"], budget_none["bytes"]["dds-bc7"]) <= 256 * MIB
+    assert budget_depth["largest_zoom_error"] > budget_none["largest_zoom_error"] > 1.0
+
+
 def test_unmeetable_budget_is_one_line_exit_1(forty_clouds):
     result = CliRunner().invoke(cli, ["inspect", str(forty_clouds), "--texture", "dds-bc7",
                                       "--vram-budget", "1"])
@@ -108,9 +125,12 @@ def test_a_given_tile_is_kept_and_an_unmet_budget_says_so():
     result = CliRunner().invoke(cli, ["inspect", str(cumulus), "--tile", "256", "--texture",
                                       "dds-bc7", "--vram-budget", "1"])
     assert result.exit_code == 1
-    assert "21.34 MiB" in result.output and "--tile 256 is kept as given" in result.output
+    # 16x16 tiles of 256 px: a 4096² BC7 chain (16 MiB at level 0, 4/3 with mips, the 4x4
+    # blocks of the last levels rounding up to 21.34) plus the depth map's BC4 chain (half
+    # a byte a texel: 10.67).
+    assert "32.01 MiB" in result.output and "--tile 256 is kept as given" in result.output
     fits = CliRunner().invoke(cli, ["inspect", str(cumulus), "--json", "--tile", "256",
-                                    "--texture", "dds-bc7", "--vram-budget", "22"])
+                                    "--texture", "dds-bc7", "--vram-budget", "33"])
     assert json.loads(fits.output)["plans"][0]["tile"] == 256
 
 
@@ -121,7 +141,9 @@ def test_inspect_text_names_the_budget_and_the_video_memory():
     text = CliRunner().invoke(cli, ["inspect", str(cumulus), "--texture", "dds-bc7",
                                     "--vram-budget", "10"]).output
     assert "halved to 128 px to fit --vram-budget 10 MiB" in text
-    assert ("video memory (mips included): png 21.33 MiB, exr 42.67 MiB, dds-bc7 5.33 MiB; "
+    # A 2048² atlas with mips (4/3 of level 0) and its depth map: RGBA8 16 MiB + R16 8 MiB,
+    # RGBA half 32 MiB + R16F 8 MiB, BC7 4 MiB + BC4 2 MiB.
+    assert ("video memory (mips included): png 32.00 MiB, exr 53.33 MiB, dds-bc7 8.00 MiB; "
             "budget 10 MiB of dds-bc7, largest zoom error 2.09×") in text
     plain = CliRunner().invoke(cli, ["inspect", str(cumulus)]).output
     assert "video memory" not in plain

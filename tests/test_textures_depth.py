@@ -97,8 +97,8 @@ def test_ktx_parse_reads_bc4(bake, tmp_path):
 
 @pytest.mark.parametrize("name", ["ktx2-astc", "ktx2-uastc"])
 def test_a_format_without_one_channel_blocks_keeps_depth_in_its_images(tmp_path, name):
-    """An ASTC or UASTC bake with a depth map is not refused for it: the colour gets its
-    texture, the depth map stays depth.exr/png, and the manifest says so."""
+    """Depth is on by default, so an ASTC or UASTC bake must not be refused for it: the
+    colour gets its texture, the depth map stays depth.exr/png, and the manifest says so."""
     result = run("bake", EXAMPLES / "cumulus.usda", "-o", tmp_path / "o", "--frames", "4",
                  "--tile", "64", "--maps", "depth", "--texture", name)
     assert result.exit_code == 0, result.output

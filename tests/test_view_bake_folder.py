@@ -29,7 +29,9 @@ def test_one_atlas_per_cloud_folder_each_with_its_image(bakes):
     assert [a.manifest for a in bake.atlases] == [f"{name}/atlas.json" for name in clouds]
     assert all(a.image.endswith("/atlas.png") and a.sixway is None for a in bake.atlases)
     assert not bake.relightable()
-    assert bake.files() == sorted(f"{n}/atlas.{e}" for n in clouds for e in ("json", "png"))
+    assert all(a.depth == f"{name}/depth.exr" for a, name in zip(bake.atlases, clouds))
+    assert bake.files() == sorted(f"{n}/{f}" for n in clouds  # the depth map is on by default
+                                  for f in ("atlas.json", "atlas.png", "depth.exr"))
 
 
 def test_a_packed_bake_is_one_atlas_of_every_cloud(bakes):

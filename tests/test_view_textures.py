@@ -66,7 +66,7 @@ for (const proto of [WebGLRenderingContext.prototype, WebGL2RenderingContext.pro
 def bake(tmp_path_factory):
     require_browser()
     folder = tiny_bake(tmp_path_factory.mktemp("view-textures"), texture=list(NAMES),
-                       maps=[])  # the colour textures alone (with depth: the last test)
+                       maps=[])  # the colour textures alone (depth: test_view_conformance)
     path = folder / "cumulus" / "atlas.json"
     return folder, path, json.loads(path.read_text())
 
@@ -234,11 +234,10 @@ def test_six_way_textures_are_relit_as_relight_over_their_blocks(tmp_path_factor
 
 
 def test_a_compressed_atlas_is_blended_through_its_depth_map(tmp_path_factory, tmp_path):
-    """With a depth map the page draws the BC7 atlas through parallax, as reconstruct(depth=)
-    does over the decoded blocks and depth.exr."""
+    """The default bake has a depth map: the page draws the BC7 atlas through parallax, as
+    reconstruct(depth=) does over the decoded blocks and depth.exr."""
     require_browser()
-    folder = tiny_bake(tmp_path_factory.mktemp("depth-textures"), texture=["ktx2-bc7"],
-                       maps=["depth"])
+    folder = tiny_bake(tmp_path_factory.mktemp("depth-textures"), texture=["ktx2-bc7"])
     manifest = json.loads((folder / "cumulus" / "atlas.json").read_text())
     assert "depth" in manifest["cloudbake"]["maps"]
     depth = read_image(folder / "cumulus" / "depth.exr")

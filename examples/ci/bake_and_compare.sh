@@ -42,7 +42,8 @@ for input in "${inputs[@]}"; do
     # Only what `cloudbake compare` judges: manifests, atlases and previews (not report.json,
     # particles.glb or particles.usda, which would only churn the repository).
     (cd "$work/out/$asset" && find . -type f \( -name atlas.json -o -name atlas.png \
-      -o -name atlas.exr -o -name preview.png \) -print0) |
+      -o -name atlas.exr -o -name preview.png -o -name depth.exr -o -name depth.png \) \
+      -print0) |
       while IFS= read -r -d '' file; do
         mkdir -p "$golden/$asset/$(dirname "$file")"
         cp "$work/out/$asset/$file" "$golden/$asset/$file"
