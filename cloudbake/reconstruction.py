@@ -2,10 +2,13 @@
 README, "Depth maps and parallax"): with `--maps depth`, the runtime's impostor
 (atlas/runtime.reconstruct, plain and with parallax) at VIEWS directions spread over the
 layout's domain, against a direct eye-pass render of the particles from each, both at the
-frames' content size. Relative RMS over premultiplied RGBA, and over alpha alone.
+frames' content size. Relative RMS over premultiplied RGBA, and over alpha alone, on a
+lattice of every SAMPLE_EVERY-th pixel of each row and column.
 
 Cost: VIEWS eye-pass frames (a few per cent of a 16 × 16 bake's) and 2 × VIEWS numpy
-reconstructions. A bake without depth measures nothing, so its report stays as it was.
+reconstructions of a quarter of their pixels (0.2 s on the 2-core development machine for
+the default 4096² atlas, 0.8 s over every pixel). A bake without depth measures nothing, so
+its report stays as it was.
 """
 
 from __future__ import annotations
@@ -22,6 +25,10 @@ from cloudbake.views.layouts import Layout
 
 #: Directions judged (Layout.domain_samples: deterministic, near-uniform over the domain).
 VIEWS = 12
+#: The pixels measured: every SAMPLE_EVERY-th of each row and column of each view (a lattice
+#: of a quarter of them, where the numpy runtime's cost lies; the errors of the bundled and
+#: generated clouds are within 1 % of those over every pixel: tests/test_reconstruction.py).
+SAMPLE_EVERY = 2
 REFERENCE = ("direct eye-pass renders at the frames' content size, at the layout's "
              "domain_samples directions")
 
@@ -49,14 +56,18 @@ def direct_views(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
 
 def reconstruction_error(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray,
                          params: ModelParams, layout: Layout, image: np.ndarray,
-                         depth: np.ndarray, manifest: dict) -> dict:
-    """The report's `reconstruction` entry of one cloud's atlas and depth map."""
+                         depth: np.ndarray, manifest: dict, every: int = SAMPLE_EVERY
+                         ) -> dict:
+    """The report's `reconstruction` entry of one cloud's atlas and depth map, over every
+    `every`-th pixel of each row and column of the views (1: all of them)."""
     directions = layout.domain_samples(VIEWS)
     size = manifest["cloudbake"]["tile"]["content"]
-    direct = direct_views(ctx, cloud, lights, lit, params, directions, size)
-    plain = np.stack([reconstruct(image, manifest, d) for d in directions])
-    parallax = np.stack([reconstruct(image, manifest, d, depth=depth) for d in directions])
-    return {"views": VIEWS, "reference": REFERENCE,
+    direct = direct_views(ctx, cloud, lights, lit, params, directions, size)[
+        :, ::every, ::every]
+    plain = np.stack([reconstruct(image, manifest, d, every=every) for d in directions])
+    parallax = np.stack([reconstruct(image, manifest, d, depth=depth, every=every)
+                         for d in directions])
+    return {"views": VIEWS, "reference": REFERENCE, "pixel_stride": every,
             "rel_rms": round(_relative_rms(plain, direct), 6),
             "alpha_rel_rms": round(_relative_rms(plain[..., 3], direct[..., 3]), 6),
             "parallax_rel_rms": round(_relative_rms(parallax, direct), 6),

@@ -46,6 +46,24 @@ def test_pixels_are_oiios_and_both_libraries_read_them(tmp_path):
         assert exr.header()["compression"] == OpenEXR.ZIP_COMPRESSION
 
 
+def test_one_channel_is_y_as_oiio_writes_it(tmp_path):
+    """The depth map's EXR (atlas/depth.py): one half channel, named Y as OIIO names it."""
+    depth = _halves()[..., 3:] * 2 - 1
+    write_half_exr(tmp_path / "ours.exr", depth)
+    spec = oiio.ImageSpec(depth.shape[1], depth.shape[0], 1, "half")
+    spec.attribute("compression", "zip")
+    out = oiio.ImageOutput.create(str(tmp_path / "oiio.exr"))
+    assert out.open(str(tmp_path / "oiio.exr"), spec) and out.write_image(depth)
+    out.close()
+    for name in ("ours", "oiio"):
+        image = oiio.ImageInput.open(str(tmp_path / f"{name}.exr"))
+        assert image.spec().channelnames == ("Y",), name
+        image.close()
+    ours, theirs = read_image(tmp_path / "ours.exr"), read_image(tmp_path / "oiio.exr")
+    assert ours.shape == depth.shape and np.array_equal(ours, theirs)
+    assert np.array_equal(ours, depth.astype(np.float32))
+
+
 def test_bytes_depend_on_neither_the_run_nor_the_threads(tmp_path):
     halves = _halves(300, 200)
     for name, threads in (("a", 1), ("b", 1), ("c", 2), ("d", 7)):

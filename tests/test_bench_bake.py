@@ -22,8 +22,8 @@ def test_bake_benchmark_row(ctx):
     assert math.isclose(row["whole_ratio"], row["whole_s"] / row["bare_s"])
     assert row["whole_cpu_s"] > 0
     assert math.isclose(row["whole_cpu_ratio"], row["whole_cpu_s"] / row["bare_cpu_s"])
-    assert math.isclose(row["depth_ratio"], row["depth_s"] / row["whole_s"])
-    assert math.isclose(row["depth_cpu_ratio"], row["depth_cpu_s"] / row["whole_cpu_s"])
+    assert math.isclose(row["depth_ratio"], row["whole_s"] / row["plain_s"])
+    assert math.isclose(row["depth_cpu_ratio"], row["whole_cpu_s"] / row["plain_cpu_s"])
     table = format_bake_table([row, bench_bake(particles=200, frames=2, cell=32, repeats=1,
                                                whole=False)])
     assert "best of 1" in table

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import _EMPTY_ALPHA, _write
+from cloudbake.atlas.images import _EMPTY_ALPHA
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.png_file import png_threads, write_grey16_png
 from cloudbake.errors import CloudbakeError
@@ -139,9 +139,14 @@ def depth_section(formats: Sequence[str]) -> dict:
 
 
 def png_codes(depth: np.ndarray) -> np.ndarray:
-    """(H, W, 1) uint16 of depth.png."""
-    scaled = (np.clip(np.asarray(depth, dtype=np.float64), -1.0, 1.0) + 1.0) * (65535.0 / 2.0)
-    return np.rint(scaled).astype(np.uint16)[..., None]
+    """(H, W, 1) uint16 of depth.png: float64 arithmetic (exact for float32 depths: the
+    rounding is of the true value), in place in one buffer."""
+    scaled = np.array(depth, dtype=np.float64)
+    np.clip(scaled, -1.0, 1.0, out=scaled)
+    scaled += 1.0
+    scaled *= 65535.0 / 2.0
+    np.rint(scaled, out=scaled)
+    return scaled.astype(np.uint16)[..., None]
 
 
 def decode_png(codes: np.ndarray) -> np.ndarray:
@@ -152,8 +157,12 @@ def decode_png(codes: np.ndarray) -> np.ndarray:
 
 
 def write_depth_exr(folder: Path, depth: np.ndarray) -> None:
-    _write(folder / "depth.exr", np.asarray(depth, dtype=np.float32)[..., None], "half",
-           {"compression": "zip", "oiio:ColorSpace": "linear"})
+    """depth.exr: one half channel "Y", zip, through OpenEXR as atlas.exr is (exr_file.py;
+    |depth| ≤ 1, so the rounding to half never overflows)."""
+    from cloudbake.atlas.exr_file import write_half_exr  # only a bake that writes EXR
+
+    write_half_exr(folder / "depth.exr",
+                   np.asarray(depth, dtype=np.float32).astype(np.float16)[..., None])
 
 
 def write_depth_png(folder: Path, depth: np.ndarray) -> None:

@@ -20,11 +20,13 @@ def exr_threads() -> int:
 
 
 def write_half_exr(path: str | Path, pixels: np.ndarray, threads: int | None = None) -> None:
-    """(H, W, 4) float16 RGBA, row 0 on top (any strides), as a zip-compressed scanline EXR."""
-    rgba = np.ascontiguousarray(pixels, dtype=np.float16)
+    """(H, W, 4) float16 RGBA or (H, W, 1) float16 Y (the depth map), row 0 on top (any
+    strides), as a zip-compressed scanline EXR."""
+    half = np.ascontiguousarray(pixels, dtype=np.float16)
+    channels = {"Y": np.ascontiguousarray(half[..., 0])} if half.shape[2] == 1 else {"RGBA": half}
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     try:
-        with OpenEXR.File(header, {"RGBA": rgba},
+        with OpenEXR.File(header, channels,
                           num_threads=exr_threads() if threads is None else threads) as exr:
             exr.write(str(path))
     except (OSError, RuntimeError) as exc:

@@ -81,12 +81,13 @@ def _lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def reprojected(frame: np.ndarray, depth: np.ndarray, view: np.ndarray, basis: np.ndarray,
-                size: int, steps: int = PARALLAX_STEPS) -> np.ndarray:
+                size: int, steps: int = PARALLAX_STEPS, every: int = 1) -> np.ndarray:
     """(size, size, C), in bilinear's precision: `frame` (its content, (h, w, C)) seen from
     the target view `view` through its `depth` ((h, w) radii), frame basis `basis` (rows
-    right, up, d_f)."""
+    right, up, d_f). `every` > 1: only every `every`-th pixel of each row and column of that
+    image (the same pixels, a lattice of ⌈size / every⌉²)."""
     a, b, c, cosine = frame_map(view, basis)
-    x, y = pixel_grid(size)
+    x, y = (g[::every, ::every] for g in pixel_grid(size))
     planar_x = a[0, 0] * x + a[0, 1] * y  # A·(x, y): where the ray crosses the view plane
     planar_y = a[1, 0] * x + a[1, 1] * y
     height = c[0] * x + c[1] * y          # that crossing's depth along d_f

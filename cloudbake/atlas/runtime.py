@@ -73,7 +73,8 @@ def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarra
 
 def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
                 cloud: str | None = None, depth: np.ndarray | None = None,
-                steps: int = PARALLAX_STEPS, size: int | None = None) -> np.ndarray:
+                steps: int = PARALLAX_STEPS, size: int | None = None, every: int = 1
+                ) -> np.ndarray:
     """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
 
     `atlas` is (H, W, 4) float as stored (blending is linear in whatever it holds: use the
@@ -82,12 +83,15 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     (H, W) or (H, W, 1) radii: each frame is then reprojected into the view through it
     (atlas/parallax.py, `steps` fixed-point steps) in the view's own basis, sampled at
     `size` × `size` pixel centres (default: the frames' content), as an engine samples the
-    frames per screen pixel; without it, the frames are blended as they are.
+    frames per screen pixel; without it, the frames are blended as they are. `every` > 1:
+    only every `every`-th pixel of each row and column of that image (a lattice of the same
+    pixels: what a measurement samples, reconstruction.py).
     """
     rects = frame_rects(manifest, cloud)
     atlas = np.asarray(atlas)
     if depth is None:
-        return blend_view(manifest, direction, lambda rc: frame_image(atlas, rects[rc]),
+        return blend_view(manifest, direction,
+                          lambda rc: frame_image(atlas, rects[rc])[::every, ::every],
                           cloud).astype(np.float32)
     depth = np.asarray(depth)
     depth = depth[..., 0] if depth.ndim == 3 else depth
@@ -100,7 +104,7 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
 
     def seen(rc: tuple[int, int]) -> np.ndarray:
         return reprojected(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]), view,
-                           _frame_basis(records[rc]), size, steps)
+                           _frame_basis(records[rc]), size, steps, every)
     return blend_view(manifest, direction, seen, cloud).astype(np.float32)
 
 

@@ -92,7 +92,7 @@ def _whole_bake(stage: Path, out: Path, frames: int, cell: int, *extra: str
     frames of 256 px are the defaults' choice for the generator's cumulus, so the command
     runs with the defaults (choosing them included); other sizes (small test runs) are given
     explicitly. Either way the caller checks the atlas is the bare draw's. `extra`: more
-    options (`--maps depth`)."""
+    options (`--maps none`)."""
     given = [] if (frames, cell) == DEFAULT_ATLAS else ["--frames", str(frames), "--tile",
                                                         str(cell)]
     command = [*_cloudbake_command(), "bake", str(stage), "-o", str(out), "--overwrite", "-q",
@@ -114,8 +114,9 @@ def _children_cpu() -> float:
 def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutter: int = 8,
                seed: int = 0, repeats: int = 3, whole: bool = True) -> dict:
     """Seconds of a bake's GL work, of the bare floor and (with `whole`) of the whole
-    `cloudbake bake` process, without and with `--maps depth` (issue #24's "at most 25 %
-    more bake time"); the best of `repeats` each, all alternating."""
+    `cloudbake bake` process at the defaults (the depth map on) and with `--maps none`
+    (issue #24's "at most 25 % more bake time"); the best of `repeats` each, all
+    alternating."""
     ctx = shared_context()
     clouds, lights = generate("cumulus", seed, particles)
     cloud: Cloud = clouds[0]
@@ -127,7 +128,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bare = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
     shade(ctx, cloud, lights, params)  # compile the light pass outside the timing
     folder = Path(tempfile.mkdtemp(prefix="cloudbake-bench-"))
-    bake_runs, bare_runs, whole_runs, depth_runs, files = [], [], [], [], {}
+    bake_runs, bare_runs, whole_runs, plain_runs, files = [], [], [], [], {}
     try:
         if whole:
             from cloudbake.generate import generate_stage
@@ -142,12 +143,12 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
             if whole:
                 seconds, report = _whole_bake(folder / "cumulus.usda", folder / "bake",
                                               frames, cell)
-                _check_same_atlas(report, layout, atlas)
+                _check_same_atlas(report, layout, atlas, depth=True)
                 whole_runs.append(seconds)
-                seconds, report = _whole_bake(folder / "cumulus.usda", folder / "depth",
-                                              frames, cell, "--maps", "depth")
-                _check_same_atlas(report, layout, atlas)
-                depth_runs.append(seconds)
+                seconds, report = _whole_bake(folder / "cumulus.usda", folder / "plain",
+                                              frames, cell, "--maps", "none")
+                _check_same_atlas(report, layout, atlas, depth=False)
+                plain_runs.append(seconds)
         if whole:  # the files alone, from an atlas already rendered (bench/bake_files.py)
             given = (frames, cell) != DEFAULT_ATLAS
             files = files_seconds(folder / "cumulus.usda", frames if given else "auto",
@@ -158,7 +159,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bake_s, bake_cpu = (min(run[i] for run in bake_runs) for i in (0, 1))
     bare_s, bare_cpu = (min(run[i] for run in bare_runs) for i in (0, 1))
     whole_s, whole_cpu = _best(whole_runs)
-    depth_s, depth_cpu = _best(depth_runs)
+    plain_s, plain_cpu = _best(plain_runs)
     return {"particles": len(cloud), "frames": f"{layout.cols}x{layout.rows}", "tile": cell,
             "atlas": f"{atlas.width}x{atlas.height}", "bake_s": bake_s, "bare_s": bare_s,
             "ratio": bake_s / bare_s, "whole_s": whole_s,
@@ -166,9 +167,9 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
             "bake_cpu_s": bake_cpu, "bare_cpu_s": bare_cpu,
             "cpu_ratio": bake_cpu / bare_cpu, "whole_cpu_s": whole_cpu,
             "whole_cpu_ratio": None if whole_cpu is None else whole_cpu / bare_cpu,
-            "depth_s": depth_s, "depth_cpu_s": depth_cpu,
-            "depth_ratio": None if depth_s is None else depth_s / whole_s,
-            "depth_cpu_ratio": None if depth_cpu is None else depth_cpu / whole_cpu,
+            "plain_s": plain_s, "plain_cpu_s": plain_cpu,
+            "depth_ratio": None if plain_s is None else whole_s / plain_s,
+            "depth_cpu_ratio": None if plain_cpu is None else whole_cpu / plain_cpu,
             "repeats": repeats, "files": files,
             "renderer": renderer_info(ctx)["renderer"]}
 
@@ -180,13 +181,17 @@ def _best(runs: list[tuple[float, float]]) -> tuple[float | None, float | None]:
     return min(run[0] for run in runs), min(run[1] for run in runs)
 
 
-def _check_same_atlas(report: dict, layout, atlas: AtlasLayout) -> None:
-    """The timed command must bake the atlas the bare draw fills, or the ratio lies."""
+def _check_same_atlas(report: dict, layout, atlas: AtlasLayout, depth: bool) -> None:
+    """The timed command must bake the atlas the bare draw fills, with or without the depth
+    map (a bake with one measures its reconstruction), or the ratios lie."""
     baked = report["clouds"][0]
     chosen = (baked["cols"], baked["rows"], baked["tile"], baked["atlas"]["w"])
     if chosen != (layout.cols, layout.rows, atlas.cell, atlas.width):
         raise CloudbakeError(f"the timed bake made {chosen[0]}x{chosen[1]} frames of "
                              f"{chosen[2]} px, not those of the bare draw")
+    if ("reconstruction" in baked) != depth:
+        raise CloudbakeError(f"the timed bake was to be made {'with' if depth else 'without'} "
+                             "its depth map")
 
 
 def _seconds(value: float | None, width: int, digits: int = 3) -> str:
@@ -207,12 +212,13 @@ def format_bake_table(rows: list[dict]) -> str:
     lines.append(f"(best of {rows[0]['repeats']}, bake, bare and whole alternating; bake: light "
                  "pass, upload, frames, read-back; bare: frames; whole: the `cloudbake bake` "
                  "process, timed from outside)")
-    depth = [row for row in rows if row.get("depth_s") is not None]
+    depth = [row for row in rows if row.get("plain_s") is not None]
     if depth:
-        lines.append("depth map (issue #24: at most 1.25×): the whole process with --maps "
-                     "depth against the same without")
-        lines.extend(f"{row['particles']:>9}  wall {row['depth_s']:.3f} s = "
-                     f"{row['depth_ratio']:.3f}×, CPU {row['depth_cpu_s']:.3f} s = "
+        lines.append("depth map (issue #24: at most 1.25×): the whole process at the defaults "
+                     "(depth map on) against the same with --maps none")
+        lines.extend(f"{row['particles']:>9}  wall {row['whole_s']:.3f} s against "
+                     f"{row['plain_s']:.3f} s = {row['depth_ratio']:.3f}×, CPU "
+                     f"{row['whole_cpu_s']:.3f} s against {row['plain_cpu_s']:.3f} s = "
                      f"{row['depth_cpu_ratio']:.3f}×" for row in depth)
     files = format_files_table(rows)
     return "\n".join(lines + ([files] if files else []))
