@@ -1,5 +1,5 @@
-"""The radiance table: the README form round-trips through stated_figures, the models judged,
-and the chart's rows of the held-out third (the figures: tests/test_bench_radiance.py)."""
+"""The radiance table: the README form round-trips through stated_figures, and the models
+judged (the figures: tests/test_bench_radiance.py)."""
 
 from __future__ import annotations
 
@@ -9,12 +9,10 @@ from cloudbake.bench.radiance import summarise
 from cloudbake.bench.radiance_report import (
     TABLE_END,
     TABLE_START,
-    chart_rows,
     judged_models,
     markdown_table,
     stated_figures,
 )
-from cloudbake.bench.sweep import COLUMNS
 from cloudbake.shading.model import MODELS
 
 ROWS = [  # per-view rows as model_rows gives them
@@ -61,10 +59,3 @@ def test_the_models_judged_are_harris_calibrated_and_each_k():
     assert names[2:] == [f"octaves K={k}" + (" (default)" if k == default_k else "")
                          for k in (1, 2)]
     assert [p.octaves for _, p in judged_models((1, 2))[2:]] == [1, 2]
-
-
-def test_the_chart_gets_one_row_per_model_of_the_held_out_third():
-    (row,) = chart_rows(summarise(ROWS), COLUMNS)
-    assert set(row) == set(COLUMNS)
-    assert (row["stage"], row["setting"], row["held_out_rel_rms"]) == (
-        "model", "harris", pytest.approx(0.3535, abs=1e-4))

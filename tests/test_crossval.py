@@ -65,7 +65,7 @@ def test_fold_means_pool_each_fold_then_average():
     assert entry["flip"] == pytest.approx(0.15)
 
 
-@pytest.mark.slow  # every model re-renders the 66 held-out views: ~60 s
+@pytest.mark.slow  # every model re-renders the 106 held-out views: ~60 s on 2 cores
 @pytest.mark.skipif(not RECORD.exists(), reason="no crossval.json: run benchmarks/crossval.py")
 def test_every_model_is_as_good_as_the_readme_says(ctx):
     saved = json.loads(RECORD.read_text(encoding="utf-8"))

@@ -52,10 +52,10 @@ PANELS = (
     *(Panel(title, ("bake", "parallax"), "seconds", y, "seconds to render the atlas frames",
             ylabel)
       for title, y, ylabel in BAKE_PANELS),
-    Panel("radiance vs Mitsuba 3 path tracer, held-out clouds (tests/references)", ("model",),
-          "radiance_seconds", "held_out_rel_rms",
+    Panel("radiance vs Mitsuba 3 path tracer, cross-validated by cloud (held-out folds)",
+          ("model",), "radiance_seconds", "held_out_rel_rms",
           "light pass seconds (mean per held-out cloud and sun)",
-          "relative RMS per view (√ mean e², 20 views)"),
+          "relative RMS as baked, mean over folds"),
 )
 
 

@@ -207,7 +207,8 @@ def fold_params(model: str, entry: dict) -> ModelParams:
 
 def held_out_rows(ctx, cvset: CVSet, fitted: dict[str, dict[int, dict]],
                   flip: bool = True) -> list[dict]:
-    """One row per (model, view): each view rendered with its own fold's constants.
+    """One row per (model, view): each view rendered with its own fold's constants, and the
+    light-pass seconds of its (cloud, sun) group.
 
     fitted: {name: {fold: {"model": harris | calibrated | octaves, "params": entry}}}.
     """
@@ -216,11 +217,14 @@ def held_out_rows(ctx, cvset: CVSet, fitted: dict[str, dict[int, dict]],
         for group in cvset.groups:
             fold = group.views[0].record["fold"]
             chosen = per_fold[fold]
-            images, _ = model_images(ctx, group, fold_params(chosen["model"], chosen["params"]))
+            images, seconds = model_images(ctx, group, fold_params(chosen["model"],
+                                                                   chosen["params"]))
             for item, image in zip(group.views, images, strict=True):
                 r = item.record
                 rows.append({"model": name, "view_label": item.view.label,
                              "set": r["set"], "fold": fold, "cloud": item.view.cloud,
                              "character": r["character"], "view": item.view.view,
-                             "band": r["band"], **view_errors(image, item.image, flip)})
+                             "band": r["band"],
+                             "group": (r["set"], item.view.cloud, item.view.sun),
+                             "light_seconds": seconds, **view_errors(image, item.image, flip)})
     return rows

@@ -2,9 +2,20 @@
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
-from cloudbake.bench.crossval import MEASURES, breakdown, fold_means
+import numpy as np
+
+from cloudbake.bench.crossval import (
+    MEASURES,
+    WIDE,
+    breakdown,
+    cv_set,
+    fold_means,
+    held_out_rows,
+)
 from cloudbake.bench.radiance_report import table_rows
 
 #: Between these markers the README holds the figures tests/test_crossval.py re-measures.
@@ -15,6 +26,8 @@ BREAKDOWN_START, BREAKDOWN_END = "<!-- crossval-breakdown:start -->", \
     "<!-- crossval-breakdown:end -->"
 BREAKDOWNS = ("view", "character", "band")
 CROSS_VALIDATED = ("harris", "calibrated", "octaves")
+#: What benchmarks/crossval.py recorded: the views, the folds, each fold's constants.
+RECORD = WIDE / "crossval.json"
 
 
 def figures_table(figures: list[dict]) -> str:
@@ -81,3 +94,30 @@ def stated_figures(readme: str) -> dict[str, dict]:
 def fitted_from_record(saved: dict) -> dict[str, dict[int, dict]]:
     """crossval.json's "fitted" with integer folds (held_out_rows' form)."""
     return {m: {int(f): e for f, e in per.items()} for m, per in saved["fitted"].items()}
+
+
+def cross_validated_rows(ctx, record: Path = RECORD,
+                         models: tuple[str, ...] = CROSS_VALIDATED) -> list[dict] | None:
+    """held_out_rows of `models` on the views `record` lists, each rendered with its own
+    fold's recorded constants (what tests/test_crossval.py checks against the README); None
+    where there is no record."""
+    if not record.exists():
+        return None
+    saved = json.loads(record.read_text(encoding="utf-8"))
+    fitted = fitted_from_record(saved)
+    return held_out_rows(ctx, cv_set(labels=saved["views"]), {m: fitted[m] for m in models})
+
+
+def chart_rows(rows: list[dict], columns: tuple[str, ...]) -> list[dict]:
+    """Sweep rows (stage "model") for the chart's radiance panel, one per model of `rows`: the
+    mean over folds of its held-out relative RMS as baked (and HDR-FLIP), against its mean
+    light-pass seconds per held-out (cloud, sun)."""
+    out = []
+    for figure in fold_means(rows):
+        seconds = {r["group"]: r["light_seconds"] for r in rows if r["model"] == figure["model"]}
+        row = dict.fromkeys(columns)
+        row.update(stage="model", knob="model option", setting=figure["model"], method="exact",
+                   radiance_seconds=float(np.mean(list(seconds.values()))),
+                   held_out_rel_rms=figure["rel_rms"], held_out_flip=figure["flip"])
+        out.append(row)
+    return out

@@ -64,20 +64,6 @@ def stated_figures(readme: str) -> dict[tuple[str, str], dict]:
             for m in table_rows(readme, TABLE_START, TABLE_END, _ROW, "radiance")}
 
 
-def chart_rows(summary: list[dict], columns: tuple[str, ...]) -> list[dict]:
-    """Sweep rows (stage "model") of the held-out third for the chart's radiance panel."""
-    rows = []
-    for s in summary:
-        if s["split"] != "held_out":
-            continue
-        row = dict.fromkeys(columns)
-        row.update(stage="model", knob="model option", setting=s["model"], method="exact",
-                   radiance_seconds=s["light_seconds"], held_out_rel_rms=s["rel_rms"],
-                   held_out_flip=s["flip"])
-        rows.append(row)
-    return rows
-
-
 def _display(image: np.ndarray, exposure: float, zoom: int) -> np.ndarray:
     """8-bit sRGB of premultiplied radiance over black, `zoom`× nearest."""
     rgb = np.clip(image[..., :3] * exposure, 0.0, 1.0)

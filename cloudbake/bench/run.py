@@ -15,10 +15,11 @@ from cloudbake.errors import CloudbakeError
 from cloudbake.progress import ProgressBar
 
 HELD_OUT_NOTE = (
-    "radiance (held out): every model's eye pass vs Mitsuba 3 volpath (HG g = 0.85, albedo 0.9, "
-    "no sky) on the held-out clouds of tests/references (field member, wisp; 2 suns, 5 views "
-    "each, 48 px); relative RMS at 24 px, no exposure fitted; the octave constants were fitted "
-    "on the other clouds only")
+    "radiance (cross-validated by cloud): every model's eye pass vs Mitsuba 3 volpath (HG g = "
+    "0.85, albedo 0.9, no sky) on the views tests/references_wide/crossval.json lists (both "
+    "reference sets, 4 folds by cloud), each rendered with the constants fitted on the other "
+    "folds only; relative RMS as baked at 24 px, no exposure fitted, the mean over folds; "
+    "light pass: mean seconds per held-out cloud and sun")
 
 
 def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = None) -> None:
@@ -53,14 +54,23 @@ def run_accuracy(folder: Path | None, plan: SweepPlan, *, references: str | Path
 
     result = accuracy_sweep(plan, cache_dir=references)
     echo(format_accuracy_table(result))
-    if plan.held_out:  # every model on the committed references' held-out third
-        from cloudbake.bench.radiance_report import chart_rows, judged_models, markdown_table
-        from cloudbake.bench.radiance_report import measure as measure_models
+    if plan.held_out:  # every model on the cross-validation's held-out views
+        from cloudbake.bench.crossval import fold_means
+        from cloudbake.bench.crossval_report import (
+            RECORD,
+            chart_rows,
+            cross_validated_rows,
+            figures_table,
+        )
 
-        _, summary = measure_models(shared_context(), judged_models())
-        echo(markdown_table(summary))
-        result.rows.extend(chart_rows(summary, COLUMNS))
-        result.notes.append(HELD_OUT_NOTE)
+        rows = cross_validated_rows(shared_context())
+        if rows is None:
+            result.notes.append(f"radiance not cross-validated: no {RECORD} (run "
+                                "benchmarks/crossval.py)")
+        else:
+            echo(figures_table(fold_means(rows)))
+            result.rows.extend(chart_rows(rows, COLUMNS))
+            result.notes.append(HELD_OUT_NOTE)
     if folder:
         from cloudbake.bench.chart import MISSING_CHART, write_chart
 

@@ -73,7 +73,7 @@ class SweepPlan:
     parallax_tile: int = 128
     repeats: int = 3  #: each time is the best of this many runs
     radiance: bool = True
-    #: Every model on the committed references' held-out third (bench/radiance_report.py).
+    #: Every model cross-validated by cloud on the committed references (bench/crossval_report.py).
     held_out: bool = False
     #: Model options judged by the path tracer too, at light_base(plan).
     models: tuple[tuple[str, ModelParams], ...] = (
