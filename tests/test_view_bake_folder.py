@@ -29,7 +29,7 @@ def test_one_atlas_per_cloud_folder_each_with_its_image(bakes):
     assert [a.manifest for a in bake.atlases] == [f"{name}/atlas.json" for name in clouds]
     assert all(a.image.endswith("/atlas.png") and a.sixway is None for a in bake.atlases)
     assert not bake.relightable()
-    assert all(a.depth == f"{name}/depth.exr" for a, name in zip(bake.atlases, clouds))
+    assert all(a.depth == f"{name}/depth.exr" for a, name in zip(bake.atlases, clouds, strict=True))
     assert bake.files() == sorted(f"{n}/{f}" for n in clouds  # the depth map is on by default
                                   for f in ("atlas.json", "atlas.png", "depth.exr"))
 
