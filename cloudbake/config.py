@@ -56,7 +56,8 @@ class BakeOptions:
     method: str = "exact"
     pack: bool = False
     #: maps to bake beside the colour atlas ("six-way", "depth"); () for none. Depth is on by
-    #: default: parallax halves the runtimes' error for about 5 % of the bake (README).
+    #: default: parallax halves the runtimes' error for a quarter more bake time at 10k
+    #: particles here, a tenth at 100k (README, "Depth maps and parallax").
     maps: tuple[str, ...] = ("depth",)
     maps_method: str = "fast"  #: how the six-way maps' lights are computed: fast or exact
     default_radius: float = 0.5

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.images import _EMPTY_ALPHA
+from cloudbake.atlas.images import _EMPTY_ALPHA, write_exr
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.png_file import png_threads, write_grey16_png
 from cloudbake.errors import CloudbakeError
@@ -157,12 +157,8 @@ def decode_png(codes: np.ndarray) -> np.ndarray:
 
 
 def write_depth_exr(folder: Path, depth: np.ndarray) -> None:
-    """depth.exr: one half channel "Y", zip, through OpenEXR as atlas.exr is (exr_file.py;
-    |depth| ≤ 1, so the rounding to half never overflows)."""
-    from cloudbake.atlas.exr_file import write_half_exr  # only a bake that writes EXR
-
-    write_half_exr(folder / "depth.exr",
-                   np.asarray(depth, dtype=np.float32).astype(np.float16)[..., None])
+    """depth.exr: one half channel "Y", zip, written as atlas.exr is (images.write_exr)."""
+    write_exr(folder / "depth.exr", np.asarray(depth)[..., None])
 
 
 def write_depth_png(folder: Path, depth: np.ndarray) -> None:

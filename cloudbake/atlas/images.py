@@ -295,9 +295,9 @@ def _write_error(path: Path, error: str) -> str:
 
 
 def write_exr(path: str | Path, rgba: np.ndarray) -> None:
-    """Linear, premultiplied, half-float RGBA EXR; zip compression, no time stamp, through
-    OpenEXR (atlas/exr_file.py). float16 values are stored as they are; anything else is
-    rounded to half (to nearest even)."""
+    """Linear, premultiplied, half-float RGBA EXR ((H, W, 1): one channel Y, the depth map);
+    zip compression, no time stamp, through OpenEXR (atlas/exr_file.py). float16 values are
+    stored as they are; anything else is rounded to half (to nearest even)."""
     from cloudbake.atlas.exr_file import write_half_exr  # only a bake that writes EXR
 
     pixels = np.asarray(rgba)
