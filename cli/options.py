@@ -90,9 +90,10 @@ def _maps(ctx, param, value):
     if value.strip() == "none":
         return []
     maps = [v.strip() for v in value.split(",") if v.strip()]
-    if not maps or any(m not in ("six-way", "depth") for m in maps) or len(set(maps)) != len(maps):
-        raise click.BadParameter(f"{value!r}: expected six-way, depth, six-way,depth or none",
-                                 ctx, param)
+    if (not maps or any(m not in ("six-way", "depth", "spread") for m in maps)
+            or len(set(maps)) != len(maps)):
+        raise click.BadParameter(f"{value!r}: expected a list of six-way, depth, spread (e.g. "
+                                 "six-way,depth or depth,spread) or none", ctx, param)
     return maps
 
 

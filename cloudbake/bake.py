@@ -13,6 +13,8 @@ from concurrent.futures import Future
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from cloudbake.atlas.exposure import Exposure, choose_exposure, warn_clipping
 from cloudbake.atlas.gl_pixels import gl_png_pixels
 from cloudbake.config import BakeOptions
@@ -150,12 +152,16 @@ def _bake_cloud(ctx, scene: Scene, cloud: Cloud, plan: CloudPlan, options: BakeO
                                                options.model, plan.layout, plan.atlas,
                                                options.supersample, progress,
                                                half=writes_own_exr(options, packed),
-                                               depth="depth" in options.maps, on_gpu=read_back)
+                                               depth="depth" in options.maps, on_gpu=read_back,
+                                               spread="spread" in options.maps)
     timings[f"{cloud.name}.light_pass"] = t1 - t0
     timings[f"{cloud.name}.frames"] = time.perf_counter() - t1
     if read_back.result is None:  # supersampled: the atlas was box-filtered on the host
         read_back.submit(replace(result, image=image, half=half))
-    result = replace(read_back.result, depth=depth)
+    spread = None
+    if depth is not None and depth.ndim == 3:  # --maps spread: (depth, spread) of one draw
+        depth, spread = np.ascontiguousarray(depth[..., 0]), np.ascontiguousarray(depth[..., 1])
+    result = replace(read_back.result, depth=depth, spread=spread)
     maps = {}
     if "six-way" in options.maps:
         t2 = time.perf_counter()
@@ -181,7 +187,7 @@ def _measure(ctx, scene: Scene, plan: CloudPlan, shaded: ShadeResult, result: Cl
     t0 = time.perf_counter()
     measured = reconstruction_error(ctx, result.cloud, scene.lights, shaded.eye_lit,
                                     options.model, plan.layout, result.image, result.depth,
-                                    result.manifest)
+                                    result.manifest, spread=result.spread)
     timings[f"{result.cloud.name}.reconstruction"] = time.perf_counter() - t0
     return {"reconstruction": measured}
 

@@ -82,8 +82,25 @@ def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
             prim=cloud.path)
     _check_supersampled_size(cloud, atlas, options)
     _check_textures(cloud, atlas, options)
+    check_spread(options)
     return CloudPlan(layout, tolerance, measure_coverage(layout), frames_reason, tile,
                      tile_reason, atlas)
+
+
+def check_spread(options: BakeOptions) -> None:
+    """--maps spread: it describes the depth map's texels, so depth is baked beside it; it is
+    not yet packed or written as a GPU texture (README, "Volumetric parallax")."""
+    if "spread" not in options.maps:
+        return
+    if "depth" not in options.maps:
+        raise CloudbakeError("--maps spread is the spread of the depth map's texels: bake the "
+                             "depth map beside it (--maps depth,spread)")
+    if options.pack:
+        raise CloudbakeError("--maps spread does not take --pack yet: bake the clouds unpacked, "
+                             "or without spread")
+    if options.texture:
+        raise CloudbakeError("--maps spread is not written as GPU textures (--texture) yet: "
+                             "bake without one of them")
 
 
 def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> None:
@@ -123,7 +140,7 @@ def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOption
     fmt = budget_format(options.format, options.texture)
     items = [BudgetCloud(c.path, p.atlas.cols, p.atlas.rows, p.atlas.cell, p.atlas.gutter,
                          p.tile.required_texels, 1 + len(MAPS) * ("six-way" in options.maps),
-                         depth="depth" in options.maps)
+                         depth="depth" in options.maps, spread="spread" in options.maps)
              for c, p in zip(clouds, plans, strict=True)]
     if options.tile != "auto":
         items = [replace(item, gutter=item.cell) for item in items]  # nothing may halve

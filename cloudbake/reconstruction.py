@@ -56,10 +56,11 @@ def direct_views(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
 
 def reconstruction_error(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray,
                          params: ModelParams, layout: Layout, image: np.ndarray,
-                         depth: np.ndarray, manifest: dict, every: int = SAMPLE_EVERY
-                         ) -> dict:
+                         depth: np.ndarray, manifest: dict, every: int = SAMPLE_EVERY,
+                         spread: np.ndarray | None = None) -> dict:
     """The report's `reconstruction` entry of one cloud's atlas and depth map, over every
-    `every`-th pixel of each row and column of the views (1: all of them)."""
+    `every`-th pixel of each row and column of the views (1: all of them); with `spread`
+    (--maps spread), volumetric parallax's error too."""
     directions = layout.domain_samples(VIEWS)
     size = manifest["cloudbake"]["tile"]["content"]
     direct = direct_views(ctx, cloud, lights, lit, params, directions, size)[
@@ -67,8 +68,16 @@ def reconstruction_error(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray
     plain = np.stack([reconstruct(image, manifest, d, every=every) for d in directions])
     parallax = np.stack([reconstruct(image, manifest, d, depth=depth, every=every)
                          for d in directions])
-    return {"views": VIEWS, "reference": REFERENCE, "pixel_stride": every,
-            "rel_rms": round(_relative_rms(plain, direct), 6),
-            "alpha_rel_rms": round(_relative_rms(plain[..., 3], direct[..., 3]), 6),
-            "parallax_rel_rms": round(_relative_rms(parallax, direct), 6),
-            "parallax_alpha_rel_rms": round(_relative_rms(parallax[..., 3], direct[..., 3]), 6)}
+    measured = {"views": VIEWS, "reference": REFERENCE, "pixel_stride": every,
+                "rel_rms": round(_relative_rms(plain, direct), 6),
+                "alpha_rel_rms": round(_relative_rms(plain[..., 3], direct[..., 3]), 6),
+                "parallax_rel_rms": round(_relative_rms(parallax, direct), 6),
+                "parallax_alpha_rel_rms": round(_relative_rms(parallax[..., 3],
+                                                              direct[..., 3]), 6)}
+    if spread is not None:
+        volume = np.stack([reconstruct(image, manifest, d, depth=depth, spread=spread,
+                                       every=every) for d in directions])
+        measured.update(volumetric_rel_rms=round(_relative_rms(volume, direct), 6),
+                        volumetric_alpha_rel_rms=round(_relative_rms(volume[..., 3],
+                                                                     direct[..., 3]), 6))
+    return measured

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from cloudbake import __version__
-from cloudbake.atlas.depth import depth_section
+from cloudbake.atlas.depth import depth_section, spread_section
 from cloudbake.atlas.gpu import texture_section
 from cloudbake.atlas.manifest import build_manifest, rounded
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
@@ -41,6 +41,8 @@ def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOpt
         maps.update(sixway_section(options.format, options.alpha, options.maps_method))
     if "depth" in options.maps:
         maps.update(depth_section(options.format))
+    if "spread" in options.maps:
+        maps.update(spread_section(options.format))
     if maps:
         manifest["cloudbake"]["maps"] = maps
     if options.texture:
@@ -80,7 +82,8 @@ def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:
     format the bake writes."""
     images = 1 + len(MAPS) * ("six-way" in options.maps)
     return cloud_vram(plan.atlas.cols, plan.atlas.rows, plan.atlas.cell, images,
-                      [*options.format, *options.texture], depth="depth" in options.maps)
+                      [*options.format, *options.texture], depth="depth" in options.maps,
+                      spread="spread" in options.maps)
 
 
 def vram_record(clouds: list[dict], options: BakeOptions) -> dict:

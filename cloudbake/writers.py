@@ -62,6 +62,8 @@ class CloudResult:
     half: np.ndarray | None = None
     #: --maps depth: (H, W) float32 depth in radii, tiled like `image` (atlas/depth.py)
     depth: np.ndarray | None = None
+    #: --maps spread: (H, W) float32 spread of each texel's depths in radii (atlas/depth.py)
+    spread: np.ndarray | None = None
     #: atlas.png's (H, W, 4) uint8 texels as PNG's Paeth filter makes them, by the GL
     #: (atlas/gl_pixels.py; None: the writer makes the texels from `shown`)
     png_residuals: np.ndarray | None = None
@@ -165,7 +167,7 @@ def write_cloud_sixway_exr(result: CloudResult, options: BakeOptions) -> dict:
 
 def write_cloud_depth(result: CloudResult, options: BakeOptions) -> dict:
     if result.depth is not None and not result.packed:
-        for job in depth_jobs(result.folder, result.depth, options.format):
+        for job in depth_jobs(result.folder, result.depth, options.format, result.spread):
             job()
     return {}
 

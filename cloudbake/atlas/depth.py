@@ -11,6 +11,11 @@ Files, tiled exactly like the colour atlas: depth.exr (half, one channel "Y", th
 itself) and depth.png (16-bit grey, [−1, 1] → [0, 65535]). Empty texels hold the push-pull
 dilation of their own cell's filled texels (so a sampler or a parallax step never reads a
 hole, nor another frame's depth); a cell with none holds 0.
+
+`--maps spread` adds, from the same draws (the attachment's second channel: depth²·s), the
+spread map: the weighted standard deviation of the texel's depths, in spread.exr / spread.png
+(16-bit grey, [0, 1] → [0, 65535]), dilated alike: what volumetric parallax marches through
+(atlas/parallax.marched).
 """
 
 from __future__ import annotations
@@ -37,6 +42,13 @@ DEFINITION = ("opacity-weighted mean of the splats' centre depths: each splat we
 EMPTY_RULE = ("texels of alpha ≤ 0.5/255 hold the push-pull dilation of their own cell's "
               "filled texels (never another frame's); a cell with none holds 0")
 PNG_ENCODING = "code = round((depth + 1) / 2 × 65535), depth = code / 65535 × 2 − 1"
+SPREAD = "spread"
+SPREAD_DEFINITION = ("opacity-weighted standard deviation of the splats' centre depths about "
+                     "the depth map's mean, the same weights: √(Σ w·depth² / Σ w − mean²)")
+SPREAD_USE = ("volumetric parallax: each texel's optical depth −ln(1 − alpha) spread along d "
+              "as a normal distribution (mean: the depth map; σ: this map) and marched along "
+              "the view's ray (atlas/parallax.marched)")
+SPREAD_PNG_ENCODING = "code = round(spread × 65535), spread = code / 65535"
 
 
 def depth_map(weighted: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout) -> np.ndarray:
@@ -47,17 +59,42 @@ def depth_map(weighted: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout) -> np
     depth = np.zeros(alpha.shape, dtype=np.float32)
     np.divide(np.asarray(weighted, dtype=np.float32), alpha, out=depth, where=filled)
     np.clip(depth, -1.0, 1.0, out=depth)  # rounding only: every centre lies in the sphere
+    return _dilated(depth, filled, atlas)
+
+
+def spread_map(squares: np.ndarray, depth: np.ndarray, alpha: np.ndarray, atlas: AtlasLayout
+               ) -> np.ndarray:
+    """(H, W) float32 spread in radii (--maps spread): the weighted standard deviation of the
+    texel's splat depths, √(Σ depth²·weight / alpha − depth²), from the eye pass's Σ
+    depth²·weight, the depth map and the atlas' alpha; empty texels dilated as the depth
+    map's are. In float64: the difference of two near squares would lose float32's digits."""
+    alpha = np.asarray(alpha, dtype=np.float32)
+    filled = alpha > _EMPTY_ALPHA
+    second = np.zeros(alpha.shape, dtype=np.float64)
+    np.divide(np.asarray(squares, dtype=np.float64), alpha, out=second, where=filled)
+    mean = np.asarray(depth, dtype=np.float64)
+    second -= mean * mean
+    np.maximum(second, 0.0, out=second)  # rounding only: a variance is never negative
+    spread = np.sqrt(second, out=second).astype(np.float32)
+    np.minimum(spread, 1.0, out=spread)  # every centre lies in [-1, 1]: σ ≤ 1
+    spread[~filled] = 0.0
+    return _dilated(spread, filled, atlas)
+
+
+def _dilated(values: np.ndarray, filled: np.ndarray, atlas: AtlasLayout) -> np.ndarray:
+    """(H, W) float32 `values` (0 where not `filled`), empty texels the push-pull dilation
+    of their own cell's filled texels."""
     if filled.all():
-        return depth
+        return values
     c = atlas.cell
     if c & (c - 1) == 0:  # a power of two: the pyramid's blocks never straddle two cells
-        return _push_pull_aligned(depth, filled, c.bit_length() - 1)
+        return _push_pull_aligned(values, filled, c.bit_length() - 1)
     # Every cell at once: (rows · cols, cell, cell), dilated within itself.
-    cells = depth.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
+    cells = values.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
     mask = filled.reshape(atlas.rows, c, atlas.cols, c).swapaxes(1, 2).reshape(-1, c, c)
     out = _push_pull(cells, mask)
     return np.ascontiguousarray(out.reshape(atlas.rows, atlas.cols, c, c).swapaxes(1, 2)
-                                .reshape(depth.shape))
+                                .reshape(values.shape))
 
 
 def _push_pull_aligned(values: np.ndarray, filled: np.ndarray, levels: int) -> np.ndarray:
@@ -138,6 +175,25 @@ def depth_section(formats: Sequence[str]) -> dict:
                     "empty": EMPTY_RULE}}
 
 
+def spread_section(formats: Sequence[str]) -> dict:
+    """The manifest's `maps.spread` entry (--maps spread, beside depth)."""
+    images = {}
+    if "exr" in formats:
+        images["spread.exr"] = {"pixel_type": "half", "channels": ["Y"], "encoding": "linear",
+                                "color_space": "linear"}
+    if "png" in formats:
+        images["spread.png"] = {"bits": 16, "channels": ["Y"], "encoding": SPREAD_PNG_ENCODING,
+                                "color_space": "linear"}
+    return {SPREAD: {"images": images, "units": "bounding radii", "range": [0.0, 1.0],
+                     "definition": SPREAD_DEFINITION, "use": SPREAD_USE, "empty": EMPTY_RULE}}
+
+
+def spread_png_codes(spread: np.ndarray) -> np.ndarray:
+    """(H, W, 1) uint16 of spread.png."""
+    scaled = np.clip(np.asarray(spread, dtype=np.float64), 0.0, 1.0) * 65535.0
+    return np.rint(scaled).astype(np.uint16)[..., None]
+
+
 def png_codes(depth: np.ndarray) -> np.ndarray:
     """(H, W, 1) uint16 of depth.png: float64 arithmetic (exact for float32 depths: the
     rounding is of the true value), in place in one buffer."""
@@ -165,12 +221,25 @@ def write_depth_png(folder: Path, depth: np.ndarray) -> None:
     write_grey16_png(folder / "depth.png", png_codes(depth), png_threads())
 
 
-def depth_jobs(folder: Path, depth: np.ndarray, formats: Sequence[str]
-               ) -> list[Callable[[], object]]:
-    """The depth files of one atlas into `folder`, as independent jobs."""
+def write_spread_exr(folder: Path, spread: np.ndarray) -> None:
+    write_exr(folder / "spread.exr", np.asarray(spread)[..., None])
+
+
+def write_spread_png(folder: Path, spread: np.ndarray) -> None:
+    write_grey16_png(folder / "spread.png", spread_png_codes(spread), png_threads())
+
+
+def depth_jobs(folder: Path, depth: np.ndarray, formats: Sequence[str],
+               spread: np.ndarray | None = None) -> list[Callable[[], object]]:
+    """The depth files of one atlas (and its spread files) into `folder`, as independent
+    jobs."""
     jobs: list[Callable[[], object]] = []
     if "png" in formats:
         jobs.append(partial(write_depth_png, folder, depth))
     if "exr" in formats:
         jobs.append(partial(write_depth_exr, folder, depth))
+    if spread is not None and "png" in formats:
+        jobs.append(partial(write_spread_png, folder, spread))
+    if spread is not None and "exr" in formats:
+        jobs.append(partial(write_spread_exr, folder, spread))
     return jobs

@@ -102,3 +102,69 @@ def reprojected(frame: np.ndarray, depth: np.ndarray, view: np.ndarray, basis: n
     for _ in range(steps):
         z = bilinear(depth, *at(z))[..., 0]
     return bilinear(frame, *at(z))
+
+
+# --- Volumetric parallax (--maps spread): each texel's material spread along its depth -------
+
+#: Steps along each pixel's ray through a frame (the ray's chord of the bounding sphere).
+MARCH_STEPS = 16
+
+
+def erf(x: np.ndarray) -> np.ndarray:
+    """Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5e-7), as the GLSL twin computes it."""
+    t = 1.0 / (1.0 + 0.3275911 * np.abs(x))
+    poly = ((((1.061405429 * t - 1.453152027) * t + 1.421413741) * t - 0.284496736) * t
+            + 0.254829592) * t
+    return np.copysign(1.0 - poly * np.exp(-x * x), x)
+
+
+def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis: np.ndarray,
+            size: int, steps: int = MARCH_STEPS, every: int = 1) -> np.ndarray:
+    """(size, size, 4) float64: `frame` (its content, (h, w, 4) premultiplied) seen from the
+    target view `view` as a volume, through `depth_spread` ((h, w, 2): the depth map and the
+    spread map, radii), frame basis `basis`; `every` as in `reprojected`.
+
+    Each texel's material is its optical depth τ = −ln(1 − α) spread along d_f as a normal
+    distribution of the depth map's mean and the spread map's σ (the weighted mean and
+    standard deviation of its splats' depths). A pixel's ray is marched front to back in
+    `steps` equal steps of depth z over its chord of the bounding sphere; a step takes the
+    texel where the ray crosses its middle depth, the share of that texel's τ whose depth
+    falls within the step (the normal's integral over it, through erf: exact for σ → 0; the
+    first step's reaches to +∞, the last's to −∞, so the shares of one texel sum to 1), and
+    the texel's straight colour, composited over what lies behind. Seen from the frame's own
+    direction every step reads one texel, and the march gives that texel back."""
+    a, b, c, cosine = frame_map(view, basis)
+    x, y = (g[::every, ::every] for g in pixel_grid(size))
+    planar_x = a[0, 0] * x + a[0, 1] * y
+    planar_y = a[1, 0] * x + a[1, 1] * y
+    height = c[0] * x + c[1] * y
+    # The chord: |x·right + y·up + t·v| ≤ 1, so t ∈ ±√(1 − x² − y²), z = height + t·cos.
+    half = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0)) * cosine
+    near, far = np.minimum(height + half, 1.0), np.maximum(height - half, -1.0)
+    step = np.maximum(near - far, 0.0) / steps
+    transmittance = np.ones_like(x)
+    colour = np.zeros(x.shape + (3,))
+    maps = np.asarray(depth_spread)
+    for k in range(steps):
+        z = near - (k + 0.5) * step
+        t = (z - height) / cosine
+        fx, fy = planar_x + b[0] * t, planar_y + b[1] * t
+        texel = bilinear(frame, fx, fy).astype(np.float64)
+        mean, sigma = np.moveaxis(bilinear(maps, fx, fy).astype(np.float64), -1, 0)
+        scale = np.sqrt(2.0) * np.maximum(sigma, 1e-6)
+        # The first step takes all that lies in front of the chord, the last all behind it:
+        # a texel's splats cover this pixel wherever their centres lie, so its τ sums to 1.
+        upper = 1.0 if k == 0 else erf((z + 0.5 * step - mean) / scale)
+        lower = -1.0 if k == steps - 1 else erf((z - 0.5 * step - mean) / scale)
+        share = 0.5 * (upper - lower)
+        alpha = np.clip(texel[..., 3], 0.0, OPAQUE)
+        absorbed = 1.0 - (1.0 - alpha) ** share  # 1 − e^(−τ·share)
+        straight = texel[..., :3] / np.maximum(texel[..., 3:], 1e-6)
+        colour += (transmittance * absorbed)[..., None] * straight
+        transmittance *= 1.0 - absorbed
+    return np.concatenate([colour, (1.0 - transmittance)[..., None]], axis=-1)
+
+
+#: The largest alpha whose optical depth the march takes (τ ≤ 6.9): a texel stored as
+#: 1.0 (8-bit 255, or a float that rounded there) is as dense as this, not infinitely.
+OPAQUE = 0.999

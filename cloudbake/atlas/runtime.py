@@ -3,7 +3,8 @@
 
 Like Amplify Impostors: the grid cell's triangle holding the view's grid coordinate gives
 three frames and barycentric weights; their content rects are blended, as they are, or (given
-the depth map) each reprojected into the view through its depth first (atlas/parallax.py).
+the depth map) each reprojected into the view through its depth first, or (given the spread
+map too) each marched as a volume (atlas/parallax.py).
 A packed manifest (`--pack`) holds several clouds: name the one to draw with `cloud=`.
 """
 
@@ -14,7 +15,8 @@ from collections.abc import Callable
 import numpy as np
 
 from cloudbake.atlas.manifest import is_packed, packed_cloud
-from cloudbake.atlas.parallax import PARALLAX_STEPS, reprojected, target_basis
+from cloudbake.atlas.parallax import (MARCH_STEPS, PARALLAX_STEPS, marched, reprojected,
+                                      target_basis)
 from cloudbake.views.camera import view_basis
 from cloudbake.views.layouts import Layout, make_layout
 
@@ -73,7 +75,8 @@ def frame_image(atlas: np.ndarray, rect: tuple[int, int, int, int]) -> np.ndarra
 
 def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
                 cloud: str | None = None, depth: np.ndarray | None = None,
-                steps: int = PARALLAX_STEPS, size: int | None = None, every: int = 1
+                steps: int = PARALLAX_STEPS, size: int | None = None, every: int = 1,
+                spread: np.ndarray | None = None, march_steps: int = MARCH_STEPS
                 ) -> np.ndarray:
     """(content, content, 4): the impostor seen from `direction` (unit, cloud → viewer).
 
@@ -85,7 +88,10 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     `size` × `size` pixel centres (default: the frames' content), as an engine samples the
     frames per screen pixel; without it, the frames are blended as they are. `every` > 1:
     only every `every`-th pixel of each row and column of that image (a lattice of the same
-    pixels: what a measurement samples, reconstruction.py).
+    pixels: what a measurement samples, reconstruction.py). `spread`, with `depth`: the
+    spread atlas as read from spread.exr, (H, W) or (H, W, 1) radii: each frame is then
+    marched as a volume, its texels' material spread along their depth
+    (parallax.marched, `march_steps` steps), instead of the fixed point.
     """
     rects = frame_rects(manifest, cloud)
     atlas = np.asarray(atlas)
@@ -101,6 +107,19 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     records = {(r["row"], r["col"]): r for r in cloud_section(manifest, cloud)["frames"]}
     view = target_basis(np.asarray(direction, dtype=np.float64))
     size = size or next(iter(rects.values()))[2]
+    if spread is not None:
+        spread = np.asarray(spread)
+        spread = spread[..., 0] if spread.ndim == 3 else spread
+        if spread.shape != depth.shape:
+            raise ValueError(f"the spread atlas is {spread.shape[1]}×{spread.shape[0]}, the "
+                             f"depth atlas {depth.shape[1]}×{depth.shape[0]}: they must be "
+                             "tiled alike")
+        maps = np.stack([depth, spread], axis=-1)
+
+        def volume(rc: tuple[int, int]) -> np.ndarray:
+            return marched(frame_image(atlas, rects[rc]), frame_image(maps, rects[rc]), view,
+                           _frame_basis(records[rc]), size, march_steps, every)
+        return blend_view(manifest, direction, volume, cloud).astype(np.float32)
 
     def seen(rc: tuple[int, int]) -> np.ndarray:
         return reprojected(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]), view,

@@ -50,11 +50,20 @@ def alpha_and_depth_image(
     is what it adds to the alpha there, s_k · Π_(j in front of k)(1 − s_j), and its depth
     its centre's along `direction` in bounding radii (spec/impostors.md, "Depth and parallax
     blending"); the depth map is the sum over alpha where alpha > 0."""
+    return _composite(cloud, params, direction, up, size, depth=True)[:2]
+
+
+def alpha_depth_and_squares_image(
+    cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.ndarray, size: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """alpha_and_depth_image and Σ depth²·weight beside it (float64): the spread map
+    (--maps spread) is √(Σ depth²·weight / alpha − depth map²) where alpha > 0."""
     return _composite(cloud, params, direction, up, size, depth=True)
 
 
 def _composite(cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.ndarray,
-               size: int, *, depth: bool) -> tuple[np.ndarray, np.ndarray | None]:
+               size: int, *, depth: bool
+               ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     centre, radius = cloud.bounding_sphere()
     basis = view_basis(direction, up)
     projected = (cloud.positions - centre) @ basis[:2].T  # float64, centre subtracted first
@@ -65,6 +74,7 @@ def _composite(cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.
     peaks = peak_opacity(cloud, params)
     along = (cloud.positions - centre) @ basis[2] / radius
     weighted = np.zeros((size, size)) if depth else None
+    squares = np.zeros((size, size)) if depth else None
     # Front to back: the eye pass's back-to-front order (stable) reversed, so that
     # `transmittance` is what lies in front of k.
     order = np.flatnonzero(peaks > 0.0)
@@ -83,9 +93,11 @@ def _composite(cloud: Cloud, params: ModelParams, direction: np.ndarray, up: np.
         s_k = peaks[k] * splat_profile(f)
         window = (slice(i0, i1 + 1), slice(j0, j1 + 1))
         if depth:
-            weighted[window] += along[k] * s_k * transmittance[window]
+            weight = s_k * transmittance[window]
+            weighted[window] += along[k] * weight
+            squares[window] += along[k] ** 2 * weight
         transmittance[window] *= 1.0 - s_k
-    return 1.0 - transmittance, weighted
+    return 1.0 - transmittance, weighted, squares
 
 
 def _window(a: float, b: float, radius: float, pixel: float, size: int) -> tuple[int, int]:

@@ -12,7 +12,7 @@ flat in vec4 colour_opacity;
 #ifdef DEPTH
 flat in float depth;            // the splat centre's depth along the view axis, in radii
 layout(location = 0) out vec4 frag;
-layout(location = 1) out vec4 frag_depth;  // (depth·s, 0, 0, s): the opacity-weighted depth
+layout(location = 1) out vec4 frag_depth;  // (depth·s, depth²·s, 0, s): the weighted depth and its square
 #elif defined(SIXWAY)
 flat in vec4 negative;
 layout(location = 0) out vec4 frag;
@@ -31,8 +31,9 @@ void main() {
     float f = min(length(corner), 1.0);
     frag = colour_opacity * ((2.0 * f - 3.0) * f * f + 1.0);
 #ifdef DEPTH
-    // The same ONE, ONE_MINUS_SRC_ALPHA blend as the colour: Σ depth_k·s_k·T_front(k) (spec/impostors.md).
-    frag_depth = vec4(depth * frag.a, 0.0, 0.0, frag.a);
+    // The same ONE, ONE_MINUS_SRC_ALPHA blend as the colour: Σ depth_k·s_k·T_front(k) (spec/impostors.md),
+    // and in green Σ depth_k²·s_k·T_front(k), which an RG attachment keeps (--maps spread).
+    frag_depth = vec4(depth * frag.a, depth * depth * frag.a, 0.0, frag.a);
 #endif
 #ifdef SIXWAY
     frag_negative = negative * ((2.0 * f - 3.0) * f * f + 1.0);

@@ -7,7 +7,7 @@ from collections.abc import Callable
 import moderngl
 import numpy as np
 
-from cloudbake.atlas.depth import depth_map
+from cloudbake.atlas.depth import depth_map, spread_map
 from cloudbake.atlas.images import downsample
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.errors import CloudbakeError
@@ -45,22 +45,24 @@ def render_atlas(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params
 def render_atlas_and_half(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray,
                           params: ModelParams, layout: Layout, atlas: AtlasLayout,
                           supersample: int = 1, progress=no_progress, half: bool = True,
-                          depth: bool = False, on_gpu: OnGpu | None = None
+                          depth: bool = False, on_gpu: OnGpu | None = None,
+                          spread: bool = False
                           ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """render_atlas, and (with `half`) the same atlas as float16 read back by the GL (what
     atlas.exr stores, bit for bit astype(float16)); None without `half` or when supersampled
     (numpy's box filter makes that atlas). With `depth`, the (H, W) depth map of the same
-    draws (atlas/depth.py), else None. `on_gpu(texture, image, half)`, unless supersampled,
+    draws (atlas/depth.py), else None; with `spread` too, (H, W, 2): that depth map and the
+    spread map of the same draws (atlas/depth.spread_map). `on_gpu(texture, image, half)`, unless supersampled,
     is called with the atlas's float texture (rows bottom-up) and its read-backs before the
     texture is released (the bake makes atlas.png's texels there)."""
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
-                   half=half and supersample == 1, depth=depth,
-                   on_gpu=None if supersample > 1 else on_gpu)
+                   half=half and supersample == 1, depth=depth or spread,
+                   on_gpu=None if supersample > 1 else on_gpu, spread=spread)
 
 
 def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: ModelParams,
             layout: Layout, atlas: AtlasLayout, supersample: int, progress, half: bool,
-            depth: bool, on_gpu: OnGpu | None = None
+            depth: bool, on_gpu: OnGpu | None = None, spread: bool = False
             ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     k = supersample
     scaled = atlas.scaled(k)
@@ -71,8 +73,10 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
                              prim=cloud.path)
     target = FloatTarget(ctx, scaled.width, scaled.height)
     eye = EyePass(ctx, cloud, lights, lit, params, depth=depth)
-    # --maps depth: a second, one-channel attachment of the same draws (no second draw).
-    weighted = ctx.texture(target.size, 1, dtype="f4") if depth else None
+    # --maps depth: a second, one-channel attachment of the same draws (no second draw);
+    # with spread, two channels (the weighted depth and its square).
+    channels = 2 if spread else 1
+    weighted = ctx.texture(target.size, channels, dtype="f4") if depth else None
     fbo = (ctx.framebuffer(color_attachments=[target.texture, weighted]) if depth
            else target.fbo)
     try:
@@ -84,7 +88,7 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
             progress(1)
         image = target.read_view()  # no flipped copy: the writers take the view as it is
         halves = target.read_view("f2") if half else None
-        sums = _read_weighted(fbo, target.size) if depth else None
+        sums = _read_weighted(fbo, target.size, channels) if depth else None
         check_error(ctx, f"rendering the frames of {cloud.path}")
         if on_gpu is not None:
             on_gpu(target.texture, image, halves)
@@ -95,12 +99,21 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
         target.release()
     if k > 1:
         image = downsample(image, k)
-        sums = None if sums is None else downsample(sums[..., None], k)[..., 0]
-    return image, halves, None if sums is None else depth_map(sums, image[..., 3], atlas)
+        sums = None if sums is None else downsample(sums.reshape(*sums.shape[:2], -1), k)
+    if sums is None:
+        return image, halves, None
+    sums = sums.reshape(*sums.shape[:2], -1)
+    mean = depth_map(sums[..., 0], image[..., 3], atlas)
+    if not spread:
+        return image, halves, mean
+    return image, halves, np.stack([mean, spread_map(sums[..., 1], mean, image[..., 3], atlas)],
+                                   axis=-1)
 
 
-def _read_weighted(fbo, size: tuple[int, int]) -> np.ndarray:
-    """(h, w) float32 Σ depth·weight of the depth attachment, row 0 on top."""
-    pixels = np.empty((size[1], size[0]), dtype=np.float32)
-    fbo.read_into(pixels, attachment=1, components=1, dtype="f4")
+def _read_weighted(fbo, size: tuple[int, int], channels: int = 1) -> np.ndarray:
+    """(h, w) float32 Σ depth·weight of the depth attachment, row 0 on top; with two
+    channels (h, w, 2), Σ depth²·weight beside it."""
+    shape = (size[1], size[0]) if channels == 1 else (size[1], size[0], channels)
+    pixels = np.empty(shape, dtype=np.float32)
+    fbo.read_into(pixels, attachment=1, components=channels, dtype="f4")
     return np.flipud(pixels)

@@ -37,17 +37,20 @@ class BudgetCloud:
     required_texels: float  #: Harris's zoom rule: texels across the cloud at the nearest view
     images: int = 1  #: the colour atlas and its maps, each a texture of the atlas' size
     depth: bool = False  #: a depth map too (one channel: formats.depth_gpu_bytes)
+    spread: bool = False  #: a spread map too (--maps spread: one channel, as the depth map)
 
     def zoom_error(self, cell: int) -> float:
         return self.required_texels / (cell - 2 * self.gutter)
 
 
 def cloud_vram(cols: int, rows: int, cell: int, images: int, formats: Sequence[str],
-               depth: bool = False) -> dict[str, int]:
+               depth: bool = False, spread: bool = False) -> dict[str, int]:
     """GPU bytes of one cloud in each format (png, exr, --texture names), full mip chains:
-    `images` RGBA textures of the atlas' size, and with `depth` its depth map."""
+    `images` RGBA textures of the atlas' size, and with `depth` its depth map (with `spread`
+    its spread map too, held as the depth map is)."""
     w, h = cols * cell, rows * cell
-    return {f: images * gpu_bytes(f, w, h) + (depth_gpu_bytes(f, w, h) if depth else 0)
+    one_channel = int(depth) + int(depth and spread)
+    return {f: images * gpu_bytes(f, w, h) + one_channel * depth_gpu_bytes(f, w, h)
             for f in formats}
 
 
@@ -60,7 +63,8 @@ def budget_format(formats: Sequence[str], textures: Sequence[str]) -> str:
 
 
 def _bytes(cloud: BudgetCloud, cell: int, fmt: str) -> int:
-    return cloud_vram(cloud.cols, cloud.rows, cell, cloud.images, [fmt], cloud.depth)[fmt]
+    return cloud_vram(cloud.cols, cloud.rows, cell, cloud.images, [fmt], cloud.depth,
+                      cloud.spread)[fmt]
 
 
 def _can_halve(cloud: BudgetCloud, cell: int, fmt: str) -> bool:
