@@ -25,8 +25,8 @@ from cloudbake.config import BakeOptions
 from cloudbake.generate import generate
 from cloudbake.gl.context import shared_context
 from cloudbake.plan import plan_cloud
-from cloudbake.records import cloud_manifest
 from cloudbake.reconstruction import reconstruction_error
+from cloudbake.records import cloud_manifest
 from cloudbake.reference.transmittance import alpha_depth_and_squares_image
 from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.frames import frame_ups, render_atlas_and_half

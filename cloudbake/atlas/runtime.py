@@ -15,8 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from cloudbake.atlas.manifest import is_packed, packed_cloud
-from cloudbake.atlas.parallax import (MARCH_STEPS, PARALLAX_STEPS, marched, reprojected,
-                                      target_basis)
+from cloudbake.atlas.parallax import MARCH_STEPS, PARALLAX_STEPS, marched, reprojected, target_basis
 from cloudbake.views.camera import view_basis
 from cloudbake.views.layouts import Layout, make_layout
 

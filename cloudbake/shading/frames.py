@@ -52,9 +52,9 @@ def render_atlas_and_half(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarra
     atlas.exr stores, bit for bit astype(float16)); None without `half` or when supersampled
     (numpy's box filter makes that atlas). With `depth`, the (H, W) depth map of the same
     draws (atlas/depth.py), else None; with `spread` too, (H, W, 2): that depth map and the
-    spread map of the same draws (atlas/depth.spread_map). `on_gpu(texture, image, half)`, unless supersampled,
-    is called with the atlas's float texture (rows bottom-up) and its read-backs before the
-    texture is released (the bake makes atlas.png's texels there)."""
+    spread map of the same draws (atlas/depth.spread_map). `on_gpu(texture, image, half)`,
+    unless supersampled, is called with the atlas's float texture (rows bottom-up) and its
+    read-backs before the texture is released (the bake makes atlas.png's texels there)."""
     return _render(ctx, cloud, lights, lit, params, layout, atlas, supersample, progress,
                    half=half and supersample == 1, depth=depth or spread,
                    on_gpu=None if supersample > 1 else on_gpu, spread=spread)
