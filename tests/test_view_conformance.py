@@ -32,8 +32,12 @@ CASES = {
 }
 #: Every case baked without a depth map (the plain blend), then again with one (the default):
 #: the page's parallax (parallax.glsl) against reconstruct(depth=) (atlas/parallax.py).
-CASES = {name: dict(case, maps=[]) for name, case in CASES.items()}
-CASES.update({f"{name}-depth": dict(case, maps=["depth"]) for name, case in list(CASES.items())})
+#: And with a spread map (volumetric parallax, parallax.glsl's marchFrame) against
+#: reconstruct(depth=, spread=), for every case but the packed one (spread is not packed yet).
+PLAIN = {name: dict(case, maps=[]) for name, case in CASES.items()}
+CASES = {**PLAIN, **{f"{name}-depth": dict(case, maps=["depth"]) for name, case in PLAIN.items()},
+         **{f"{name}-spread": dict(case, maps=["depth", "spread"])
+            for name, case in PLAIN.items() if not case.get("pack")}}
 
 
 def _directions(seed: int) -> np.ndarray:
@@ -58,12 +62,13 @@ def bakes(tmp_path_factory):
     return {name: tiny_bake(root / name, **case) for name, case in CASES.items()}
 
 
-def _depth(path, manifest):
-    """The depth atlas the page reads (depth.exr), None without --maps depth."""
+def _depth(path, manifest, kind: str = "depth"):
+    """The depth atlas the page reads (depth.exr), None without --maps depth; with `kind`
+    "spread", the spread atlas (spread.exr)."""
     sections = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
-    if not all("depth" in s.get("maps", {}) for s in sections):
+    if not all(kind in s.get("maps", {}) for s in sections):
         return None
-    return read_image(path.parent / "depth.exr")
+    return read_image(path.parent / f"{kind}.exr")
 
 
 def _manifests(bake):
@@ -75,7 +80,7 @@ def _manifests(bake):
 @pytest.mark.parametrize("case", CASES)
 def test_page_impostors_equal_reconstruct(bakes, case):
     bake = bakes[case]
-    errors = []
+    errors, apart = [], []
     with page_over(bake, "?still=1") as page:
         assert page.state()["state"] == "ready", page.state()
         names = page.page.evaluate("() => window.cloudbake.clouds")
@@ -84,7 +89,7 @@ def test_page_impostors_equal_reconstruct(bakes, case):
             images = manifest["cloudbake"]["images"]
             image_name = "atlas.png" if "atlas.png" in images else "atlas.exr"
             atlas = linear_premultiplied(path.parent / image_name, images[image_name]["alpha"])
-            depth = _depth(path, manifest)
+            depth, spread = _depth(path, manifest), _depth(path, manifest, "spread")
             clouds = manifest["cloudbake"].get("clouds", [manifest["cloudbake"]])
             for section in clouds:
                 name = section["cloud"]["name"]
@@ -94,7 +99,11 @@ def test_page_impostors_equal_reconstruct(bakes, case):
                                              [index, d.tolist()])
                     n = got["size"]
                     image = np.asarray(got["pixels"], dtype=np.float64).reshape(n, n, 4)
-                    want = reconstruct(atlas, manifest, d, cloud=name, depth=depth)
+                    want = reconstruct(atlas, manifest, d, cloud=name, depth=depth,
+                                       spread=spread)
+                    if spread is not None:  # the march is not the fixed point it replaces
+                        fixed = reconstruct(atlas, manifest, d, cloud=name, depth=depth)
+                        apart.append(float(np.abs(want - fixed).max()))
                     assert want.shape == image.shape
                     _same_blend(page.page.evaluate("([i, d]) => window.cloudbake.blend(i, d)",
                                                    [index, d.tolist()]),
@@ -109,6 +118,7 @@ def test_page_impostors_equal_reconstruct(bakes, case):
     # the views show something (an all-empty impostor would match trivially)
     assert min(e[3] for e in errors) > 0.05
     assert worst[2] <= TOL.view_rms
+    assert not apart or max(apart) > 0.05, max(apart)
 
 
 def test_impostors_blend_premultiplied_over_what_is_behind(bakes):

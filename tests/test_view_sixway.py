@@ -37,6 +37,8 @@ CASES = {
     # relit through the depth map (parallax.glsl, relight(depth=))
     "depth": dict(maps=["six-way", "depth"]),
     "packed-depth": dict(kind="field", particles=400, pack=True, maps=["six-way", "depth"]),
+    # relit step by step through volumetric parallax (marchFrame, relight(depth=, spread=))
+    "spread": dict(maps=["six-way", "depth", "spread"]),
 }
 VIEWS, SUNS = 6, 4
 COLOUR = [1.3, 0.9, 0.6]
@@ -69,14 +71,16 @@ def _manifests(bake: Path) -> list[tuple[Path, dict]]:
 
 
 def _clouds(bake: Path):
-    """(index on the page, name, manifest, positive, negative) of every cloud."""
+    """(index on the page, name, manifest, positive, negative, depth, spread) of every
+    cloud (depth and spread: None where the bake has none)."""
     index = 0
     for path, manifest in _manifests(bake):
         positive, negative = _maps(path.parent, manifest)
-        depth = (read_image(path.parent / "depth.exr")
-                 if (path.parent / "depth.exr").is_file() else None)
+        depth, spread = (read_image(path.parent / f"{m}.exr")
+                         if (path.parent / f"{m}.exr").is_file() else None
+                         for m in ("depth", "spread"))
         for section in manifest["cloudbake"].get("clouds", [manifest["cloudbake"]]):
-            yield index, section["cloud"]["name"], manifest, positive, negative, depth
+            yield index, section["cloud"]["name"], manifest, positive, negative, depth, spread
             index += 1
 
 
@@ -118,7 +122,7 @@ def test_page_relights_as_relight(bakes, case):
     errors, spread = [], []
     with page_over(bake, "?still=1") as page:
         assert page.page.evaluate("() => window.cloudbake.relightable")
-        for index, name, manifest, positive, negative, depth in _clouds(bake):
+        for index, name, manifest, positive, negative, depth, volume in _clouds(bake):
             for k, view in enumerate(random_directions(VIEWS, seed=index, upper=False)):
                 wants = []
                 for _ in range(SUNS):
@@ -128,7 +132,7 @@ def test_page_relights_as_relight(bakes, case):
                     want = relight(positive, negative, manifest,
                                    -towards_sun(azimuth, elevation),
                                    np.multiply(COLOUR, intensity), view=view, cloud=name,
-                                   depth=depth)
+                                   depth=depth, spread=volume)
                     want = _exposed(want, manifest, name)
                     errors.append((name, k, _rms(_probe(page, index, view), want)))
                     wants.append(want)
@@ -145,7 +149,7 @@ def test_page_relights_as_relight(bakes, case):
 def test_a_sun_along_a_frame_axis_shows_that_axis_map(bakes, case):
     """Seen along a frame's own direction, with the sun exactly on one of that frame's six
     axes, the page shows the map channel of that axis × light colour + ambient × opacity."""
-    index, name, manifest, positive, negative, _ = next(_clouds(bakes[case]))
+    index, name, manifest, positive, negative, _, _ = next(_clouds(bakes[case]))
     section = cloud_section(manifest, name)
     frame = section["frames"][len(section["frames"]) // 2 + 1]
     d = np.array(frame["direction"], dtype=np.float64)

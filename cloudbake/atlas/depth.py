@@ -139,23 +139,26 @@ def _push_pull(values: np.ndarray, filled: np.ndarray) -> np.ndarray:
     return np.where(filled, values, pulled).astype(np.float32)
 
 
-def check_depth_file(file: Path, manifest: dict) -> str:
+def check_depth_file(file: Path, manifest: dict, name: str = DEPTH) -> str:
     """`file`'s name, once it is there and an image of the manifest's atlas size (else one
-    CloudbakeError naming it): what a runtime that reads the depth map checks first."""
+    CloudbakeError naming it): what a runtime that reads the depth map (`name` "depth") or
+    the spread map ("spread") checks first."""
     import OpenImageIO as oiio
 
+    what = f"{name} map"
     if not file.is_file():
-        raise CloudbakeError("the manifest declares this depth map, which is missing (bake "
-                             "with --maps depth again, or remove cloudbake.maps.depth)",
+        again = "depth,spread" if name == SPREAD else name
+        raise CloudbakeError(f"the manifest declares this {what}, which is missing (bake "
+                             f"with --maps {again} again, or remove cloudbake.maps.{name})",
                              file=str(file))
     size = manifest["meta"]["size"]
     image = oiio.ImageInput.open(str(file))
     if image is None:
-        raise CloudbakeError(f"cannot read the depth map: {oiio.geterror()}", file=str(file))
+        raise CloudbakeError(f"cannot read the {what}: {oiio.geterror()}", file=str(file))
     spec = image.spec()
     image.close()
     if (spec.width, spec.height) != (size["w"], size["h"]):
-        raise CloudbakeError(f"the depth map is {spec.width}×{spec.height}, the atlas "
+        raise CloudbakeError(f"the {what} is {spec.width}×{spec.height}, the atlas "
                              f"{size['w']}×{size['h']}: it must be tiled as the atlas is "
                              "(bake them together)", file=str(file))
     return file.name

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.atlas.parallax import reprojected, target_basis
+from cloudbake.atlas.parallax import marched, reprojected, target_basis
 from cloudbake.atlas.runtime import (
     blend_view,
     cloud_section,
@@ -50,7 +50,8 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
             light_direction: np.ndarray, light_colour=(1.0, 1.0, 1.0), *,
             view: np.ndarray | None = None, frame: tuple[int, int] | None = None,
             ambient: float | None = None, base_colour=(1.0, 1.0, 1.0),
-            cloud: str | None = None, depth: np.ndarray | None = None) -> np.ndarray:
+            cloud: str | None = None, depth: np.ndarray | None = None,
+            spread: np.ndarray | None = None) -> np.ndarray:
     """A frame (`frame` = (row, col)) or a reconstructed view (`view`: unit, cloud → viewer)
     of a six-way bake under a light travelling along `light_direction`, premultiplied RGBA.
 
@@ -59,7 +60,9 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
     EXR's values (linear, premultiplied); `cloud`: which cloud of a packed manifest.
     `depth` (the depth atlas, as reconstruct takes it): a view's frames are relit, then
     reprojected into it through their depth (atlas/parallax.py; relighting is linear in the
-    maps, so this is also relighting the reprojected maps).
+    maps, so this is also relighting the reprojected maps). `spread` too (the spread atlas):
+    each relit frame is marched as a volume instead (atlas/parallax.marched), as the page's
+    sixway.frag.glsl relights each step's maps.
     """
     if (view is None) == (frame is None):
         raise ValueError("give one of view= or frame=")
@@ -82,5 +85,10 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
     depth = depth[..., 0] if depth.ndim == 3 else depth
     target, frames = target_basis(np.asarray(view, dtype=np.float64)), frame_bases(manifest, cloud)
     size = next(iter(rects.values()))[2]
+    if spread is not None:
+        spread = np.asarray(spread)
+        maps = np.stack([depth, spread[..., 0] if spread.ndim == 3 else spread], axis=-1)
+        return blend_view(manifest, view, lambda rc: marched(
+            one(rc), frame_image(maps, rects[rc]), target, frames[rc], size), cloud)
     return blend_view(manifest, view, lambda rc: reprojected(
         one(rc), frame_image(depth, rects[rc]), target, frames[rc], size), cloud)

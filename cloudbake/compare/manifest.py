@@ -140,7 +140,8 @@ def manifest_difference(ref: dict, new: dict) -> str | None:
 
 def manifest_image_names(manifest: dict) -> list[str]:
     """The file names `cloudbake.images` lists (atlas.png, atlas.exr, ...), or none; and the
-    depth map's (`cloudbake.maps.depth.images`, each cloud's where packed), compared alike."""
+    depth and spread maps' (`cloudbake.maps.depth.images`, `maps.spread.images`, each
+    cloud's where packed), compared alike."""
     names = _image_names(manifest)
     listed = [name for name in names if isinstance(name, str)] if isinstance(names, list) else []
     return listed + sorted(set(_depth_image_names(manifest)) - set(listed))
@@ -153,6 +154,8 @@ def _depth_image_names(manifest: dict) -> list[str]:
     clouds = section.get("clouds", [section])
     names: list[str] = []
     for cloud in clouds if isinstance(clouds, list) else []:
-        images = _lookup(cloud, "maps.depth.images") if isinstance(cloud, dict) else None
-        names += [n for n in images if isinstance(n, str)] if isinstance(images, dict) else []
+        for key in ("maps.depth.images", "maps.spread.images"):
+            images = _lookup(cloud, key) if isinstance(cloud, dict) else None
+            names += ([n for n in images if isinstance(n, str)] if isinstance(images, dict)
+                      else [])
     return names

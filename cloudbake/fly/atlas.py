@@ -50,6 +50,8 @@ class BakedCloud:
         self.texture.filter = moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR
         self.bases = frame_bases(manifest)
         self.depth = _depth_texture(ctx, folder, manifest)  # None: the plain blend
+        # None: the fixed point (or the plain blend); else volumetric parallax.
+        self.spread = _depth_texture(ctx, folder, manifest, "spread") if self.depth else None
 
     def blend(self, eye: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(3, 4) rects, (3,) weights, the quad's basis and (3, 3, 3) the frames' bases for a
@@ -62,13 +64,14 @@ class BakedCloud:
         return rects, weights[0], view_basis(direction, frame_up(direction)), bases
 
 
-def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict
+def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict, kind: str = "depth"
                    ) -> moderngl.Texture | None:
-    """depth.exr as a one-channel texture where the manifest declares a depth map."""
-    if "depth" not in manifest["cloudbake"].get("maps", {}):
+    """depth.exr (`kind` "depth") or spread.exr ("spread") as a one-channel texture where
+    the manifest declares that map."""
+    if kind not in manifest["cloudbake"].get("maps", {}):
         return None
-    check_depth_file(folder / "depth.exr", manifest)
-    pixels = read_image(folder / "depth.exr")
+    check_depth_file(folder / f"{kind}.exr", manifest, kind)
+    pixels = read_image(folder / f"{kind}.exr")
     return ctx.texture((pixels.shape[1], pixels.shape[0]), 1,
                        np.ascontiguousarray(pixels[..., 0], dtype="f4").tobytes(), dtype="f4")
 
@@ -85,7 +88,7 @@ class AtlasDrawer:
     def __init__(self, ctx: moderngl.Context, bake_dir: str | Path, clouds: list[Cloud]):
         check_baked(bake_dir, clouds)
         self.baked = [BakedCloud(ctx, Path(bake_dir) / cloud.name) for cloud in clouds]
-        self.quads = QuadDrawer(ctx, samplers=("atlas", "depth_map"),
+        self.quads = QuadDrawer(ctx, samplers=("atlas", "depth_map", "spread_map"),
                                 fragment_source=fragment_shader())
         # What the depth sampler holds for a cloud baked without a depth map (never read).
         self._no_depth = ctx.texture((1, 1), 1, np.zeros(1, "f4").tobytes(), dtype="f4")
@@ -98,18 +101,20 @@ class AtlasDrawer:
         program["weights"].write(np.asarray(weights, dtype="f4").tobytes())
         program["atlas_size"].value = tuple(float(s) for s in baked.size)
         program["parallax"].value = baked.depth is not None
+        program["volumetric"].value = baked.spread is not None
         if baked.depth is not None:  # rows right, up, direction: GLSL's columns (column-major)
             program["frames"].write(bases.astype("f4").tobytes())
             program["view_basis"].write(basis.astype("f4").tobytes())
             program["depthCode"].value = (1.0, 0.0)
         corners = square_corners(baked.centre - eye, basis, baked.radius)
-        self.quads.draw(fbo, [baked.texture, baked.depth or self._no_depth], corners,
-                        view_projection)
+        self.quads.draw(fbo, [baked.texture, baked.depth or self._no_depth,
+                              baked.spread or self._no_depth], corners, view_projection)
 
     def release(self) -> None:
         for baked in self.baked:
             baked.texture.release()
-            if baked.depth is not None:
-                baked.depth.release()
+            for texture in (baked.depth, baked.spread):
+                if texture is not None:
+                    texture.release()
         self._no_depth.release()
         self.quads.release()

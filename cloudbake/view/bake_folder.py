@@ -40,6 +40,8 @@ class Atlas:
     sixway: tuple[str, str] | None = None
     #: The depth map (parallax.glsl) where every cloud of the manifest declares one.
     depth: str | None = None
+    #: The spread map beside it (volumetric parallax) where every cloud declares one.
+    spread: str | None = None
     #: The GPU textures the page may load instead (view/textures.py): format → {image, sixway}.
     textures: dict[str, dict] = field(default_factory=dict)
 
@@ -54,6 +56,7 @@ class BakeFolder:
         """Every file of the bake the page may fetch (relative, forward slashes)."""
         files = {a.manifest for a in self.atlases} | {a.image for a in self.atlases}
         files |= {a.depth for a in self.atlases if a.depth}
+        files |= {a.spread for a in self.atlases if a.spread}
         files |= {f for a in self.atlases for t in a.textures.values()
                   for f in (t["image"], *(t["sixway"] or ()))}
         return sorted(files.union(*(a.sixway or () for a in self.atlases)))
@@ -117,14 +120,14 @@ def _sixway_images(path: Path, manifest: dict) -> tuple[str, str] | None:
                  for m in (POSITIVE, NEGATIVE))
 
 
-def _depth_image(path: Path, manifest: dict) -> str | None:
-    """The depth map the page reads (EXR preferred), None for a bake without one; it must
-    exist and be the atlas' size."""
-    declared = [s.get("maps", {}).get("depth") for s in _sections(manifest)]
+def _depth_image(path: Path, manifest: dict, kind: str = "depth") -> str | None:
+    """The depth map (or with `kind` "spread" the spread map) the page reads (EXR
+    preferred), None for a bake without one; it must exist and be the atlas' size."""
+    declared = [s.get("maps", {}).get(kind) for s in _sections(manifest)]
     if not all(declared):
         return None
-    name = "depth.exr" if "depth.exr" in declared[0]["images"] else "depth.png"
-    return check_depth_file(path.parent / name, manifest)
+    name = f"{kind}.exr" if f"{kind}.exr" in declared[0]["images"] else f"{kind}.png"
+    return check_depth_file(path.parent / name, manifest, kind)
 
 
 def _cloud_names(manifest: dict) -> tuple[str, ...]:
@@ -154,11 +157,13 @@ def read_bake_folder(folder: str | Path, texture: str = "png") -> BakeFolder:
         prefix = "" if rel == "." else rel + "/"
         sixway = _sixway_images(path, manifest)
         depth = _depth_image(path, manifest)
+        spread = _depth_image(path, manifest, "spread") if depth else None
         textures = texture_files(path, manifest, texture, bool(sixway))
         atlases.append(Atlas(prefix + MANIFEST, prefix + _image(path, manifest),
                              _cloud_names(manifest),
                              tuple(prefix + n for n in sixway) if sixway else None,
-                             prefix + depth if depth else None, _prefixed(textures, prefix)))
+                             prefix + depth if depth else None, prefix + spread if spread else None,
+                             _prefixed(textures, prefix)))
     return BakeFolder(root, tuple(atlases), texture)
 
 
@@ -169,6 +174,7 @@ def scene_description(bake: BakeFolder, sky_size: int) -> dict:
                      "clouds": list(a.clouds),
                      "sixway": [f"bake/{m}" for m in a.sixway] if a.sixway else None,
                      "depth": f"bake/{a.depth}" if a.depth else None,
+                     "spread": f"bake/{a.spread}" if a.spread else None,
                      "textures": _prefixed(a.textures, "bake/")}
                     for a in bake.atlases],
         "texture": bake.texture,

@@ -3,6 +3,8 @@
 // frame textures, and where a frame's texels lie once reprojected through the depth map.
 uniform bool parallax;
 uniform highp sampler2D depthMap;         // depth.exr's (or depth.png's) .r: radii
+uniform bool volumetric;                  // with parallax: a spread map, marched as a volume
+uniform highp sampler2D spreadMap;        // spread.exr's (or spread.png's) .r: radii
 uniform highp sampler2D frameRects;       // as in impostor.vert.glsl
 uniform highp sampler2D frameDirections;
 uniform highp sampler2D frameUps;
@@ -30,4 +32,19 @@ void parallaxTexels(ivec2 node, out ivec2 a, out ivec2 b, out vec2 t) {
   vec2 f = parallaxCoords(depthMap, rect, frame, mat3(vViewRight, vViewUp, vViewDir),
                           2.0 * vUv - 1.0);
   bilinearTexels(rect, f, a, b, t);
+}
+
+// The frame at grid `node`, blend slot k (0..2), marched as a volume (parallax.glsl).
+vec4 volumeFrame(int k, ivec2 node) {
+  vec4 rect = texelFetch(frameRects, node, 0);
+  mat3 frame = frameBasis(texelFetch(frameDirections, node, 0).xyz,
+                          texelFetch(frameUps, node, 0).xyz);
+  return marchFrame(depthMap, spreadMap, k, rect, frame, mat3(vViewRight, vViewUp, vViewDir),
+                    2.0 * vUv - 1.0);
+}
+
+// The three frames marched and blended with their weights.
+vec4 volumeBlend() {
+  return vWeights.x * volumeFrame(0, vNode0) + vWeights.y * volumeFrame(1, vNode1)
+       + vWeights.z * volumeFrame(2, vNode2);
 }

@@ -3,7 +3,7 @@
 // manifest's images say: decoded here per texel, so blending stays linear (atlas.exr is
 // already linear and premultiplied: both flags off). With a depth map (`parallax`), each
 // frame is first reprojected into the view through it (parallax.glsl and frames.frag.glsl,
-// prepended).
+// prepended); with a spread map too (`volumetric`), marched as a volume.
 uniform highp sampler2D atlas;
 uniform bool srgbEncoded;
 uniform bool straightAlpha;
@@ -32,7 +32,21 @@ vec4 parallaxTexel(ivec2 node) {
   return mix(top, bottom, t.y);
 }
 
+// parallax.glsl's marchColour: the decoded atlas, bilinear on the rect's texel centres.
+vec4 marchColour(int k, vec4 rect, vec2 f) {
+  ivec2 a, b;
+  vec2 t;
+  bilinearTexels(rect, f, a, b, t);
+  vec4 top = mix(decoded(texelFetch(atlas, a, 0)), decoded(texelFetch(atlas, ivec2(b.x, a.y), 0)), t.x);
+  vec4 bottom = mix(decoded(texelFetch(atlas, ivec2(a.x, b.y), 0)), decoded(texelFetch(atlas, b, 0)), t.x);
+  return mix(top, bottom, t.y);
+}
+
 void main() {
+  if (parallax && volumetric) {
+    fragColor = volumeBlend();
+    return;
+  }
   if (parallax) {
     fragColor = vWeights.x * parallaxTexel(vNode0) + vWeights.y * parallaxTexel(vNode1)
               + vWeights.z * parallaxTexel(vNode2);

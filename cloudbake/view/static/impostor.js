@@ -23,16 +23,19 @@ function sixwayUniforms(cloud, maps) {
 }
 
 // The depth map's uniforms (parallax.glsl): null without one (the plain blend).
+// With depth.spread (a texture: spread.exr's or spread.png's), volumetric parallax.
 function depthUniforms(depth) {
   return {
     parallax: { value: Boolean(depth) },
     depthMap: { value: depth?.texture ?? null },
     depthCode: { value: new THREE.Vector2(...(depth?.png ? [2, -1] : [1, 0])) },
+    volumetric: { value: Boolean(depth?.spread) },
+    spreadMap: { value: depth?.spread ?? null },
   };
 }
 
-// maps: { positive, negative } textures of a six-way bake, or null; depth: { texture, png }
-// of a bake with a depth map, or null.
+// maps: { positive, negative } textures of a six-way bake, or null; depth: { texture, png,
+// spread } of a bake with a depth map (spread: its spread map's texture, or null), or null.
 export async function impostorMesh(cloud, atlas, constants, maps = null, depth = null) {
   const relit = Boolean(maps && cloud.sixway);
   const material = new THREE.RawShaderMaterial({

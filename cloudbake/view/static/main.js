@@ -55,7 +55,8 @@ async function loadImpostors(scene, renderer) {
       ? await Promise.all(files.sixway.map(load)) : [null, null];
     const maps = positive && { positive, negative };
     const depth = entry.depth && { texture: await checkedTexture(entry.depth, renderer, loaded),
-      png: entry.depth.endsWith(".png") };
+      png: entry.depth.endsWith(".png"),
+      spread: entry.spread ? await checkedTexture(entry.spread, renderer, loaded) : null };
     for (const cloud of cloudRecords(manifest, files.image, files.sixway?.[0])) {
       meshes.push(await impostorMesh(cloud, atlas, scene, maps, depth));
     }
