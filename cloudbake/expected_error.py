@@ -19,7 +19,8 @@ TABLE_FILE = Path(__file__).with_name("expected_error.json")
 NOTE = ("expected, not measured on this cloud: the impostor panel's relative RMS at 24 random "
         "views on reference clouds (bench/expected.py), log–log interpolated at this grid; a "
         "bake with --maps depth measures its own (report.json, reconstruction)")
-COLUMNS = ("colour_plain", "colour_parallax", "alpha_plain", "alpha_parallax")
+COLUMNS = ("colour_plain", "colour_parallax", "alpha_plain", "alpha_parallax",
+           "colour_volumetric", "alpha_volumetric")
 
 
 @cache
@@ -40,7 +41,7 @@ def interpolate(points: list[tuple[int, float]], n: float) -> float | None:
 
 def expected_reconstruction(layout: str, convention: str, cols: int, rows: int,
                             tile: int, table: dict | None = None) -> dict:
-    """`inspect`'s entry for one plan: per reference cloud, the four COLUMNS at this grid,
+    """`inspect`'s entry for one plan: per reference cloud, the COLUMNS at this grid,
     or `why` there is none (another layout or convention, a grid outside the table)."""
     table = table or load_table()
     entry = {"expected": True, "note": NOTE, "measured_tile": table["tile"]}

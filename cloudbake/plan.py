@@ -89,15 +89,12 @@ def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
 
 def check_spread(options: BakeOptions) -> None:
     """--maps spread: it describes the depth map's texels, so depth is baked beside it; it is
-    not yet packed or written as a GPU texture (README, "Volumetric parallax")."""
+    not yet written as a GPU texture (README, "Volumetric parallax")."""
     if "spread" not in options.maps:
         return
     if "depth" not in options.maps:
         raise CloudbakeError("--maps spread is the spread of the depth map's texels: bake the "
                              "depth map beside it (--maps depth,spread)")
-    if options.pack:
-        raise CloudbakeError("--maps spread does not take --pack yet: bake the clouds unpacked, "
-                             "or without spread")
     if options.texture:
         raise CloudbakeError("--maps spread is not written as GPU textures (--texture) yet: "
                              "bake without one of them")

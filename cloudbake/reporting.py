@@ -69,8 +69,9 @@ def _expected_lines(entry: dict) -> list[str]:
     if "clouds" not in entry:
         return [f"    expected error: none quoted ({entry['why']})"]
     ranges = []
-    for column, label in (("alpha_plain", "alpha plain"), ("alpha_parallax", "with parallax "
-                                                           "(--maps depth)")):
+    for column, label in (("alpha_plain", "alpha plain"),
+                          ("alpha_parallax", "with parallax (--maps depth)"),
+                          ("alpha_volumetric", "volumetric (--maps depth,spread)")):
         values = [c[column] for c in entry["clouds"].values()]
         ranges.append(f"{label} {min(values):.2f}–{max(values):.2f}")
     return [f"    expected error at {entry['frames']}×{entry['frames']} (relative RMS, "

@@ -227,6 +227,7 @@ class PackedAtlas:
         self.manifests: list[dict] = []
         self.maps: dict[str, np.ndarray] = {}  #: --maps: each map packed like `image`
         self.depth: np.ndarray | None = None  #: --maps depth, packed like `image`
+        self.spread: np.ndarray | None = None  #: --maps spread, packed like `image`
         self.regions: list[tuple[int, int, int, int]] = []
         self.factors: list[float] = []
 
@@ -241,6 +242,10 @@ class PackedAtlas:
             if self.depth is None:
                 self.depth = np.zeros(self.image.shape[:2], dtype=np.float32)
             self.depth[y : y + h, x : x + w] = result.depth
+        if result.spread is not None:
+            if self.spread is None:
+                self.spread = np.zeros(self.image.shape[:2], dtype=np.float32)
+            self.spread[y : y + h, x : x + w] = result.spread
         self.manifests.append(result.manifest)
         self.regions.append((x, y, w, h))
         self.factors.append(result.factor)
@@ -265,7 +270,7 @@ class PackedAtlas:
         if self.maps:
             jobs += sixway_jobs(staging, self.maps, options.format, options.alpha)
         if self.depth is not None:
-            jobs += depth_jobs(staging, self.depth, options.format)
+            jobs += depth_jobs(staging, self.depth, options.format, self.spread)
         for job in jobs:
             if writes is None:
                 job()

@@ -67,6 +67,7 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
     assert stages.count("bake") == len(TINY.bake)
     assert stages.count("eye pass") == 2
     assert stages.count("parallax") == len(TINY.parallax)
+    assert stages.count("volumetric") == len(TINY.parallax)
     rows = _by_setting(tiny)
     # Exact and readback equal the recurrence at their own L; slices miss in-slice shadows.
     assert rows["exact L64"]["light_max_rel_same_L"] < TOL.light_pass_rtol
@@ -83,7 +84,12 @@ def test_one_row_per_setting_and_errors_where_they_must_fall(tiny):
         parallax, plain = rows[f"N{n} t64 parallax"], rows[f"N{n} t64"]
         assert parallax["alpha_rel_rms"] < plain["alpha_rel_rms"]
         assert parallax["recon_rel_rms"] < plain["recon_rel_rms"]
-    assert any(n.startswith("parallax: frames for alpha") for n in tiny.notes)
+        # Volumetric: closer again (the spread map of the same frames, marched).
+        volume = rows[f"N{n} t64 volumetric"]
+        assert volume["alpha_rel_rms"] < parallax["alpha_rel_rms"]
+        assert volume["recon_rel_rms"] < parallax["recon_rel_rms"]
+    assert any(n.startswith("parallax: frames for alpha") and "volumetric" in n
+               for n in tiny.notes)
     # A bigger tile: a closer frame where the runtime shows one frame alone.
     assert rows["N4 t64"]["frame_rel_rms"] < rows["N4 t32"]["frame_rel_rms"]
     for row in tiny.rows:
@@ -104,6 +110,8 @@ def test_csv_has_the_columns_in_order_and_finite_errors(tiny, tmp_path):
               "bake": ["recon_rel_rms", "frame_rel_rms", "alpha_mean_abs", "alpha_max_abs",
                        "alpha_rel_rms"],
               "parallax": ["recon_rel_rms", "alpha_rel_rms", "alpha_mean_abs", "alpha_max_abs"],
+              "volumetric": ["recon_rel_rms", "alpha_rel_rms", "alpha_mean_abs",
+                             "alpha_max_abs"],
               "eye pass": ["alpha_mean_abs", "alpha_max_abs"]}
     for row in rows:
         for column in wanted[row["stage"]]:
@@ -198,5 +206,5 @@ def test_cli_bench_accuracy_quick_writes_csv_and_says_why_radiance_is_empty(ctx,
     assert "radiance not measured" in result.output and "not in" in result.output
     with (out / "accuracy.csv").open(newline="", encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
-    assert len(rows) == len(TINY.light) + len(TINY.bake) + len(TINY.parallax) + 2
+    assert len(rows) == len(TINY.light) + len(TINY.bake) + 2 * len(TINY.parallax) + 2
     assert not (out / "light_pass.csv").exists()  # --accuracy alone runs only the sweep

@@ -19,6 +19,7 @@ from cloudbake.cli.main import cli
 from cloudbake.atlas.depth import spread_map
 from cloudbake.atlas.images import read_image
 from cloudbake.atlas.layout import AtlasLayout
+from cloudbake.atlas.manifest import unpack_manifest
 from cloudbake.atlas.parallax import OPAQUE, erf
 from cloudbake.atlas.runtime import reconstruct
 from cloudbake.config import BakeOptions
@@ -239,7 +240,6 @@ def test_the_spread_bake_is_deterministic_and_leaves_the_rest_alone(spread_bake,
 
 @pytest.mark.parametrize(("extra", "words"), [
     (["--maps", "spread"], "--maps depth,spread"),
-    (["--maps", "depth,spread", "--pack"], "--pack"),
     (["--maps", "depth,spread", "--texture", "ktx2-bc7"], "--texture"),
 ])
 def test_spread_refusals_name_the_reason(tmp_path, extra, words):
@@ -252,3 +252,22 @@ def test_spread_refusals_name_the_reason(tmp_path, extra, words):
 def test_an_unknown_map_is_a_usage_error(tmp_path):
     result = _bake(tmp_path / "out", "--maps", "depth,thickness")
     assert result.exit_code == 2 and "spread" in result.output
+
+
+def test_packed_spread_holds_each_clouds_spread_in_its_region(tmp_path, validate_outputs):
+    stage = ROOT / "examples" / "two_lights.usda"
+    runner = CliRunner()
+    packed, alone = tmp_path / "packed", tmp_path / "alone"
+    for out, extra in ((packed, ["--pack"]), (alone, [])):
+        result = runner.invoke(cli, ["bake", str(stage), "-o", str(out), *SMALL, *extra,
+                                     "--maps", "depth,spread"], catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+    report = validate_outputs(packed)
+    image = read_image(packed / "spread.exr")
+    manifest = json.loads((packed / "atlas.json").read_text())
+    for cloud in report["clouds"]:
+        r = cloud["region"]
+        own = read_image(alone / cloud["name"] / "spread.exr")
+        assert own.max() > 0.01
+        np.testing.assert_array_equal(image[r["y"]:r["y"] + r["h"], r["x"]:r["x"] + r["w"]], own)
+        assert "spread" in unpack_manifest(manifest, cloud["name"])["cloudbake"]["maps"]

@@ -33,11 +33,11 @@ CASES = {
 #: Every case baked without a depth map (the plain blend), then again with one (the default):
 #: the page's parallax (parallax.glsl) against reconstruct(depth=) (atlas/parallax.py).
 #: And with a spread map (volumetric parallax, parallax.glsl's marchFrame) against
-#: reconstruct(depth=, spread=), for every case but the packed one (spread is not packed yet).
+#: reconstruct(depth=, spread=).
 PLAIN = {name: dict(case, maps=[]) for name, case in CASES.items()}
 CASES = {**PLAIN, **{f"{name}-depth": dict(case, maps=["depth"]) for name, case in PLAIN.items()},
          **{f"{name}-spread": dict(case, maps=["depth", "spread"])
-            for name, case in PLAIN.items() if not case.get("pack")}}
+            for name, case in PLAIN.items()}}
 
 
 def _directions(seed: int) -> np.ndarray:

@@ -67,17 +67,20 @@ def spread_map(squares: np.ndarray, depth: np.ndarray, alpha: np.ndarray, atlas:
     """(H, W) float32 spread in radii (--maps spread): the weighted standard deviation of the
     texel's splat depths, √(Σ depth²·weight / alpha − depth²), from the eye pass's Σ
     depth²·weight, the depth map and the atlas' alpha; empty texels dilated as the depth
-    map's are. In float64: the difference of two near squares would lose float32's digits."""
+    map's are. In float64 (the difference of two near squares would lose float32's digits),
+    over the filled texels only (a third of a cloud atlas)."""
     alpha = np.asarray(alpha, dtype=np.float32)
     filled = alpha > _EMPTY_ALPHA
-    second = np.zeros(alpha.shape, dtype=np.float64)
-    np.divide(np.asarray(squares, dtype=np.float64), alpha, out=second, where=filled)
-    mean = np.asarray(depth, dtype=np.float64)
-    second -= mean * mean
-    np.maximum(second, 0.0, out=second)  # rounding only: a variance is never negative
-    spread = np.sqrt(second, out=second).astype(np.float32)
-    np.minimum(spread, 1.0, out=spread)  # every centre lies in [-1, 1]: σ ≤ 1
-    spread[~filled] = 0.0
+    where = np.flatnonzero(filled)
+    mean = np.asarray(depth).ravel()[where].astype(np.float64)
+    variance = np.asarray(squares).ravel()[where].astype(np.float64)
+    variance /= alpha.ravel()[where]
+    variance -= mean * mean
+    np.maximum(variance, 0.0, out=variance)  # rounding only: a variance is never negative
+    np.sqrt(variance, out=variance)
+    np.minimum(variance, 1.0, out=variance)  # every centre lies in [-1, 1]: σ ≤ 1
+    spread = np.zeros(alpha.shape, dtype=np.float32)
+    spread.ravel()[where] = variance
     return _dilated(spread, filled, atlas)
 
 

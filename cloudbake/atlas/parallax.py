@@ -120,7 +120,7 @@ def erf(x: np.ndarray) -> np.ndarray:
 
 def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis: np.ndarray,
             size: int, steps: int = MARCH_STEPS, every: int = 1) -> np.ndarray:
-    """(size, size, 4) float64: `frame` (its content, (h, w, 4) premultiplied) seen from the
+    """(size, size, 4) float32: `frame` (its content, (h, w, 4) premultiplied) seen from the
     target view `view` as a volume, through `depth_spread` ((h, w, 2): the depth map and the
     spread map, radii), frame basis `basis`; `every` as in `reprojected`.
 
@@ -132,7 +132,8 @@ def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis
     falls within the step (the normal's integral over it, through erf: exact for σ → 0; the
     first step's reaches to +∞, the last's to −∞, so the shares of one texel sum to 1), and
     the texel's straight colour, composited over what lies behind. Seen from the frame's own
-    direction every step reads one texel, and the march gives that texel back."""
+    direction every step reads one texel, and the march gives that texel back. In float32,
+    as the GLSL twin (one bilinear read of colour, depth and spread together per step)."""
     a, b, c, cosine = frame_map(view, basis)
     x, y = (g[::every, ::every] for g in pixel_grid(size))
     planar_x = a[0, 0] * x + a[0, 1] * y
@@ -142,27 +143,28 @@ def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis
     half = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0)) * cosine
     near, far = np.minimum(height + half, 1.0), np.maximum(height - half, -1.0)
     step = np.maximum(near - far, 0.0) / steps
-    transmittance = np.ones_like(x)
-    colour = np.zeros(x.shape + (3,))
-    maps = np.asarray(depth_spread)
+    texels = np.concatenate([np.asarray(frame, dtype=np.float32),
+                             np.asarray(depth_spread, dtype=np.float32)], axis=-1)
+    f32 = np.float32
+    transmittance = np.ones(x.shape, dtype=f32)
+    colour = np.zeros(x.shape + (3,), dtype=f32)
+    half_step = (0.5 * step).astype(f32)
+    root2 = f32(np.sqrt(2.0))
     for k in range(steps):
         z = near - (k + 0.5) * step
         t = (z - height) / cosine
-        fx, fy = planar_x + b[0] * t, planar_y + b[1] * t
-        texel = bilinear(frame, fx, fy).astype(np.float64)
-        mean, sigma = np.moveaxis(bilinear(maps, fx, fy).astype(np.float64), -1, 0)
-        scale = np.sqrt(2.0) * np.maximum(sigma, 1e-6)
-        # The first step takes all that lies in front of the chord, the last all behind it:
-        # a texel's splats cover this pixel wherever their centres lie, so its τ sums to 1.
-        upper = 1.0 if k == 0 else erf((z + 0.5 * step - mean) / scale)
-        lower = -1.0 if k == steps - 1 else erf((z - 0.5 * step - mean) / scale)
-        share = 0.5 * (upper - lower)
-        alpha = np.clip(texel[..., 3], 0.0, OPAQUE)
-        absorbed = 1.0 - (1.0 - alpha) ** share  # 1 − e^(−τ·share)
-        straight = texel[..., :3] / np.maximum(texel[..., 3:], 1e-6)
-        colour += (transmittance * absorbed)[..., None] * straight
-        transmittance *= 1.0 - absorbed
-    return np.concatenate([colour, (1.0 - transmittance)[..., None]], axis=-1)
+        read = bilinear(texels, planar_x + b[0] * t, planar_y + b[1] * t)
+        offset = z.astype(f32) - read[..., 4]  # the step's middle depth from the texel's mean
+        scale = root2 * np.maximum(read[..., 5], f32(1e-6))
+        upper = 1.0 if k == 0 else erf((offset + half_step) / scale)
+        lower = -1.0 if k == steps - 1 else erf((offset - half_step) / scale)
+        share = f32(0.5) * (upper - lower)
+        alpha = np.clip(read[..., 3], f32(0.0), f32(OPAQUE))
+        absorbed = f32(1.0) - (f32(1.0) - alpha) ** share  # 1 − e^(−τ·share)
+        weight = transmittance * absorbed / np.maximum(read[..., 3], f32(1e-6))
+        colour += weight[..., None] * read[..., :3]  # T · absorbed · straight colour
+        transmittance *= f32(1.0) - absorbed
+    return np.concatenate([colour, (f32(1.0) - transmittance)[..., None]], axis=-1)
 
 
 #: The largest alpha whose optical depth the march takes (τ ≤ 6.9): a texel stored as

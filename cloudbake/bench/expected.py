@@ -54,7 +54,8 @@ def _judge(ctx, cloud: Cloud, lights: list[Light], params: ModelParams, shaded
 
 def cloud_rows(ctx, cloud: Cloud, lights: list[Light], frames=FRAMES, tile: int = TILE
                ) -> list[dict]:
-    """One row per N: colour and alpha relative RMS, plain and with parallax."""
+    """One row per N: colour and alpha relative RMS, plain, with parallax and with
+    volumetric parallax (--maps depth,spread)."""
     params = ModelParams()
     shaded = shade(ctx, cloud, lights, params)
     directions, direct, alpha = _judge(ctx, cloud, lights, params, shaded)
@@ -63,18 +64,24 @@ def cloud_rows(ctx, cloud: Cloud, lights: list[Light], frames=FRAMES, tile: int 
     for n in frames:
         options = BakeOptions(frames=n, tile=tile)
         p = plan_cloud(cloud, options)
-        atlas, _, depth = render_atlas_and_half(ctx, cloud, lights, shaded.lit, params,
-                                                p.layout, p.atlas, half=False, depth=True)
+        atlas, _, maps = render_atlas_and_half(ctx, cloud, lights, shaded.lit, params,
+                                               p.layout, p.atlas, half=False, depth=True,
+                                               spread=True)
+        depth = maps[..., 0]  # bit for bit the depth map of a bake without spread
         manifest = cloud_manifest(cloud, p, scene, options)
         plain = np.stack([resample_linear(reconstruct(atlas, manifest, d), FULL.display)
                           for d in directions])
         parallax = np.stack([reconstruct(atlas, manifest, d, depth=depth, size=FULL.display)
                              for d in directions])
+        volume = np.stack([reconstruct(atlas, manifest, d, depth=depth, spread=maps[..., 1],
+                                       size=FULL.display) for d in directions])
         rows.append({"frames": n,
                      "colour_plain": round(relative_rms(plain, direct), 4),
                      "colour_parallax": round(relative_rms(parallax, direct), 4),
                      "alpha_plain": round(relative_rms(plain[..., 3], alpha), 4),
-                     "alpha_parallax": round(relative_rms(parallax[..., 3], alpha), 4)})
+                     "alpha_parallax": round(relative_rms(parallax[..., 3], alpha), 4),
+                     "colour_volumetric": round(relative_rms(volume, direct), 4),
+                     "alpha_volumetric": round(relative_rms(volume[..., 3], alpha), 4)})
     return rows
 
 

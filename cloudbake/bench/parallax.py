@@ -2,7 +2,9 @@
 settings baked again with their depth map (`--maps depth`: the same eye pass, one more
 attachment) and reconstructed through it (runtime.reconstruct(depth=)), judged as the bake
 rows are: colour against the direct render, alpha against the transmittance oracle, at the
-same seeded views. The plain rows are the bake rows of the same N and tile.
+same seeded views. The plain rows are the bake rows of the same N and tile. The volumetric rows bake the spread
+map too (`--maps depth,spread`: the same attachment's second channel) and march each frame as a
+volume (runtime.reconstruct(depth=, spread=); README, "Volumetric parallax").
 """
 
 from __future__ import annotations
@@ -23,12 +25,14 @@ from cloudbake.shading.frames import render_atlas_and_half
 #: The reconstruction error the frames-needed table is read at (relative RMS of alpha).
 TARGET_ERROR = 0.10
 STAGE = "parallax"
+VOLUME = "volumetric"
 
 
 def parallax_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan, judge, shaded
                   ) -> list[dict]:
-    """One row per N in plan.parallax: seconds of the frames with depth, errors with parallax
-    (`judge`: bench/accuracy.py's views, direct renders and oracle alphas)."""
+    """Two rows per N in plan.parallax: seconds of the frames with depth and errors with
+    parallax; seconds of the frames with depth and spread and errors with volumetric
+    parallax (`judge`: bench/accuracy.py's views, direct renders and oracle alphas)."""
     scene = Scene(source="sweep", clouds=[cloud], lights=lights)
     rows = []
     for n in plan.parallax:
@@ -42,16 +46,30 @@ def parallax_rows(ctx, cloud: Cloud, lights: list[Light], plan: SweepPlan, judge
         # bilinear magnification is that same per-pixel sampling for unshifted frames).
         shown = np.stack([reconstruct(atlas, manifest, d, depth=depth, size=plan.display)
                           for d in judge.directions])
-        alpha = np.abs(shown[..., 3] - np.stack(judge.alpha))
-        rows.append(sweep_row(
-            STAGE, STAGE, f"N{n} t{plan.parallax_tile} parallax",
-            f"render_atlas + depth ({n}×{n} frames)", seconds, method="exact", frames=n,
-            tile=plan.parallax_tile, supersample=1,
-            recon_rel_rms=relative_rms(shown, np.stack([judge.direct(d)
-                                                        for d in judge.directions])),
-            alpha_rel_rms=relative_rms(shown[..., 3], np.stack(judge.alpha)),
-            alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max())))
+        rows.append(_row(STAGE, f"N{n} t{plan.parallax_tile} parallax",
+                         f"render_atlas + depth ({n}×{n} frames)", seconds, n, plan, shown,
+                         judge))
+        (_, _, maps), seconds = best_of(plan.repeats, lambda o=options, p=p: (
+            render_atlas_and_half(ctx, cloud, lights, shaded.lit, o.model, p.layout, p.atlas,
+                                  half=False, depth=True, spread=True)))
+        shown = np.stack([reconstruct(atlas, manifest, d, depth=maps[..., 0],
+                                      spread=maps[..., 1], size=plan.display)
+                          for d in judge.directions])
+        rows.append(_row(VOLUME, f"N{n} t{plan.parallax_tile} volumetric",
+                         f"render_atlas + depth + spread ({n}×{n} frames)", seconds, n, plan,
+                         shown, judge))
     return rows
+
+
+def _row(stage: str, setting: str, what: str, seconds: float, n: int, plan: SweepPlan,
+         shown: np.ndarray, judge) -> dict:
+    alpha = np.abs(shown[..., 3] - np.stack(judge.alpha))
+    return sweep_row(
+        stage, stage, setting, what, seconds, method="exact", frames=n,
+        tile=plan.parallax_tile, supersample=1,
+        recon_rel_rms=relative_rms(shown, np.stack([judge.direct(d) for d in judge.directions])),
+        alpha_rel_rms=relative_rms(shown[..., 3], np.stack(judge.alpha)),
+        alpha_mean_abs=float(alpha.mean()), alpha_max_abs=float(alpha.max()))
 
 
 def frames_needed(points: list[tuple[int, float]], target: float = TARGET_ERROR
@@ -72,6 +90,7 @@ def parallax_notes(rows: list[dict]) -> list[str]:
     """The frames needed for TARGET_ERROR with and without parallax, and the depth's cost."""
     plain = _plain(rows)
     with_depth = [r for r in rows if r["stage"] == STAGE]
+    volume = [r for r in rows if r["stage"] == VOLUME]
     if not with_depth:
         return []
     pairs = [(r, plain.get((r["frames"], r["tile"]))) for r in with_depth]
@@ -81,9 +100,14 @@ def parallax_notes(rows: list[dict]) -> list[str]:
         n = frames_needed([(r["frames"], r["alpha_rel_rms"]) for r in chosen])
         return "beyond the grids measured" if n is None else f"{n:.1f}×{n:.1f}"
     costs = ", ".join(f"N{r['frames']} {r['seconds'] / q['seconds']:.2f}×" for r, q in pairs)
+    spread_costs = ", ".join(f"N{r['frames']} {r['seconds'] / q['seconds']:.2f}×"
+                             for r in volume for q in [plain.get((r["frames"], r["tile"]))]
+                             if q is not None)
     return [f"parallax: frames for alpha relative RMS {TARGET_ERROR}: plain "
-            f"{needed([q for _, q in pairs])}, parallax {needed(with_depth)}; frames rendered "
-            f"with the depth map / without: {costs} (best of the repeats, one run)"]
+            f"{needed([q for _, q in pairs])}, parallax {needed(with_depth)}, volumetric "
+            f"{needed(volume) if volume else 'not measured'}; frames rendered with the depth "
+            f"map / without: {costs}; with depth and spread / without: {spread_costs or '-'} "
+            "(best of the repeats, one run)"]
 
 
 def _plain(rows: list[dict]) -> dict[tuple[int, int], dict]:
@@ -95,15 +119,23 @@ def _plain(rows: list[dict]) -> dict[tuple[int, int], dict]:
 def format_parallax_table(rows: list[dict]) -> list[str]:
     """Lines: N, colour and alpha relative RMS plain and with parallax."""
     plain = _plain(rows)
+    volume = {(r["frames"], r["tile"]): r for r in rows if r["stage"] == VOLUME}
     lines = []
     for r in (r for r in rows if r["stage"] == STAGE):
         q = plain.get((r["frames"], r["tile"]))
         if q is None:
             continue
+        v = volume.get((r["frames"], r["tile"]))
         if not lines:
             lines.append(f"{'parallax':<11} {'frames':<8} {'colour plain':>12} "
-                         f"{'parallax':>9} {'α rel plain':>12} {'parallax':>9}")
+                         f"{'parallax':>9} {'volumetric':>10} {'α rel plain':>12} "
+                         f"{'parallax':>9} {'volumetric':>10}")
         lines.append(f"{'':<11} {r['frames']:<8} {q['recon_rel_rms']:>12.3f} "
-                     f"{r['recon_rel_rms']:>9.3f} {q['alpha_rel_rms']:>12.3f} "
-                     f"{r['alpha_rel_rms']:>9.3f}")
+                     f"{r['recon_rel_rms']:>9.3f} {_num(v, 'recon_rel_rms'):>10} "
+                     f"{q['alpha_rel_rms']:>12.3f} {r['alpha_rel_rms']:>9.3f} "
+                     f"{_num(v, 'alpha_rel_rms'):>10}")
     return lines
+
+
+def _num(row: dict | None, key: str) -> str:
+    return "-" if row is None else f"{row[key]:.3f}"
