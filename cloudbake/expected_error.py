@@ -32,6 +32,9 @@ def interpolate(points: list[tuple[int, float]], n: float) -> float | None:
     """The error at N = n, log–log between the measured (N, error) that straddle it; None
     outside the measured grids."""
     points = sorted(points)
+    exact = [e for m, e in points if m == n]
+    if exact:  # a measured grid: its measurement, not exp(log(·)) of it
+        return exact[0]
     for (n0, e0), (n1, e1) in zip(points, points[1:], strict=False):
         if n0 <= n <= n1:
             t = (math.log(n) - math.log(n0)) / (math.log(n1) - math.log(n0))

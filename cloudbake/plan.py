@@ -88,16 +88,13 @@ def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
 
 
 def check_spread(options: BakeOptions) -> None:
-    """--maps spread: it describes the depth map's texels, so depth is baked beside it; it is
-    not yet written as a GPU texture (README, "Volumetric parallax")."""
+    """--maps spread: it describes the depth map's texels, so depth is baked beside it
+    (README, "Volumetric parallax")."""
     if "spread" not in options.maps:
         return
     if "depth" not in options.maps:
         raise CloudbakeError("--maps spread is the spread of the depth map's texels: bake the "
                              "depth map beside it (--maps depth,spread)")
-    if options.texture:
-        raise CloudbakeError("--maps spread is not written as GPU textures (--texture) yet: "
-                             "bake without one of them")
 
 
 def _check_supersampled_size(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> None:

@@ -178,7 +178,8 @@ def write_cloud_texture_files(result: CloudResult, options: BakeOptions) -> dict
         return {}
     tile = result.manifest["cloudbake"]["tile"]
     return write_cloud_textures(result.folder, result.shown, result.maps, tile["cell"],
-                                tile["gutter"], options.texture, options.maps, result.depth)
+                                tile["gutter"], options.texture, options.maps, result.depth,
+                                result.spread)
 
 
 #: The writers of each cloud's folder, longest first: its GPU textures (--texture), its atlas

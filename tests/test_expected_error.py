@@ -78,3 +78,19 @@ def test_the_readme_table_is_the_shipped_table():
             plain, parallax = (float(v) for v in cell.split("→"))
             assert (plain, parallax) == pytest.approx(
                 (row[f"{what}_plain"], row[f"{what}_parallax"]), abs=5.1e-4), (n, kind, what)
+
+
+def test_the_readme_volumetric_table_is_the_shipped_table():
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Volumetric parallax", 1)[1].split("\n## ", 1)[0]
+    clouds = load_table()["clouds"]
+    columns = (("cumulus", "colour"), ("cumulus", "alpha"), ("stratus", "alpha"),
+               ("field", "alpha"))
+    for n in (4, 8, 16, 24):
+        line = next(x for x in section.splitlines() if x.startswith(f"| {n}×{n} | "))
+        cells = [c.strip().replace("*", "") for c in line.strip("| ").split("|")[1:]]
+        for (kind, what), cell in zip(columns, cells, strict=True):
+            row = next(r for r in clouds[kind]["rows"] if r["frames"] == n)
+            parallax, volume = (float(v) for v in cell.split("→"))
+            assert (parallax, volume) == pytest.approx(
+                (row[f"{what}_parallax"], row[f"{what}_volumetric"]), abs=5.1e-4), (n, kind, what)

@@ -33,6 +33,7 @@ from cloudbake.scene import Cloud, Scene
 from cloudbake.shading.frames import frame_ups, render_atlas_and_half
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
+from cloudbake.textures.formats import FORMATS, ONE_CHANNEL, texture_bytes
 from cloudbake.tolerances import TOL
 from cloudbake.views.camera import frame_up
 from tests.clouds import random_directions
@@ -240,7 +241,6 @@ def test_the_spread_bake_is_deterministic_and_leaves_the_rest_alone(spread_bake,
 
 @pytest.mark.parametrize(("extra", "words"), [
     (["--maps", "spread"], "--maps depth,spread"),
-    (["--maps", "depth,spread", "--texture", "ktx2-bc7"], "--texture"),
 ])
 def test_spread_refusals_name_the_reason(tmp_path, extra, words):
     result = _bake(tmp_path / "out", *extra)
@@ -271,3 +271,37 @@ def test_packed_spread_holds_each_clouds_spread_in_its_region(tmp_path, validate
         assert own.max() > 0.01
         np.testing.assert_array_equal(image[r["y"]:r["y"] + r["h"], r["x"]:r["x"] + r["w"]], own)
         assert "spread" in unpack_manifest(manifest, cloud["name"])["cloudbake"]["maps"]
+
+
+def test_spread_textures_are_bc4_of_the_spread_map(tmp_path):
+    """--texture: spread.dds / spread.ktx2 beside depth's, BC4 UNORM of the spread itself,
+    decoded by texture2ddecoder against spread.exr (within what BC4 leaves, as the depth
+    map's test bounds it: tests/test_textures_depth.py)."""
+    decoder = pytest.importorskip("texture2ddecoder", reason="texture2ddecoder not installed")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(cli, ["bake", str(ROOT / "examples" / "cumulus.usda"), "-o",
+                                      str(out), "--frames", "4", "--tile", "64", "-q", "--maps",
+                                      "depth,spread", "--texture", "dds-bc7"])
+    assert result.exit_code == 0, result.output
+    folder = out / "cumulus"
+    files = json.loads((folder / "atlas.json").read_text())["cloudbake"]["textures"]["files"]
+    assert files["spread.dds"]["block"] == "BC4_UNORM"
+    assert "spread" in files["spread.dds"]["encoding"] and (folder / "depth.dds").is_file()
+    spread = read_image(folder / "spread.exr")[..., 0].astype(np.float64)
+    h, w = spread.shape
+    data = (folder / "spread.dds").read_bytes()[148 : 148 + (w // 4) * (h // 4) * 8]
+    got = np.frombuffer(decoder.decode_bc4(data, w, h), dtype=np.uint8).reshape(h, w, 4)[..., 2]
+    want = np.clip(spread, 0.0, 1.0)
+
+    def blocks(a):
+        return a.reshape(h // 4, 4, w // 4, 4).transpose(0, 2, 1, 3).reshape(h // 4, w // 4, 16)
+
+    span = np.ptp(blocks(want), axis=-1)
+    error = np.abs(blocks(got / 255.0) - blocks(want)).max(axis=-1)
+    assert np.all(error <= 2 * span / 14 + 2 / 255)
+    assert span.max() > 0.02
+    report = json.loads((out / "report.json").read_text())
+    # Video memory counts the spread map as the depth map: BC7 colour + two BC4 chains.
+    colour = texture_bytes(FORMATS["dds-bc7"], w, h)
+    one = texture_bytes(ONE_CHANNEL["dds-bc7"], w, h)
+    assert report["clouds"][0]["vram"]["dds-bc7"] == colour + 2 * one

@@ -4,7 +4,8 @@ report say of them (README, "Engine textures"). The texture maths is cloudbake/t
 The colour atlas is sRGB, at the exposure of atlas.png; the six-way maps (any --maps map) are
 linear data. Every texture is premultiplied, with its full chain, the same tiling as the atlas.
 The depth map (--maps depth) is one channel: BC4 UNORM in the BC7 formats' containers, coded
-as depth.png is, (depth + 1) / 2, with the same chain (its mean depths box-filtered).
+as depth.png is, (depth + 1) / 2, with the same chain (its mean depths box-filtered); the
+spread map (--maps spread) likewise, its value the spread itself.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cloudbake.atlas.depth import DEPTH
+from cloudbake.atlas.depth import DEPTH, SPREAD
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.sixway import MAPS
 from cloudbake.textures.formats import (
@@ -37,6 +38,9 @@ SAMPLER = ("bilinear (or trilinear) with clamp-to-edge, max LOD clean_levels −
            "inside a frame's content rect then touches no other frame's texels")
 DEPTH_BLOCK = "BC4_UNORM"
 DEPTH_ENCODING = "value = (depth + 1) / 2 (as depth.png), depth = value × 2 − 1"
+SPREAD_ENCODING = "value = spread (radii, as spread.png)"
+#: The one-channel maps: BC4 in the BC7 formats' containers, no alpha.
+ONE_CHANNEL_STEMS = (DEPTH, SPREAD)
 
 
 def texture_stems(maps: Sequence[str]) -> dict[str, str]:
@@ -46,27 +50,31 @@ def texture_stems(maps: Sequence[str]) -> dict[str, str]:
         stems.update(dict.fromkeys(MAPS, "linear"))
     if DEPTH in maps:
         stems[DEPTH] = "linear"
+    if SPREAD in maps:
+        stems[SPREAD] = "linear"
     return stems
 
 
 def has_stem(stem: str, name: str) -> bool:
-    """Whether `--texture name` gets a texture of `stem`. The depth map is one channel, which
-    cloudbake writes as BC4 (what engines keep one-channel maps in), in the BC7 formats'
-    containers only: ASTC and UASTC bakes keep their depth map in depth.exr/png alone."""
-    return stem != DEPTH or name in ONE_CHANNEL
+    """Whether `--texture name` gets a texture of `stem`. The depth and spread maps are one
+    channel, which cloudbake writes as BC4 (what engines keep one-channel maps in), in the
+    BC7 formats' containers only: ASTC and UASTC bakes keep them in their EXR/PNG alone."""
+    return stem not in ONE_CHANNEL_STEMS or name in ONE_CHANNEL
 
 
 def stem_format(stem: str, name: str) -> TextureFormat:
-    """The block format of `stem` in `--texture name` (where has_stem): BC4 for depth."""
-    return ONE_CHANNEL[name] if stem == DEPTH else FORMATS[name]
+    """The block format of `stem` in `--texture name` (where has_stem): BC4 for depth and
+    spread."""
+    return ONE_CHANNEL[name] if stem in ONE_CHANNEL_STEMS else FORMATS[name]
 
 
 def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout) -> dict:
     fmt = stem_format(stem, name)
     entry = {"format": name, "color_space": "sRGB" if colour == "srgb" else "linear",
              "gpu_bytes": texture_bytes(fmt, atlas.width, atlas.height)}
-    if stem == DEPTH:
-        entry.update(block=DEPTH_BLOCK, encoding=DEPTH_ENCODING)
+    if stem in ONE_CHANNEL_STEMS:
+        entry.update(block=DEPTH_BLOCK,
+                     encoding=DEPTH_ENCODING if stem == DEPTH else SPREAD_ENCODING)
     return entry
 
 
@@ -86,25 +94,28 @@ def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str
 
 def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.ndarray],
                          cell: int, gutter: int, names: Sequence[str],
-                         map_kinds: Sequence[str], depth: np.ndarray | None = None) -> dict:
+                         map_kinds: Sequence[str], depth: np.ndarray | None = None,
+                         spread: np.ndarray | None = None) -> dict:
     """Every texture of one cloud into `folder` (those texture_section declares for
-    `map_kinds`, the --maps; `depth` the depth map in radii); the report's facts (bytes on
-    disk and GPU, measured bleed of each map with an alpha)."""
+    `map_kinds`, the --maps; `depth` the depth map and `spread` the spread map in radii); the
+    report's facts (bytes on disk and GPU, measured bleed of each map with an alpha)."""
     stems = texture_stems(map_kinds)
     images = {COLOUR_STEM: (shown, "srgb"),
               **{m: (image, stems[m]) for m, image in maps.items() if m in stems}}
     if depth is not None and DEPTH in stems:
         images[DEPTH] = (np.clip((depth[..., None] + 1.0) * 0.5, 0.0, 1.0), "linear")
+    if spread is not None and SPREAD in stems:
+        images[SPREAD] = (np.clip(spread[..., None], 0.0, 1.0), "linear")
     files, bleed, clean = {}, {}, None
     for stem, (image, colour) in images.items():
         formats = [stem_format(stem, n) for n in names if has_stem(stem, n)]
         if not formats:
             continue
         chain = make_chain(image, cell, gutter)
-        alpha = "opaque" if stem == DEPTH else ALPHA
+        alpha = "opaque" if stem in ONE_CHANNEL_STEMS else ALPHA
         for name, facts in write_textures(folder, stem, chain, formats, colour, alpha).items():
             files[name] = facts
-        if stem != DEPTH:  # the bleed measure reads alpha, which depth has not
+        if stem not in ONE_CHANNEL_STEMS:  # the bleed measure reads alpha, which they have not
             bleed[stem] = [round(b, 6) for b in chain.bleed]
         clean = chain.clean_levels if clean is None else min(clean, chain.clean_levels)
     engine = bleed_per_level(box_chain(shown[..., 3:]), cell, gutter) if shown is not None else []
