@@ -2,9 +2,10 @@
 settings baked again with their depth map (`--maps depth`: the same eye pass, one more
 attachment) and reconstructed through it (runtime.reconstruct(depth=)), judged as the bake
 rows are: colour against the direct render, alpha against the transmittance oracle, at the
-same seeded views. The plain rows are the bake rows of the same N and tile. The volumetric rows bake the spread
-map too (`--maps depth,spread`: the same attachment's second channel) and march each frame as a
-volume (runtime.reconstruct(depth=, spread=); README, "Volumetric parallax").
+same seeded views. The plain rows are the bake rows of the same N and tile. The volumetric
+rows bake the spread map too (`--maps depth,spread`: the same attachment's second channel) and
+march each frame as a volume (runtime.reconstruct(depth=, spread=); README, "Volumetric
+parallax").
 """
 
 from __future__ import annotations
