@@ -76,6 +76,16 @@ def _shade(ctx, scene: Scene, cloud: Cloud, options: BakeOptions):
     return shaded, colour, display_opacity(cloud, options.model)
 
 
+def _footprint_probe(scene: Scene, options: BakeOptions):
+    """--vram-budget with ktx2-astc: the probe that measures each cloud's footprints on a few
+    of its frames (textures/choose.py); else None (nothing rendered while planning)."""
+    if options.vram_budget is None or "ktx2-astc" not in options.texture:
+        return None
+    from cloudbake.textures.choose import scene_probe
+
+    return scene_probe(shared_context(), scene.lights, options)
+
+
 def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bool = False,
                record_timings: bool = False, show_progress: bool = False) -> dict:
     """Read → shade → bake every cloud; write the outputs of the README into `out`."""
@@ -83,7 +93,7 @@ def bake_stage(input_path: str, out: str, options: BakeOptions, *, overwrite: bo
     timings: dict[str, float] = StageLog(log)  # -v: each stage and its time as it is done
     scene = _read(input_path, options)
     plans = plan_budget(scene.clouds, [plan_cloud(cloud, options) for cloud in scene.clouds],
-                        options)
+                        options, _footprint_probe(scene, options))
     packing = None
     if options.pack:
         plans, packing = plan_pack(scene.clouds, plans, options)
@@ -250,11 +260,12 @@ def shade_stage(input_path: str, out_layer: str, options: BakeOptions, *,
 
 
 def inspect_stage(input_path: str, options: BakeOptions) -> dict:
-    """What the stage holds and what a bake would choose, and why; nothing is rendered.
+    """What the stage holds and what a bake would choose, and why; nothing is rendered (but,
+    with --vram-budget and ktx2-astc, the few frames a bake probes to choose footprints).
     A bad cloud does not stop it: it is listed under `skipped` with the reason."""
     scene = _read(input_path, replace(options, skip_invalid=True))
     chosen = plan_budget(scene.clouds, [plan_cloud(cloud, options) for cloud in scene.clouds],
-                         options)
+                         options, _footprint_probe(scene, options))
     packing = None
     if options.pack:  # the tiles a packed bake would use
         chosen, packing = plan_pack(scene.clouds, chosen, options)

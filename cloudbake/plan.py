@@ -6,7 +6,8 @@ atlas size limit; `--pack` fits every cloud's block into one atlas (atlas/pack.p
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -41,6 +42,10 @@ class CloudPlan:
     tile: TileChoice
     tile_reason: str
     atlas: AtlasLayout
+    #: --vram-budget with ktx2-astc: the footprint chosen ({"ktx2-astc": (w, h)}; else none)
+    texture_blocks: dict = field(default_factory=dict)
+    #: and the probe's PSNR of every footprint at the chosen tile (textures/choose.py)
+    texture_quality: dict = field(default_factory=dict)
 
 
 def plan_cloud(cloud: Cloud, options: BakeOptions) -> CloudPlan:
@@ -125,13 +130,20 @@ def _check_textures(cloud: Cloud, atlas: AtlasLayout, options: BakeOptions) -> N
                 prim=cloud.path)
 
 
-def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions
+def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOptions,
+                probe: Callable[[Cloud, CloudPlan, int], dict] | None = None
                 ) -> list[CloudPlan]:
     """--vram-budget: tiles halved across the clouds until their textures fit (views/budget.py);
-    a tile the user gave (--tile) is never changed, so then an unmet budget is an error."""
+    a tile the user gave (--tile) is never changed, so then an unmet budget is an error. When
+    the budget counts ktx2-astc, `probe(cloud, plan, cell)` gives each footprint's PSNR on the
+    cloud's own frames at that cell (textures/choose.py), and the footprints are chosen too."""
     if options.vram_budget is None:
         return plans
     fmt = budget_format(options.format, options.texture)
+    quality = None
+    if fmt == "ktx2-astc" and probe is not None:
+        def quality(i: int, cell: int) -> dict:
+            return probe(clouds[i], plans[i], cell)
     items = [BudgetCloud(c.path, p.atlas.cols, p.atlas.rows, p.atlas.cell, p.atlas.gutter,
                          p.tile.required_texels, 1 + len(MAPS) * ("six-way" in options.maps),
                          depth="depth" in options.maps, spread="spread" in options.maps)
@@ -139,14 +151,18 @@ def plan_budget(clouds: list[Cloud], plans: list[CloudPlan], options: BakeOption
     if options.tile != "auto":
         items = [replace(item, gutter=item.cell) for item in items]  # nothing may halve
     try:
-        cells = fit_budget(items, options.vram_budget, fmt)
+        choice = fit_budget(items, options.vram_budget, fmt, quality)
     except CloudbakeError as exc:
         if options.tile == "auto":
             raise
         raise CloudbakeError(f"{exc}; --tile {options.tile} is kept as given: use --tile "
                              "auto to let the budget choose tiles") from None
-    return [_shrunk_tile(c, p, cell, options, f"--vram-budget {options.vram_budget:g} MiB")
-            for c, p, cell in zip(clouds, plans, cells, strict=True)]
+    chosen = [_shrunk_tile(c, p, cell, options, f"--vram-budget {options.vram_budget:g} MiB")
+              for c, p, cell in zip(clouds, plans, choice.cells, strict=True)]
+    if quality is None:
+        return chosen
+    return [replace(p, texture_blocks={fmt: block}, texture_quality=q)
+            for p, block, q in zip(chosen, choice.blocks, choice.quality, strict=True)]
 
 
 def _shrunk_tile(cloud: Cloud, plan: CloudPlan, cell: int, options: BakeOptions,

@@ -47,7 +47,7 @@ def cloud_manifest(cloud: Cloud, plan: CloudPlan, scene: Scene, options: BakeOpt
         manifest["cloudbake"]["maps"] = maps
     if options.texture:
         manifest["cloudbake"]["textures"] = texture_section(plan.atlas, options.texture,
-                                                            options.maps)
+                                                            options.maps, plan.texture_blocks)
     return manifest
 
 
@@ -73,8 +73,21 @@ def cloud_entry(cloud: Cloud, plan: CloudPlan, options: BakeOptions,
         "zoom_error": rounded(plan.tile.zoom_error), "clamped": plan.tile.clamped,
         "light_pass": {"method": options.method, "round_trips": [int(r) for r in round_trips]},
         "vram": plan_vram(plan, options),
+        **footprint_record(plan),
         **facts,
     }
+
+
+def footprint_record(plan: CloudPlan) -> dict:
+    """--vram-budget with ktx2-astc: the footprint chosen and the probe that chose it."""
+    if not plan.texture_blocks:
+        return {}
+    from cloudbake.textures.choose import FOOTPRINT_RULE, PROBE_FRAMES, QUALITY_FLOOR_DB
+
+    return {"footprints": {name: {
+        "block": f"ASTC_{w}x{h}", "floor_db": QUALITY_FLOOR_DB, "probe_frames": PROBE_FRAMES,
+        "probe_psnr_db": {f"ASTC_{bw}x{bh}": db for (bw, bh), db in plan.texture_quality.items()},
+        "rule": FOOTPRINT_RULE} for name, (w, h) in plan.texture_blocks.items()}}
 
 
 def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:
@@ -83,7 +96,7 @@ def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:
     images = 1 + len(MAPS) * ("six-way" in options.maps)
     return cloud_vram(plan.atlas.cols, plan.atlas.rows, plan.atlas.cell, images,
                       [*options.format, *options.texture], depth="depth" in options.maps,
-                      spread="spread" in options.maps)
+                      spread="spread" in options.maps, blocks=plan.texture_blocks)
 
 
 def vram_record(clouds: list[dict], options: BakeOptions) -> dict:
@@ -95,9 +108,14 @@ def vram_record(clouds: list[dict], options: BakeOptions) -> dict:
     record: dict = {"bytes": totals}
     if options.vram_budget is not None:
         errors = [entry["zoom_error"] for entry in clouds]
+        rule = BUDGET_RULE
+        if any("footprints" in entry for entry in clouds):
+            from cloudbake.textures.choose import FOOTPRINT_RULE
+
+            rule = f"{BUDGET_RULE}; {FOOTPRINT_RULE}"
         record.update(budget_mib=options.vram_budget,
                       budget_format=budget_format(options.format, options.texture),
-                      largest_zoom_error=max(errors, default=0.0), rule=BUDGET_RULE)
+                      largest_zoom_error=max(errors, default=0.0), rule=rule)
     return record
 
 
@@ -150,6 +168,7 @@ def plan_record(cloud: Cloud, plan: CloudPlan, options: BakeOptions | None = Non
             plan.layout.name, plan.layout.convention, plan.layout.cols, plan.layout.rows,
             plan.tile.cell),
         **({} if options is None else {"vram": plan_vram(plan, options)}),
+        **footprint_record(plan),
     }
 
 

@@ -103,6 +103,13 @@ def format_inspect_report(report: dict) -> str:
         lines.append(f"    tile: {plan['tile']} px ({plan['content']} px content, gutter "
                      f"{plan['gutter']}); {plan['tile_reason']}")
         lines += _expected_lines(plan["expected_reconstruction"])
+        for name, chosen in plan.get("footprints", {}).items():
+            probe = chosen["probe_psnr_db"]
+            lines.append(f"    {name}: {chosen['block']} ({probe[chosen['block']]:.1f} dB on "
+                         f"{chosen['probe_frames']} probe frames, floor "
+                         f"{chosen['floor_db']:g} dB; "
+                         + ", ".join(f"{b.removeprefix('ASTC_')} {db:.1f}"
+                                     for b, db in probe.items()) + ")")
         lines.append(f"    atlas: {plan['atlas']['w']}×{plan['atlas']['h']}"
                      + (f" (clamped to the {_limit(report).replace('atlas ', '')}; zoom "
                         f"error {plan['zoom_error']:.2f}×)"

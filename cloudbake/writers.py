@@ -20,7 +20,7 @@ import numpy as np
 
 from cloudbake.atlas.depth import depth_jobs
 from cloudbake.atlas.exposure import Exposure, expose
-from cloudbake.atlas.gpu import write_cloud_textures
+from cloudbake.atlas.gpu import file_blocks, write_cloud_textures
 from cloudbake.atlas.images import write_exr, write_png, write_rgba8
 from cloudbake.atlas.manifest import build_packed_manifest, write_manifest
 from cloudbake.atlas.pack import PACKING_METHOD, Packing
@@ -177,9 +177,10 @@ def write_cloud_texture_files(result: CloudResult, options: BakeOptions) -> dict
     if not options.texture or result.packed:
         return {}
     tile = result.manifest["cloudbake"]["tile"]
+    blocks = file_blocks(result.manifest["cloudbake"]["textures"])
     return write_cloud_textures(result.folder, result.shown, result.maps, tile["cell"],
                                 tile["gutter"], options.texture, options.maps, result.depth,
-                                result.spread)
+                                result.spread, blocks)
 
 
 #: The writers of each cloud's folder, longest first: its GPU textures (--texture), its atlas

@@ -36,7 +36,7 @@ def test_largest_zoom_error_is_the_smallest_that_fits(seed, fmt):
     clouds = _clouds(rng, 3)
     full = sum(_bytes(c, 256, fmt) for c in clouds)
     budget = full * rng.uniform(0.05, 0.9) / MIB
-    cells = fit_budget(clouds, budget, fmt)
+    cells = fit_budget(clouds, budget, fmt).cells
     used = sum(_bytes(c, cell, fmt) for c, cell in zip(clouds, cells, strict=True))
     assert used <= budget * MIB
     worst = max(c.zoom_error(cell) for c, cell in zip(clouds, cells, strict=True))
@@ -53,7 +53,7 @@ def test_an_unmeetable_budget_names_the_smallest_that_can_be_met():
         fit_budget(clouds, 0.01, "ktx2-bc7")
     smallest = float(re.search(r"smallest budget that can be met is ([0-9.]+) MiB",
                                str(caught.value)).group(1))
-    cells = fit_budget(clouds, smallest, "ktx2-bc7")
+    cells = fit_budget(clouds, smallest, "ktx2-bc7").cells
     assert cells == [32] * 4  # the smallest tiles an 8-px gutter leaves room in
     with pytest.raises(CloudbakeError):
         fit_budget(clouds, smallest - 0.01, "ktx2-bc7")

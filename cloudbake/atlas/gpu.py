@@ -18,11 +18,15 @@ import numpy as np
 from cloudbake.atlas.depth import DEPTH, SPREAD
 from cloudbake.atlas.layout import AtlasLayout
 from cloudbake.atlas.sixway import MAPS
+from cloudbake.textures.choose import content_mask
 from cloudbake.textures.formats import (
     FORMATS,
     ONE_CHANNEL,
     TextureFormat,
+    astc_format,
+    block_label,
     level_sizes,
+    parse_block,
     texture_bytes,
     texture_file,
 )
@@ -62,26 +66,41 @@ def has_stem(stem: str, name: str) -> bool:
     return stem not in ONE_CHANNEL_STEMS or name in ONE_CHANNEL
 
 
-def stem_format(stem: str, name: str) -> TextureFormat:
+def stem_format(stem: str, name: str, blocks: dict | None = None) -> TextureFormat:
     """The block format of `stem` in `--texture name` (where has_stem): BC4 for depth and
-    spread."""
-    return ONE_CHANNEL[name] if stem in ONE_CHANNEL_STEMS else FORMATS[name]
+    spread; ktx2-astc at the footprint `blocks` gives it (--vram-budget), else its own."""
+    if stem in ONE_CHANNEL_STEMS:
+        return ONE_CHANNEL[name]
+    if blocks and name in blocks:
+        return astc_format(blocks[name])
+    return FORMATS[name]
 
 
-def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout) -> dict:
-    fmt = stem_format(stem, name)
+def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout, blocks: dict | None
+                ) -> dict:
+    fmt = stem_format(stem, name, blocks)
     entry = {"format": name, "color_space": "sRGB" if colour == "srgb" else "linear",
              "gpu_bytes": texture_bytes(fmt, atlas.width, atlas.height)}
     if stem in ONE_CHANNEL_STEMS:
         entry.update(block=DEPTH_BLOCK,
                      encoding=DEPTH_ENCODING if stem == DEPTH else SPREAD_ENCODING)
+    elif fmt.codec == "astc":
+        entry["block"] = block_label(fmt)  # the footprint: the budget may choose it
     return entry
 
 
-def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str]) -> dict:
-    """The manifest's `textures` entry: files, chain, clean levels, alpha, what a sampler needs."""
+def file_blocks(textures: dict) -> dict[str, tuple[int, int]]:
+    """--texture name → footprint, from a manifest's `textures` entry (its ASTC files')."""
+    return {e["format"]: parse_block(e["block"]) for e in textures.get("files", {}).values()
+            if e["format"] == "ktx2-astc" and "block" in e}
+
+
+def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str],
+                    blocks: dict | None = None) -> dict:
+    """The manifest's `textures` entry: files, chain, clean levels, alpha, what a sampler needs
+    (`blocks`: the footprints --vram-budget chose)."""
     count = len(level_sizes(atlas.width, atlas.height))
-    files = {texture_file(stem, FORMATS[name]): _file_entry(stem, name, colour, atlas)
+    files = {texture_file(stem, FORMATS[name]): _file_entry(stem, name, colour, atlas, blocks)
              for stem, colour in texture_stems(maps).items() for name in names
              if has_stem(stem, name)}
     return {
@@ -95,7 +114,7 @@ def texture_section(atlas: AtlasLayout, names: Sequence[str], maps: Sequence[str
 def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.ndarray],
                          cell: int, gutter: int, names: Sequence[str],
                          map_kinds: Sequence[str], depth: np.ndarray | None = None,
-                         spread: np.ndarray | None = None) -> dict:
+                         spread: np.ndarray | None = None, blocks: dict | None = None) -> dict:
     """Every texture of one cloud into `folder` (those texture_section declares for
     `map_kinds`, the --maps; `depth` the depth map and `spread` the spread map in radii); the
     report's facts (bytes on disk and GPU, measured bleed of each map with an alpha)."""
@@ -108,12 +127,17 @@ def write_cloud_textures(folder: Path, shown: np.ndarray, maps: dict[str, np.nda
         images[SPREAD] = (np.clip(spread[..., None], 0.0, 1.0), "linear")
     files, bleed, clean = {}, {}, None
     for stem, (image, colour) in images.items():
-        formats = [stem_format(stem, n) for n in names if has_stem(stem, n)]
+        formats = [stem_format(stem, n, blocks) for n in names if has_stem(stem, n)]
         if not formats:
             continue
         chain = make_chain(image, cell, gutter)
         alpha = "opaque" if stem in ONE_CHANNEL_STEMS else ALPHA
-        for name, facts in write_textures(folder, stem, chain, formats, colour, alpha).items():
+        # The footprint a budget chose is measured as written (the probe only predicted it).
+        measure = (content_mask(AtlasLayout(image.shape[1] // cell, image.shape[0] // cell,
+                                            cell, gutter))
+                   if blocks and stem == COLOUR_STEM else None)
+        for name, facts in write_textures(folder, stem, chain, formats, colour, alpha,
+                                          measure).items():
             files[name] = facts
         if stem not in ONE_CHANNEL_STEMS:  # the bleed measure reads alpha, which they have not
             bleed[stem] = [round(b, 6) for b in chain.bleed]

@@ -9,7 +9,7 @@ ceil(w/bw) · ceil(h/bh) blocks (docs/spec impostors.md, "Engine textures").
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from cloudbake.errors import CloudbakeError
 
@@ -53,8 +53,32 @@ ONE_CHANNEL: dict[str, TextureFormat] = {name: TextureFormat(
     name, FORMATS[name].container, "bc4", (4, 4), 139, 139, dxgi_srgb=80, dxgi_linear=80,
     package="etcpak", module="etcpak", block_bytes=8) for name in ("dds-bc7", "ktx2-bc7")}
 BLOCK_BYTES = 16
+#: The ASTC footprints --vram-budget may choose for ktx2-astc (texels across × down a block,
+#: finest first), with their VkFormats (sRGB, UNORM; KTX 2.0 §3.1 / Vulkan's VkFormat):
+#: 8, 5.12, 3.56 and 2 bits a texel. Without a budget ktx2-astc is 6×6.
+ASTC_FOOTPRINTS: dict[tuple[int, int], tuple[int, int]] = {
+    (4, 4): (158, 157), (5, 5): (162, 161), (6, 6): (166, 165), (8, 8): (172, 171)}
 #: GPU bytes per texel of the uncompressed outputs (README, "Outputs"): what an engine uploads.
 PLAIN_TEXEL_BYTES = {"png": 4, "exr": 8}
+
+
+def astc_format(block: tuple[int, int]) -> TextureFormat:
+    """ktx2-astc at another footprint (one of ASTC_FOOTPRINTS): the same name and file."""
+    srgb, linear = ASTC_FOOTPRINTS[tuple(block)]
+    return replace(FORMATS["ktx2-astc"], block=tuple(block), vk_srgb=srgb, vk_linear=linear)
+
+
+def block_label(fmt: TextureFormat) -> str:
+    """The manifest's name of `fmt`'s block: BC7, ASTC_6x6, UASTC_4x4, BC4_UNORM."""
+    if fmt.codec in ("astc", "uastc"):
+        return f"{fmt.codec.upper()}_{fmt.block[0]}x{fmt.block[1]}"
+    return "BC4_UNORM" if fmt.codec == "bc4" else fmt.codec.upper()
+
+
+def parse_block(label: str) -> tuple[int, int]:
+    """(w, h) of an ASTC_WxH label (block_label's)."""
+    w, h = label.split("_", 1)[1].split("x")
+    return int(w), int(h)
 
 
 def texture_file(stem: str, fmt: TextureFormat) -> str:
@@ -114,11 +138,13 @@ def depth_gpu_bytes(name: str, width: int, height: int) -> int:
     return texture_bytes(ONE_CHANNEL[name], width, height) if name in ONE_CHANNEL else 0
 
 
-def gpu_bytes(name: str, width: int, height: int, mips: bool = True) -> int:
+def gpu_bytes(name: str, width: int, height: int, mips: bool = True,
+              block: tuple[int, int] | None = None) -> int:
     """Video memory of one width × height texture in format `name` (a `--texture` name, or
-    png / exr), with its full mip chain unless `mips` is False."""
+    png / exr), with its full mip chain unless `mips` is False; `block` another footprint
+    than the format's own (ktx2-astc under --vram-budget)."""
     sizes = level_sizes(width, height) if mips else [(width, height)]
     if name in PLAIN_TEXEL_BYTES:
         return sum(w * h * PLAIN_TEXEL_BYTES[name] for w, h in sizes)
-    block = texture_format(name).block
+    block = block or texture_format(name).block
     return sum(level_bytes(w, h, block) for w, h in sizes)

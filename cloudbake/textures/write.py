@@ -64,8 +64,11 @@ def file_bytes(fmt: TextureFormat, width: int, height: int, blocks: Sequence[byt
 
 
 def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence[TextureFormat],
-                   colour: str, alpha: str = ALPHA) -> dict[str, dict]:
-    """`stem`.dds / `stem`.ktx2 of each format into `folder`; file name → its facts."""
+                   colour: str, alpha: str = ALPHA, measure: np.ndarray | None = None
+                   ) -> dict[str, dict]:
+    """`stem`.dds / `stem`.ktx2 of each format into `folder`; file name → its facts.
+    `measure` (a content mask of level 0): each ASTC file's level 0 decoded and its PSNR
+    recorded (textures/choose.psnr_db), as --vram-budget's probe predicted it."""
     codes = [texel_codes(level, colour) for level in chain.levels]
     height, width = codes[0].shape[:2]
     encoded: dict[str, list[bytes]] = {}
@@ -82,4 +85,11 @@ def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence
         (folder / name).write_bytes(data)
         facts[name] = {"format": fmt.name, "levels": len(codes), "bytes": len(data),
                        "gpu_bytes": texture_bytes(fmt, width, height)}
+        if fmt.codec == "astc":
+            facts[name]["block"] = f"ASTC_{fmt.block[0]}x{fmt.block[1]}"
+            if measure is not None:
+                from cloudbake.textures.choose import astc_decode, psnr_db
+
+                decoded = astc_decode(encoded[fmt.codec][0], width, height, fmt.block)
+                facts[name]["psnr_db"] = round(psnr_db(decoded, chain.levels[0], measure), 3)
     return facts

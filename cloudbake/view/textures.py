@@ -12,7 +12,13 @@ from cloudbake.atlas.gpu import COLOUR_STEM
 from cloudbake.atlas.sixway import NEGATIVE, POSITIVE
 from cloudbake.errors import CloudbakeError
 from cloudbake.textures.dds import dds_header
-from cloudbake.textures.formats import FORMATS, TEXTURE_NAMES, texture_file
+from cloudbake.textures.formats import (
+    FORMATS,
+    TEXTURE_NAMES,
+    astc_format,
+    parse_block,
+    texture_file,
+)
 from cloudbake.textures.ktx2 import ktx2_header
 
 #: `view --texture`: the plain image (atlas.png, else atlas.exr), one format, or auto (the
@@ -26,6 +32,8 @@ def _checked(folder: Path, name: str, entry: dict, manifest: dict) -> str:
     """`name`, once it is there and holds the texture its manifest entry declares."""
     path = folder / name
     fmt = FORMATS[entry["format"]]
+    if fmt.codec == "astc" and "block" in entry:  # the footprint --vram-budget chose
+        fmt = astc_format(parse_block(entry["block"]))
     if not path.is_file():
         raise CloudbakeError(f"the manifest declares this {fmt.name} texture, which is missing "
                              f"(bake with --texture {fmt.name} again)", file=str(path))

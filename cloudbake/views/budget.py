@@ -11,7 +11,7 @@ least as large as this one's, so it would not fit either.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from cloudbake.errors import CloudbakeError
@@ -44,14 +44,17 @@ class BudgetCloud:
 
 
 def cloud_vram(cols: int, rows: int, cell: int, images: int, formats: Sequence[str],
-               depth: bool = False, spread: bool = False) -> dict[str, int]:
+               depth: bool = False, spread: bool = False,
+               blocks: dict[str, tuple[int, int]] | None = None) -> dict[str, int]:
     """GPU bytes of one cloud in each format (png, exr, --texture names), full mip chains:
     `images` RGBA textures of the atlas' size, and with `depth` its depth map (with `spread`
-    its spread map too, held as the depth map is)."""
+    its spread map too, held as the depth map is); `blocks`: a format's footprint where the
+    budget chose another than its own (ktx2-astc)."""
     w, h = cols * cell, rows * cell
     one_channel = int(depth) + int(depth and spread)
-    return {f: images * gpu_bytes(f, w, h) + one_channel * depth_gpu_bytes(f, w, h)
-            for f in formats}
+    blocks = blocks or {}
+    return {f: images * gpu_bytes(f, w, h, block=blocks.get(f))
+            + one_channel * depth_gpu_bytes(f, w, h) for f in formats}
 
 
 def budget_format(formats: Sequence[str], textures: Sequence[str]) -> str:
@@ -62,9 +65,10 @@ def budget_format(formats: Sequence[str], textures: Sequence[str]) -> str:
     return max(textures, key=lambda name: (gpu_bytes(name, 4096, 4096), name))
 
 
-def _bytes(cloud: BudgetCloud, cell: int, fmt: str) -> int:
+def _bytes(cloud: BudgetCloud, cell: int, fmt: str, block: tuple[int, int] | None = None
+           ) -> int:
     return cloud_vram(cloud.cols, cloud.rows, cell, cloud.images, [fmt], cloud.depth,
-                      cloud.spread)[fmt]
+                      cloud.spread, {fmt: block} if block else None)[fmt]
 
 
 def _can_halve(cloud: BudgetCloud, cell: int, fmt: str) -> bool:
@@ -73,22 +77,67 @@ def _can_halve(cloud: BudgetCloud, cell: int, fmt: str) -> bool:
     return cell % 2 == 0 and half - 2 * cloud.gutter >= 1 and (block != 4 or half % 4 == 0)
 
 
-def fit_budget(clouds: Sequence[BudgetCloud], budget_mib: float, fmt: str) -> list[int]:
+@dataclass
+class BudgetChoice:
+    """fit_budget's answer: each cloud's cell and (ktx2-astc with a quality probe) footprint
+    with the probe's PSNR of it."""
+
+    cells: list[int]
+    blocks: list[tuple[int, int] | None]
+    quality: list[dict | None]
+
+
+def fit_budget(clouds: Sequence[BudgetCloud], budget_mib: float, fmt: str,
+               quality: Callable[[int, int], dict] | None = None) -> BudgetChoice:
     """Each cloud's cell within `budget_mib` MiB of `fmt`; an error naming the smallest budget
-    that can be met when even the smallest tiles are over it."""
+    that can be met when even the smallest tiles are over it.
+
+    `quality` (ktx2-astc only): (cloud index, cell) → {footprint: PSNR} (textures/choose.py).
+    Each cloud then starts at the footprint choose_footprint gives at its tile; over budget, a
+    cloud moves to a coarser footprint that still holds the floor (the one whose PSNR there is
+    highest first) before any tile is halved, and a halved tile takes choose_footprint again
+    from its footprint (a smaller tile's texels are sharper, so it may need a finer one). A
+    tile halved at any footprint takes fewer bytes (a quarter of the texels, at most 2.6×
+    the bytes a texel of the next two finer footprints), so halving still lowers the total
+    and the first plan that fits keeps the smallest largest zoom error."""
+    from cloudbake.textures.choose import DEFAULT_FOOTPRINT, choose_footprint, coarser
+
+    n = len(clouds)
     cells = [c.cell for c in clouds]
+    probed: dict[tuple[int, int], dict] = {}
+
+    def measured(i: int) -> dict:
+        key = (i, cells[i])
+        if key not in probed:
+            probed[key] = quality(i, cells[i])
+        return probed[key]
+
+    blocks: list[tuple[int, int] | None] = [None] * n
+    if quality is not None:
+        blocks = [choose_footprint(measured(i), DEFAULT_FOOTPRINT) for i in range(n)]
     budget = budget_mib * MIB
-    total = sum(_bytes(c, cell, fmt) for c, cell in zip(clouds, cells, strict=True))
-    while total > budget:
+    sizes = [_bytes(c, cell, fmt, b) for c, cell, b in zip(clouds, cells, blocks, strict=True)]
+    while sum(sizes) > budget:
+        cheaper = [] if quality is None else [
+            (measured(i)[b], clouds[i].key, i, b) for i in range(n)
+            if (b := coarser(measured(i), blocks[i])) is not None]
+        if cheaper:
+            _, _, i, blocks[i] = max(cheaper, key=lambda o: (o[0], o[1]))
+            sizes[i] = _bytes(clouds[i], cells[i], fmt, blocks[i])
+            continue
         options = [(c.zoom_error(cell // 2), c.key, i) for i, (c, cell)
                    in enumerate(zip(clouds, cells, strict=True)) if _can_halve(c, cell, fmt)]
         if not options:
+            total = sum(sizes)
             smallest = -(-total * 100 // MIB) / 100  # MiB, rounded up to 0.01
             raise CloudbakeError(
                 f"--vram-budget {budget_mib:g} MiB cannot be met: the smallest tiles allowed "
                 f"take {smallest:.2f} MiB of {fmt}; the smallest budget that can be met is "
                 f"{smallest:.2f} MiB (or lower --frames or --gutter)")
         _, _, i = min(options)
-        total -= _bytes(clouds[i], cells[i], fmt) - _bytes(clouds[i], cells[i] // 2, fmt)
         cells[i] //= 2
-    return cells
+        if quality is not None:
+            blocks[i] = choose_footprint(measured(i), blocks[i])
+        sizes[i] = _bytes(clouds[i], cells[i], fmt, blocks[i])
+    return BudgetChoice(cells, blocks, [None if quality is None else measured(i)
+                                        for i in range(n)])
