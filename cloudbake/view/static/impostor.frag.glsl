@@ -23,13 +23,18 @@ vec4 frameTexel(vec4 rect) {
   return decoded(texture(atlas, rect.xy + vec2(vUv.x, 1.0 - vUv.y) * rect.zw));
 }
 
+// The decoded atlas bilinear between texels a and b (fractions t).
+vec4 atlasBetween(ivec2 a, ivec2 b, vec2 t) {
+  vec4 top = mix(decoded(texelFetch(atlas, a, 0)), decoded(texelFetch(atlas, ivec2(b.x, a.y), 0)), t.x);
+  vec4 bottom = mix(decoded(texelFetch(atlas, ivec2(a.x, b.y), 0)), decoded(texelFetch(atlas, b, 0)), t.x);
+  return mix(top, bottom, t.y);
+}
+
 vec4 parallaxTexel(ivec2 node) {
   ivec2 a, b;
   vec2 t;
   parallaxTexels(node, a, b, t);
-  vec4 top = mix(decoded(texelFetch(atlas, a, 0)), decoded(texelFetch(atlas, ivec2(b.x, a.y), 0)), t.x);
-  vec4 bottom = mix(decoded(texelFetch(atlas, ivec2(a.x, b.y), 0)), decoded(texelFetch(atlas, b, 0)), t.x);
-  return mix(top, bottom, t.y);
+  return atlasBetween(a, b, t);
 }
 
 // parallax.glsl's marchColour: the decoded atlas, bilinear on the rect's texel centres.
@@ -37,9 +42,7 @@ vec4 marchColour(int k, vec4 rect, vec2 f) {
   ivec2 a, b;
   vec2 t;
   bilinearTexels(rect, f, a, b, t);
-  vec4 top = mix(decoded(texelFetch(atlas, a, 0)), decoded(texelFetch(atlas, ivec2(b.x, a.y), 0)), t.x);
-  vec4 bottom = mix(decoded(texelFetch(atlas, ivec2(a.x, b.y), 0)), decoded(texelFetch(atlas, b, 0)), t.x);
-  return mix(top, bottom, t.y);
+  return atlasBetween(a, b, t);
 }
 
 void main() {

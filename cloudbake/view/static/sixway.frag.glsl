@@ -46,10 +46,8 @@ void mapsAt(ivec2 texel, out vec4 p, out vec3 n) {
   }
 }
 
-vec4 relitParallax(ivec2 node, vec3 d) {
-  ivec2 a, b;
-  vec2 t;
-  parallaxTexels(node, a, b, t);
+// Both maps bilinear between texels a and b (fractions t), relit towards d.
+vec4 relitBetween(ivec2 a, ivec2 b, vec2 t, vec3 d) {
   vec4 p00, p10, p01, p11;
   vec3 n00, n10, n01, n11;
   mapsAt(a, p00, n00);
@@ -61,20 +59,19 @@ vec4 relitParallax(ivec2 node, vec3 d) {
   return relit(p, n, d);
 }
 
+vec4 relitParallax(ivec2 node, vec3 d) {
+  ivec2 a, b;
+  vec2 t;
+  parallaxTexels(node, a, b, t);
+  return relitBetween(a, b, t, d);
+}
+
 // parallax.glsl's marchColour: blend slot k's maps, bilinear at f, relit in its basis.
 vec4 marchColour(int k, vec4 rect, vec2 f) {
   ivec2 a, b;
   vec2 t;
   bilinearTexels(rect, f, a, b, t);
-  vec4 p00, p10, p01, p11;
-  vec3 n00, n10, n01, n11;
-  mapsAt(a, p00, n00);
-  mapsAt(ivec2(b.x, a.y), p10, n10);
-  mapsAt(ivec2(a.x, b.y), p01, n01);
-  mapsAt(b, p11, n11);
-  vec4 p = mix(mix(p00, p10, t.x), mix(p01, p11, t.x), t.y);
-  vec3 n = mix(mix(n00, n10, t.x), mix(n01, n11, t.x), t.y);
-  return relit(p, n, k == 0 ? vLight0 : (k == 1 ? vLight1 : vLight2));
+  return relitBetween(a, b, t, k == 0 ? vLight0 : (k == 1 ? vLight1 : vLight2));
 }
 
 void main() {
