@@ -24,12 +24,16 @@ def test_bake_benchmark_row(ctx):
     assert math.isclose(row["whole_cpu_ratio"], row["whole_cpu_s"] / row["bare_cpu_s"])
     assert math.isclose(row["depth_ratio"], row["whole_s"] / row["plain_s"])
     assert math.isclose(row["depth_cpu_ratio"], row["whole_cpu_s"] / row["plain_cpu_s"])
+    assert math.isclose(row["spread_ratio"], row["spread_s"] / row["plain_s"])
+    assert math.isclose(row["spread_cpu_ratio"], row["spread_cpu_s"] / row["plain_cpu_s"])
     table = format_bake_table([row, bench_bake(particles=200, frames=2, cell=32, repeats=1,
                                                whole=False)])
     assert "best of 1" in table
     table, rest = table.split("\ndepth map (issue #24")
     depth, files = rest.split("\nfiles of an already-rendered atlas")  # the files column
+    depth, spread = depth.split("\ndepth and spread maps")
     assert [line.split()[0] for line in depth.splitlines()[1:]] == ["300"]  # timed whole
+    assert [line.split()[0] for line in spread.splitlines()[1:]] == ["300"]
     assert table.splitlines()[-2].split()[7:9] == ["-", "-"]  # no whole process timed
     assert table.splitlines()[-2].split()[-2:] == ["-", "-"]
     assert set(row["files"]) == {"1 thread", "2 threads", "host"}

@@ -114,9 +114,9 @@ def _children_cpu() -> float:
 def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutter: int = 8,
                seed: int = 0, repeats: int = 3, whole: bool = True) -> dict:
     """Seconds of a bake's GL work, of the bare floor and (with `whole`) of the whole
-    `cloudbake bake` process at the defaults (the depth map on) and with `--maps none`
-    (issue #24's "at most 25 % more bake time"); the best of `repeats` each, all
-    alternating."""
+    `cloudbake bake` process at the defaults (the depth map on), with `--maps none` (issue
+    #24's "at most 25 % more bake time") and with `--maps depth,spread` (volumetric
+    parallax); the best of `repeats` each, all alternating."""
     ctx = shared_context()
     clouds, lights = generate("cumulus", seed, particles)
     cloud: Cloud = clouds[0]
@@ -128,7 +128,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bare = EyePass(ctx, cloud, [], np.zeros((0, len(cloud), 3)), params, bare=True)
     shade(ctx, cloud, lights, params)  # compile the light pass outside the timing
     folder = Path(tempfile.mkdtemp(prefix="cloudbake-bench-"))
-    bake_runs, bare_runs, whole_runs, plain_runs, files = [], [], [], [], {}
+    bake_runs, bare_runs, whole_runs, plain_runs, spread_runs, files = [], [], [], [], [], {}
     try:
         if whole:
             from cloudbake.generate import generate_stage
@@ -149,6 +149,12 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
                                               frames, cell, "--maps", "none")
                 _check_same_atlas(report, layout, atlas, depth=False)
                 plain_runs.append(seconds)
+                seconds, report = _whole_bake(folder / "cumulus.usda", folder / "spread",
+                                              frames, cell, "--maps", "depth,spread")
+                _check_same_atlas(report, layout, atlas, depth=True)
+                if "volumetric_rel_rms" not in report["clouds"][0]["reconstruction"]:
+                    raise CloudbakeError("the timed bake was to be made with its spread map")
+                spread_runs.append(seconds)
         if whole:  # the files alone, from an atlas already rendered (bench/bake_files.py)
             given = (frames, cell) != DEFAULT_ATLAS
             files = files_seconds(folder / "cumulus.usda", frames if given else "auto",
@@ -160,6 +166,7 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
     bare_s, bare_cpu = (min(run[i] for run in bare_runs) for i in (0, 1))
     whole_s, whole_cpu = _best(whole_runs)
     plain_s, plain_cpu = _best(plain_runs)
+    spread_s, spread_cpu = _best(spread_runs)
     return {"particles": len(cloud), "frames": f"{layout.cols}x{layout.rows}", "tile": cell,
             "atlas": f"{atlas.width}x{atlas.height}", "bake_s": bake_s, "bare_s": bare_s,
             "ratio": bake_s / bare_s, "whole_s": whole_s,
@@ -170,6 +177,9 @@ def bench_bake(particles: int = 10_000, frames: int = 16, cell: int = 256, gutte
             "plain_s": plain_s, "plain_cpu_s": plain_cpu,
             "depth_ratio": None if plain_s is None else whole_s / plain_s,
             "depth_cpu_ratio": None if plain_cpu is None else whole_cpu / plain_cpu,
+            "spread_s": spread_s, "spread_cpu_s": spread_cpu,
+            "spread_ratio": None if plain_s is None else spread_s / plain_s,
+            "spread_cpu_ratio": None if plain_cpu is None else spread_cpu / plain_cpu,
             "repeats": repeats, "files": files,
             "renderer": renderer_info(ctx)["renderer"]}
 
@@ -220,5 +230,10 @@ def format_bake_table(rows: list[dict]) -> str:
                      f"{row['plain_s']:.3f} s = {row['depth_ratio']:.3f}×, CPU "
                      f"{row['whole_cpu_s']:.3f} s against {row['plain_cpu_s']:.3f} s = "
                      f"{row['depth_cpu_ratio']:.3f}×" for row in depth)
+        lines.append("depth and spread maps (volumetric parallax, opt-in): --maps depth,spread "
+                     "against --maps none")
+        lines.extend(f"{row['particles']:>9}  wall {row['spread_s']:.3f} s = "
+                     f"{row['spread_ratio']:.3f}×, CPU {row['spread_cpu_s']:.3f} s = "
+                     f"{row['spread_cpu_ratio']:.3f}×" for row in depth)
     files = format_files_table(rows)
     return "\n".join(lines + ([files] if files else []))
