@@ -236,3 +236,12 @@ def test_ktx_parse_reads_the_chosen_footprint(baked, tmp_path):
         assert parsed["vkFormat"] == ASTC_FOOTPRINTS[(w, h)][0]
         (dfd,) = parsed["dfd"]
         assert dfd["colorModel"] == 162 and dfd["texelBlockDimension"] == [w - 1, h - 1, 0, 0]
+
+
+def test_an_unmeetable_budget_names_the_smallest_at_the_floor():
+    clouds, quality = _clouds(2, 6), _quality(6, 2)
+    with pytest.raises(Exception, match="coarsest footprints holding 38 dB") as caught:
+        fit_budget(clouds, 1e-4, "ktx2-astc", quality)
+    smallest = float(str(caught.value).split("smallest budget that can be met is ")[1]
+                     .split(" MiB")[0])
+    assert fit_budget(clouds, smallest, "ktx2-astc", quality).cells  # that one is met

@@ -97,10 +97,15 @@ def fit_budget(clouds: Sequence[BudgetCloud], budget_mib: float, fmt: str,
     cloud moves to a coarser footprint that still holds the floor (the one whose PSNR there is
     highest first) before any tile is halved, and a halved tile takes choose_footprint again
     from its footprint (a smaller tile's texels are sharper, so it may need a finer one). A
-    tile halved at any footprint takes fewer bytes (a quarter of the texels, at most 2.6×
-    the bytes a texel of the next two finer footprints), so halving still lowers the total
-    and the first plan that fits keeps the smallest largest zoom error."""
-    from cloudbake.textures.choose import DEFAULT_FOOTPRINT, choose_footprint, coarser
+    halved tile never takes more bytes (a quarter of the texels at most 4× the bytes a texel,
+    8×8 → 4×4), so the first plan that fits keeps the smallest largest zoom error (tested
+    against brute force: tests/test_textures_footprints.py)."""
+    from cloudbake.textures.choose import (
+        DEFAULT_FOOTPRINT,
+        QUALITY_FLOOR_DB,
+        choose_footprint,
+        coarser,
+    )
 
     n = len(clouds)
     cells = [c.cell for c in clouds]
@@ -130,10 +135,12 @@ def fit_budget(clouds: Sequence[BudgetCloud], budget_mib: float, fmt: str,
         if not options:
             total = sum(sizes)
             smallest = -(-total * 100 // MIB) / 100  # MiB, rounded up to 0.01
+            floor = "" if quality is None else (
+                f" at the coarsest footprints holding {QUALITY_FLOOR_DB:g} dB")
             raise CloudbakeError(
                 f"--vram-budget {budget_mib:g} MiB cannot be met: the smallest tiles allowed "
-                f"take {smallest:.2f} MiB of {fmt}; the smallest budget that can be met is "
-                f"{smallest:.2f} MiB (or lower --frames or --gutter)")
+                f"take {smallest:.2f} MiB of {fmt}{floor}; the smallest budget that can be met "
+                f"is {smallest:.2f} MiB (or lower --frames or --gutter)")
         _, _, i = min(options)
         cells[i] //= 2
         if quality is not None:
