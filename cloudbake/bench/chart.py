@@ -49,7 +49,8 @@ PANELS = (
     Panel("per-particle light vs the oracle recurrence (reference/light_pass.py)", ("light pass",),
           "seconds", "light_rel_rms", "light pass seconds (sweep cloud)",
           "relative RMS of I_k vs oracle at the finest L"),
-    *(Panel(title, ("bake", "parallax"), "seconds", y, "seconds to render the atlas frames",
+    *(Panel(title, ("bake", "parallax", "volumetric"), "seconds", y,
+            "seconds to render the atlas frames",
             ylabel)
       for title, y, ylabel in BAKE_PANELS),
     Panel("radiance vs Mitsuba 3 path tracer, cross-validated by cloud (held-out folds)",
