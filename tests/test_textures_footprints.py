@@ -245,3 +245,27 @@ def test_an_unmeetable_budget_names_the_smallest_at_the_floor():
     smallest = float(str(caught.value).split("smallest budget that can be met is ")[1]
                      .split(" MiB")[0])
     assert fit_budget(clouds, smallest, "ktx2-astc", quality).cells  # that one is met
+
+
+def test_view_checks_the_chosen_footprint_against_the_manifest(baked, tmp_path):
+    """The page's loader is handed what the manifest declares: a budget-chosen footprint
+    passes view's check, and the same file declared as another footprint is refused."""
+    import shutil
+
+    from cloudbake.errors import CloudbakeError
+    from cloudbake.view.bake_folder import read_bake_folder
+
+    out, _ = baked
+    folder = read_bake_folder(out, texture="ktx2-astc")
+    assert all(a.textures["ktx2-astc"]["image"].endswith("atlas.astc.ktx2")
+               for a in folder.atlases)
+    copy = shutil.copytree(out, tmp_path / "copy")
+    report = json.loads((out / "report.json").read_text())
+    name = report["clouds"][0]["name"]
+    manifest_path = copy / name / "atlas.json"
+    manifest = json.loads(manifest_path.read_text())
+    entry = manifest["cloudbake"]["textures"]["files"]["atlas.astc.ktx2"]
+    entry["block"] = "ASTC_4x4" if entry["block"] != "ASTC_4x4" else "ASTC_8x8"
+    manifest_path.write_text(json.dumps(manifest))
+    with pytest.raises(CloudbakeError, match="does not match its manifest"):
+        read_bake_folder(copy, texture="ktx2-astc")
