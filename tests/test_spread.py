@@ -84,7 +84,6 @@ def test_spread_map_is_the_oracles_weighted_deviation(baked):
         x, y, w, h = plan.atlas.content_rect(row, col)
         alpha, weighted, squares = alpha_depth_and_squares_image(
             cloud, options.model, directions[row, col], ups[row, col], w)
-        got_alpha = image[y:y + h, x:x + w, 3]
         spread = maps[y:y + h, x:x + w, 1]
         solid = alpha > SOLID
         assert solid.sum() > 100
@@ -94,7 +93,6 @@ def test_spread_map_is_the_oracles_weighted_deviation(baked):
         np.testing.assert_allclose(spread[solid], want[solid],
                                    atol=math.sqrt(3 * TOL.eye_pass_atol / SOLID))
         assert np.median(np.abs(spread[solid] - want[solid])) < 1e-3
-        assert np.all(got_alpha[~(got_alpha > 0.5 / 255)] < 1)  # the mask the map uses
 
 
 def test_spread_changes_neither_the_colour_nor_the_depth(ctx, baked):

@@ -244,7 +244,9 @@ def test_an_unmeetable_budget_names_the_smallest_at_the_floor():
         fit_budget(clouds, 1e-4, "ktx2-astc", quality)
     smallest = float(str(caught.value).split("smallest budget that can be met is ")[1]
                      .split(" MiB")[0])
-    assert fit_budget(clouds, smallest, "ktx2-astc", quality).cells  # that one is met
+    met = fit_budget(clouds, smallest, "ktx2-astc", quality)  # that one is met, and holds
+    assert sum(_bytes(c, cell, b) for c, cell, b in zip(clouds, met.cells, met.blocks,
+                                                        strict=True)) <= smallest * MIB
 
 
 def test_view_checks_the_chosen_footprint_against_the_manifest(baked, tmp_path):
