@@ -83,11 +83,12 @@ def footprint_record(plan: CloudPlan) -> dict:
     if not plan.texture_blocks:
         return {}
     from cloudbake.textures.choose import FOOTPRINT_RULE, PROBE_FRAMES, QUALITY_FLOOR_DB
+    from cloudbake.textures.formats import astc_label
 
     return {"footprints": {name: {
-        "block": f"ASTC_{w}x{h}", "floor_db": QUALITY_FLOOR_DB, "probe_frames": PROBE_FRAMES,
-        "probe_psnr_db": {f"ASTC_{bw}x{bh}": db for (bw, bh), db in plan.texture_quality.items()},
-        "rule": FOOTPRINT_RULE} for name, (w, h) in plan.texture_blocks.items()}}
+        "block": astc_label(block), "floor_db": QUALITY_FLOOR_DB, "probe_frames": PROBE_FRAMES,
+        "probe_psnr_db": {astc_label(b): db for b, db in plan.texture_quality.items()},
+        "rule": FOOTPRINT_RULE} for name, block in plan.texture_blocks.items()}}
 
 
 def plan_vram(plan: CloudPlan, options: BakeOptions) -> dict[str, int]:

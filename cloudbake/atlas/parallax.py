@@ -118,6 +118,16 @@ def erf(x: np.ndarray) -> np.ndarray:
     return np.copysign(1.0 - poly * np.exp(-x * x), x)
 
 
+def depth_and_spread(depth: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """(H, W, 2) of the depth and spread atlases (each (H, W) or (H, W, 1), as read), what
+    `marched` reads; ValueError where they are not tiled alike."""
+    depth, spread = (a[..., 0] if a.ndim == 3 else a for a in map(np.asarray, (depth, spread)))
+    if spread.shape != depth.shape:
+        raise ValueError(f"the spread atlas is {spread.shape[1]}×{spread.shape[0]}, the depth "
+                         f"atlas {depth.shape[1]}×{depth.shape[0]}: they must be tiled alike")
+    return np.stack([depth, spread], axis=-1)
+
+
 def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis: np.ndarray,
             size: int, steps: int = MARCH_STEPS, every: int = 1) -> np.ndarray:
     """(size, size, 4) float32: `frame` (its content, (h, w, 4) premultiplied) seen from the

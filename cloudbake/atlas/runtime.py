@@ -15,7 +15,14 @@ from collections.abc import Callable
 import numpy as np
 
 from cloudbake.atlas.manifest import is_packed, packed_cloud
-from cloudbake.atlas.parallax import MARCH_STEPS, PARALLAX_STEPS, marched, reprojected, target_basis
+from cloudbake.atlas.parallax import (
+    MARCH_STEPS,
+    PARALLAX_STEPS,
+    depth_and_spread,
+    marched,
+    reprojected,
+    target_basis,
+)
 from cloudbake.views.camera import view_basis
 from cloudbake.views.layouts import Layout, make_layout
 
@@ -107,13 +114,7 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     view = target_basis(np.asarray(direction, dtype=np.float64))
     size = size or next(iter(rects.values()))[2]
     if spread is not None:
-        spread = np.asarray(spread)
-        spread = spread[..., 0] if spread.ndim == 3 else spread
-        if spread.shape != depth.shape:
-            raise ValueError(f"the spread atlas is {spread.shape[1]}×{spread.shape[0]}, the "
-                             f"depth atlas {depth.shape[1]}×{depth.shape[0]}: they must be "
-                             "tiled alike")
-        maps = np.stack([depth, spread], axis=-1)
+        maps = depth_and_spread(depth, spread)
 
         def volume(rc: tuple[int, int]) -> np.ndarray:
             return marched(frame_image(atlas, rects[rc]), frame_image(maps, rects[rc]), view,

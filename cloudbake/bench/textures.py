@@ -21,9 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from cloudbake.atlas.exposure import expose
-from cloudbake.atlas.images import read_image, srgb_decode, srgb_encode, write_png
+from cloudbake.atlas.images import read_image, srgb_decode, write_png
 from cloudbake.bench.radiance import hdr_flip
 from cloudbake.config import BakeOptions
+from cloudbake.textures.choose import psnr_db
 from cloudbake.textures.formats import FORMATS, gpu_bytes, texture_file
 from cloudbake.textures.ktx2 import read_levels
 from cloudbake.textures.write import make_chain, write_textures
@@ -67,14 +68,12 @@ def _content_mask(manifest: dict, height: int, width: int) -> np.ndarray:
 def _quality(decoded: np.ndarray, reference: np.ndarray, mask: np.ndarray, flip: bool = True
              ) -> dict:
     """PSNR, relative RMS and (with `flip`) HDR-FLIP of level 0 over the content rects."""
-    stored = np.concatenate([srgb_encode(reference[..., :3]), reference[..., 3:]], axis=-1)
     values = decoded.astype(np.float64) / 255.0
-    mse = float(np.mean((values[mask] - stored[mask]) ** 2))
     linear = srgb_decode(values[..., :3])
     ref = np.asarray(reference[..., :3], dtype=np.float64)
     rel = float(np.sqrt(((linear[mask] - ref[mask]) ** 2).sum() / (ref[mask] ** 2).sum()))
     box = _flip_window(mask)
-    return {"psnr_db": 10 * np.log10(1.0 / mse), "rel_rms": rel,
+    return {"psnr_db": psnr_db(decoded, reference, mask), "rel_rms": rel,
             "hdr_flip": hdr_flip(linear[box], ref[box]) if flip else None}
 
 

@@ -99,10 +99,9 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
         target.release()
     if k > 1:
         image = downsample(image, k)
-        sums = None if sums is None else downsample(sums.reshape(*sums.shape[:2], -1), k)
+        sums = None if sums is None else downsample(sums, k)
     if sums is None:
         return image, halves, None
-    sums = sums.reshape(*sums.shape[:2], -1)
     mean = depth_map(sums[..., 0], image[..., 3], atlas)
     if not spread:
         return image, halves, mean
@@ -111,9 +110,8 @@ def _render(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray, params: Mod
 
 
 def _read_weighted(fbo, size: tuple[int, int], channels: int = 1) -> np.ndarray:
-    """(h, w) float32 Σ depth·weight of the depth attachment, row 0 on top; with two
-    channels (h, w, 2), Σ depth²·weight beside it."""
-    shape = (size[1], size[0]) if channels == 1 else (size[1], size[0], channels)
-    pixels = np.empty(shape, dtype=np.float32)
+    """(h, w, channels) float32 of the depth attachment, row 0 on top: Σ depth·weight, and
+    with two channels Σ depth²·weight beside it."""
+    pixels = np.empty((size[1], size[0], channels), dtype=np.float32)
     fbo.read_into(pixels, attachment=1, components=channels, dtype="f4")
     return np.flipud(pixels)

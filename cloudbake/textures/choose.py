@@ -116,18 +116,14 @@ def coarser(quality: dict[tuple[int, int], float], block: tuple[int, int]
 
 def scene_probe(ctx, lights: list[Light], options) -> Callable:
     """plan_budget's probe for a bake's (or inspect's) options: each cloud's light pass once,
-    then probe_quality at the cell asked, cached."""
+    then probe_quality at the cell asked (fit_budget asks each cell once)."""
     from cloudbake.shading.shade import shade
 
     shaded: dict[str, object] = {}
-    measured: dict[tuple[str, int], dict] = {}
 
     def probe(cloud: Cloud, plan, cell: int) -> dict:
-        if (cloud.path, cell) not in measured:
-            if cloud.path not in shaded:
-                shaded[cloud.path] = shade(ctx, cloud, lights, options.model, options.method)
-            measured[cloud.path, cell] = probe_quality(
-                ctx, cloud, lights, shaded[cloud.path], options.model, plan.layout, cell,
-                plan.atlas.gutter, options.exposure)
-        return measured[cloud.path, cell]
+        if cloud.path not in shaded:
+            shaded[cloud.path] = shade(ctx, cloud, lights, options.model, options.method)
+        return probe_quality(ctx, cloud, lights, shaded[cloud.path], options.model,
+                             plan.layout, cell, plan.atlas.gutter, options.exposure)
     return probe

@@ -68,15 +68,22 @@ def astc_format(block: tuple[int, int]) -> TextureFormat:
     return replace(FORMATS["ktx2-astc"], block=tuple(block), vk_srgb=srgb, vk_linear=linear)
 
 
+def astc_label(block: tuple[int, int]) -> str:
+    """The manifest's and the report's name of an ASTC footprint: ASTC_6x6."""
+    return f"ASTC_{block[0]}x{block[1]}"
+
+
 def block_label(fmt: TextureFormat) -> str:
     """The manifest's name of `fmt`'s block: BC7, ASTC_6x6, UASTC_4x4, BC4_UNORM."""
-    if fmt.codec in ("astc", "uastc"):
-        return f"{fmt.codec.upper()}_{fmt.block[0]}x{fmt.block[1]}"
+    if fmt.codec == "astc":
+        return astc_label(fmt.block)
+    if fmt.codec == "uastc":
+        return f"UASTC_{fmt.block[0]}x{fmt.block[1]}"
     return "BC4_UNORM" if fmt.codec == "bc4" else fmt.codec.upper()
 
 
 def parse_block(label: str) -> tuple[int, int]:
-    """(w, h) of an ASTC_WxH label (block_label's)."""
+    """(w, h) of an ASTC_WxH label (astc_label's)."""
     w, h = label.split("_", 1)[1].split("x")
     return int(w), int(h)
 

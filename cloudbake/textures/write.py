@@ -17,7 +17,7 @@ import numpy as np
 
 from cloudbake.textures.dds import dds_bytes
 from cloudbake.textures.encode import encode_level, texel_codes
-from cloudbake.textures.formats import TextureFormat, texture_bytes, texture_file
+from cloudbake.textures.formats import TextureFormat, block_label, texture_bytes, texture_file
 from cloudbake.textures.ktx2 import (
     SUPERCOMPRESSION_NONE,
     SUPERCOMPRESSION_ZSTD,
@@ -86,7 +86,7 @@ def write_textures(folder: Path, stem: str, chain: TextureSet, formats: Sequence
         facts[name] = {"format": fmt.name, "levels": len(codes), "bytes": len(data),
                        "gpu_bytes": texture_bytes(fmt, width, height)}
         if fmt.codec == "astc":
-            facts[name]["block"] = f"ASTC_{fmt.block[0]}x{fmt.block[1]}"
+            facts[name]["block"] = block_label(fmt)
             if measure is not None:
                 from cloudbake.textures.choose import astc_decode, psnr_db
 
