@@ -1,21 +1,23 @@
 """The reconstruction error a bake measures on its own atlas (report.json, `reconstruction`;
-README, "Depth maps and parallax"): with `--maps depth`, the runtime's impostor
-(atlas/runtime.reconstruct, plain and with parallax) at VIEWS directions spread over the
+README, "Depth maps and parallax"): with `--maps depth`, the runtime's impostor (plain and
+with parallax; with `--maps spread` too, volumetric) at VIEWS directions spread over the
 layout's domain, against a direct eye-pass render of the particles from each, both at the
 frames' content size. Relative RMS over premultiplied RGBA, and over alpha alone, on a
 lattice of every SAMPLE_EVERY-th pixel of each row and column.
 
-Cost: VIEWS eye-pass frames (a few per cent of a 16 × 16 bake's) and 2 × VIEWS numpy
-reconstructions of a quarter of their pixels (0.2 s on the 2-core development machine for
-the default 4096² atlas, 0.8 s over every pixel). A bake without depth measures nothing, so
-its report stays as it was.
+The impostor is blended on the GL (atlas/gl_runtime.py: the page's parallax.glsl, what an
+engine copies), which agrees with the numpy runtime (atlas/runtime.reconstruct) to float32's
+rounding. Cost: VIEWS eye-pass frames (0.14 s, a few per cent of a 16 × 16 bake's) and the
+blends: 0.06 s on the 2-core development machine (llvmpipe) for the default 4096² atlas, 0.19 s
+with the spread map's march (numpy's took 0.25 s and 1.1 s). A bake without depth measures
+nothing, so its report stays as it was.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.atlas.runtime import reconstruct
+from cloudbake.atlas.gl_runtime import blended_views
 from cloudbake.gl.target import FloatTarget
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.eye_pass import EyePass
@@ -26,8 +28,8 @@ from cloudbake.views.layouts import Layout
 #: Directions judged (Layout.domain_samples: deterministic, near-uniform over the domain).
 VIEWS = 12
 #: The pixels measured: every SAMPLE_EVERY-th of each row and column of each view (a lattice
-#: of a quarter of them, where the numpy runtime's cost lies; the errors of the bundled and
-#: generated clouds are within 1 % of those over every pixel: tests/test_reconstruction.py).
+#: of a quarter of them: on llvmpipe the march's cost is per pixel; the errors of the bundled
+#: and generated clouds are within 1 % of those over every pixel: tests/test_reconstruction.py).
 SAMPLE_EVERY = 2
 REFERENCE = ("direct eye-pass renders at the frames' content size, at the layout's "
              "domain_samples directions")
@@ -65,19 +67,11 @@ def reconstruction_error(ctx, cloud: Cloud, lights: list[Light], lit: np.ndarray
     size = manifest["cloudbake"]["tile"]["content"]
     direct = direct_views(ctx, cloud, lights, lit, params, directions, size)[
         :, ::every, ::every]
-    plain = np.stack([reconstruct(image, manifest, d, every=every) for d in directions])
-    parallax = np.stack([reconstruct(image, manifest, d, depth=depth, every=every)
-                         for d in directions])
-    measured = {"views": VIEWS, "reference": REFERENCE, "pixel_stride": every,
-                "rel_rms": round(_relative_rms(plain, direct), 6),
-                "alpha_rel_rms": round(_relative_rms(plain[..., 3], direct[..., 3]), 6),
-                "parallax_rel_rms": round(_relative_rms(parallax, direct), 6),
-                "parallax_alpha_rel_rms": round(_relative_rms(parallax[..., 3],
-                                                              direct[..., 3]), 6)}
-    if spread is not None:
-        volume = np.stack([reconstruct(image, manifest, d, depth=depth, spread=spread,
-                                       every=every) for d in directions])
-        measured.update(volumetric_rel_rms=round(_relative_rms(volume, direct), 6),
-                        volumetric_alpha_rel_rms=round(_relative_rms(volume[..., 3],
-                                                                     direct[..., 3]), 6))
+    blends = blended_views(ctx, image, manifest, directions, depth, spread, every)
+    measured = {"views": VIEWS, "reference": REFERENCE, "pixel_stride": every}
+    for mode, prefix in (("plain", ""), ("parallax", "parallax_"), ("volumetric", "volumetric_")):
+        if mode in blends:
+            measured[f"{prefix}rel_rms"] = round(_relative_rms(blends[mode], direct), 6)
+            measured[f"{prefix}alpha_rel_rms"] = round(
+                _relative_rms(blends[mode][..., 3], direct[..., 3]), 6)
     return measured

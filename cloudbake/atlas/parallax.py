@@ -118,21 +118,24 @@ def erf(x: np.ndarray) -> np.ndarray:
     return np.copysign(1.0 - poly * np.exp(-x * x), x)
 
 
-def depth_and_spread(depth: np.ndarray, spread: np.ndarray) -> np.ndarray:
-    """(H, W, 2) of the depth and spread atlases (each (H, W) or (H, W, 1), as read), what
-    `marched` reads; ValueError where they are not tiled alike."""
-    depth, spread = (a[..., 0] if a.ndim == 3 else a for a in map(np.asarray, (depth, spread)))
-    if spread.shape != depth.shape:
+def spread_like(depth: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """The spread atlas (as read: (H, W) or (H, W, 1)) as (H, W), checked against the depth
+    atlas `depth` ((H, W)); ValueError where they are not tiled alike. The two stay apart:
+    `marched` joins one frame's texels, never the whole atlas's."""
+    spread = np.asarray(spread)
+    spread = spread[..., 0] if spread.ndim == 3 else spread
+    if spread.shape != depth.shape[:2]:
         raise ValueError(f"the spread atlas is {spread.shape[1]}×{spread.shape[0]}, the depth "
                          f"atlas {depth.shape[1]}×{depth.shape[0]}: they must be tiled alike")
-    return np.stack([depth, spread], axis=-1)
+    return spread
 
 
-def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis: np.ndarray,
-            size: int, steps: int = MARCH_STEPS, every: int = 1) -> np.ndarray:
+def marched(frame: np.ndarray, depth: np.ndarray, spread: np.ndarray, view: np.ndarray,
+            basis: np.ndarray, size: int, steps: int = MARCH_STEPS, every: int = 1
+            ) -> np.ndarray:
     """(size, size, 4) float32: `frame` (its content, (h, w, 4) premultiplied) seen from the
-    target view `view` as a volume, through `depth_spread` ((h, w, 2): the depth map and the
-    spread map, radii), frame basis `basis`; `every` as in `reprojected`.
+    target view `view` as a volume, through its `depth` and `spread` maps ((h, w) or
+    (h, w, 1) radii), frame basis `basis`; `every` as in `reprojected`.
 
     Each texel's material is its optical depth τ = −ln(1 − α) spread along d_f as a normal
     distribution of the depth map's mean and the spread map's σ (the weighted mean and
@@ -153,8 +156,10 @@ def marched(frame: np.ndarray, depth_spread: np.ndarray, view: np.ndarray, basis
     half = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0)) * cosine
     near, far = np.minimum(height + half, 1.0), np.maximum(height - half, -1.0)
     step = np.maximum(near - far, 0.0) / steps
+    h, w = np.shape(frame)[:2]
     texels = np.concatenate([np.asarray(frame, dtype=np.float32),
-                             np.asarray(depth_spread, dtype=np.float32)], axis=-1)
+                             np.reshape(depth, (h, w, 1)).astype(np.float32),
+                             np.reshape(spread, (h, w, 1)).astype(np.float32)], axis=-1)
     f32 = np.float32
     transmittance = np.ones(x.shape, dtype=f32)
     colour = np.zeros(x.shape + (3,), dtype=f32)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cloudbake.atlas.parallax import depth_and_spread, marched, reprojected, target_basis
+from cloudbake.atlas.parallax import marched, reprojected, spread_like, target_basis
 from cloudbake.atlas.runtime import (
     blend_view,
     cloud_section,
@@ -86,8 +86,9 @@ def relight(positive_atlas: np.ndarray, negative_atlas: np.ndarray, manifest: di
     target, frames = target_basis(np.asarray(view, dtype=np.float64)), frame_bases(manifest, cloud)
     size = next(iter(rects.values()))[2]
     if spread is not None:
-        maps = depth_and_spread(depth, spread)
+        spread = spread_like(depth, spread)
         return blend_view(manifest, view, lambda rc: marched(
-            one(rc), frame_image(maps, rects[rc]), target, frames[rc], size), cloud)
+            one(rc), frame_image(depth, rects[rc]), frame_image(spread, rects[rc]), target,
+            frames[rc], size), cloud)
     return blend_view(manifest, view, lambda rc: reprojected(
         one(rc), frame_image(depth, rects[rc]), target, frames[rc], size), cloud)

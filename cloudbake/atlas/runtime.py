@@ -18,9 +18,9 @@ from cloudbake.atlas.manifest import is_packed, packed_cloud
 from cloudbake.atlas.parallax import (
     MARCH_STEPS,
     PARALLAX_STEPS,
-    depth_and_spread,
     marched,
     reprojected,
+    spread_like,
     target_basis,
 )
 from cloudbake.views.camera import view_basis
@@ -114,11 +114,12 @@ def reconstruct(atlas: np.ndarray, manifest: dict, direction: np.ndarray,
     view = target_basis(np.asarray(direction, dtype=np.float64))
     size = size or next(iter(rects.values()))[2]
     if spread is not None:
-        maps = depth_and_spread(depth, spread)
+        spread = spread_like(depth, spread)
 
         def volume(rc: tuple[int, int]) -> np.ndarray:
-            return marched(frame_image(atlas, rects[rc]), frame_image(maps, rects[rc]), view,
-                           _frame_basis(records[rc]), size, march_steps, every)
+            return marched(frame_image(atlas, rects[rc]), frame_image(depth, rects[rc]),
+                           frame_image(spread, rects[rc]), view, _frame_basis(records[rc]),
+                           size, march_steps, every)
         return blend_view(manifest, direction, volume, cloud).astype(np.float32)
 
     def seen(rc: tuple[int, int]) -> np.ndarray:
