@@ -17,6 +17,7 @@ import pytest
 
 from cloudbake.bench.radiance import EVAL_DOWNSAMPLE
 from cloudbake.reference import wide_render
+from cloudbake.reference.density import resolution_for, voxelize
 from cloudbake.reference.suite_render import cloud_digest, noise_of
 from cloudbake.reference.wide import (
     CHARACTERS,
@@ -26,9 +27,11 @@ from cloudbake.reference.wide import (
     NOISE_LIMIT,
     VIEWS,
     fold_of,
+    wide_cloud,
     wide_views,
 )
 from cloudbake.reference.wide_render import read_wide
+from cloudbake.shading.model import ModelParams
 
 WIDE = Path(__file__).resolve().parent / "references_wide"
 MiB = 1024 * 1024
@@ -130,3 +133,40 @@ def test_the_renderer_resumes_where_it_stopped(tmp_path, monkeypatch):
     assert all((tmp_path / n).read_bytes() == data for n, data in before.items())
     assert not list(tmp_path.glob("*.partial*"))
     assert json.loads((tmp_path / "index.json").read_text()) == index
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
+                    reason="mitsuba is not installed (pip install cloudbake[reference])")
+def test_a_stopped_view_resumes_from_its_finished_chunks(tmp_path, monkeypatch):
+    """A view's renders are chunks cached as they finish: run again with one chunk lost (a
+    stop in the middle of it), only that chunk is rendered, and the streams are bit for bit
+    an uninterrupted run's; the record lists every chunk's seed."""
+    monkeypatch.setattr(wide_render, "FIRST_SPP", dict.fromkeys(VIEWS, 8))
+    monkeypatch.setattr(wide_render, "CHUNK_SPP", 4)
+    monkeypatch.setattr(wide_render, "NOISE_LIMIT", 10.0)
+    view = wide_views()[0]
+    cloud = wide_cloud(view.cloud).build()
+    grid = voxelize(cloud, ModelParams(), resolution_for(cloud))
+    calls = []
+    render = wide_render._render
+    monkeypatch.setattr(wide_render, "_render",
+                        lambda *args: calls.append(args[1:3]) or render(*args))
+    work = tmp_path / "work"
+    chunks = wide_render.Chunks(view, "digest", grid, work)
+    record, streams = wide_render.render_view(view, grid, lambda _: None, chunks)
+    assert len(calls) == 4 and sorted(p.name for p in work.iterdir()) == sorted(
+        f"{view.label}-digest-s{seed}-4spp.exr" for seeds in record["seeds"] for seed in seeds)
+    assert record["seeds"] == [[2 * view.number, 2 * view.number + 1000],
+                               [2 * view.number + 1, 2 * view.number + 1001]]
+    lost = work / f"{view.label}-digest-s{2 * view.number + 1001}-4spp.exr"
+    lost.unlink()
+    calls.clear()
+    again, streams_again = wide_render.render_view(view, grid, lambda _: None, chunks)
+    assert calls == [(4, 2 * view.number + 1001)]
+    for a, b in zip(streams, streams_again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    _, uncached = wide_render.render_view(view, grid, lambda _: None)  # no work folder
+    for a, b in zip(streams, uncached, strict=True):
+        np.testing.assert_array_equal(a, b)
+    chunks.clear()
+    assert not list(work.iterdir())

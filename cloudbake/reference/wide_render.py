@@ -10,7 +10,12 @@ stream); if it still exceeds it, it is dropped and the index says why.
 Resumable: a view is written (both EXRs staged and renamed, then the index staged and renamed)
 as soon as it is finished; a run skips every view the index already lists (finished or
 dropped). A kill at any moment leaves only whole files; a view whose images landed but whose
-index entry did not is simply rendered again (deterministically the same).
+index entry did not is simply rendered again (deterministically the same). Within a view, the
+renders are chunks of at most CHUNK_SPP samples, each kept in a work folder (outside the
+committed set) as it finishes, so a view that needs 16384 spp per stream (two hours of the
+2-core machine) resumes from its last finished chunk, not from nothing; a finished view's
+chunks are deleted. A chunk is float32 whether read back or just rendered, so a resumed view is
+bit for bit the one an uninterrupted run gives.
 """
 
 from __future__ import annotations
@@ -52,6 +57,8 @@ FIRST_SPP = {"front": 2048, "side": 1024, "above": 1024, "below": 512, "shadowed
 SPP_CAP, AIM = 16384, 0.9 * NOISE_LIMIT
 #: How many times a noisy view's spp is raised before it is dropped.
 MAX_INCREASES = 3
+#: Most spp of one render call (a multiple of 256): what a stopped run can lose of a view.
+CHUNK_SPP = 2048
 
 
 def new_index(command: str) -> dict:
@@ -93,18 +100,67 @@ def _render(view: WideView, spp: int, seed: int, grid) -> np.ndarray:
                              max_depth=MAX_DEPTH, seed=seed).astype(np.float64)
 
 
+class Chunks:
+    """The renders of one view, each cached in `work` (None: kept nowhere) as it finishes,
+    named by the view, its cloud's digest, the seed and the spp."""
+
+    def __init__(self, view: WideView, digest: str, grid, work: Path | None):
+        self.view, self.grid, self.work = view, grid, work
+        self.prefix = f"{view.label}-{digest[:12]}"
+
+    def render(self, spp: int, seed: int) -> np.ndarray:
+        """One render of `spp` samples at `seed`, float32-rounded (as float64)."""
+        path = None if self.work is None else self.work / f"{self.prefix}-s{seed}-{spp}spp.exr"
+        if path is not None and path.exists():
+            return read_rgba(path).astype(np.float64)
+        image = _render(self.view, spp, seed, self.grid).astype(np.float32)
+        if path is not None:
+            self.work.mkdir(parents=True, exist_ok=True)
+            partial = path.with_name(path.stem + ".partial.exr")
+            write_rgba(partial, image)
+            partial.replace(path)
+        return image.astype(np.float64)
+
+    def mean(self, spp: int, first_seed: int) -> tuple[np.ndarray, list[int]]:
+        """The mean of `spp` samples (a multiple of 256) rendered in chunks of at most
+        CHUNK_SPP, chunk c at seed first_seed + 1000·c, and those seeds."""
+        sizes = [CHUNK_SPP] * (spp // CHUNK_SPP) + ([spp % CHUNK_SPP] if spp % CHUNK_SPP else [])
+        if len(sizes) > 99:  # chunk seeds 1000 apart stay below the next escalation's 100000
+            raise ValueError(f"{spp} spp is over 99 chunks of {CHUNK_SPP}")
+        total, seeds = 0.0, []
+        for c, n in enumerate(sizes):
+            seeds.append(first_seed + 1000 * c)
+            total = total + n * self.render(n, seeds[-1])
+        return total / spp, seeds
+
+    def clear(self) -> None:
+        """Delete this view's chunks (once it is committed or dropped)."""
+        if self.work is not None:
+            for path in self.work.glob(f"{self.prefix}-*.exr"):
+                path.unlink()
+
+
 def escalated_spp(spp: int, noise: float) -> int:
     """The spp per stream (a multiple of 256, at most SPP_CAP) that brings `noise`, measured
     at `spp`, down to AIM: Monte Carlo noise falls as 1/√spp."""
     return min(SPP_CAP, 256 * math.ceil(spp * (noise / AIM) ** 2 / 256))
 
 
-def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict, list]:
-    """(its record without the command, [A, B]) of one view, escalating spp once if noisy."""
+def render_view(view: WideView, grid, log: Callable[[str], None],
+                chunks: Chunks | None = None) -> tuple[dict, list]:
+    """(its record without the command, [A, B]) of one view, escalating spp if noisy;
+    its renders through `chunks` (default: cached nowhere)."""
     started = time.perf_counter()
+    chunks = chunks or Chunks(view, "", grid, None)
+    if 2 * view.number + 1 >= 1000:
+        raise ValueError("the seeds of two views' chunks would collide")
     spp = FIRST_SPP[view.view]
-    streams = [_render(view, spp, 2 * view.number + s, grid) for s in (0, 1)]
-    seeds = [[2 * view.number], [2 * view.number + 1]]
+    seeds: list[list[int]] = [[], []]
+    streams = []
+    for s in (0, 1):
+        image, used = chunks.mean(spp, 2 * view.number + s)
+        streams.append(image)
+        seeds[s] += used
     noise = noise_of(*streams, EVAL_FACTOR) / math.sqrt(2.0)
     tries = 0
     while noise > NOISE_LIMIT and spp < SPP_CAP and tries < MAX_INCREASES:
@@ -113,10 +169,9 @@ def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict,
         extra = total - spp
         log(f"{view.label}: noise {noise:.3f} at {spp} spp, adding {extra}")
         for s in (0, 1):
-            seed = 100000 * tries + 2 * view.number + s
-            more = _render(view, extra, seed, grid)
+            more, used = chunks.mean(extra, 100000 * tries + 2 * view.number + s)
             streams[s] = (streams[s] * spp + more * extra) / total
-            seeds[s].append(seed)
+            seeds[s] += used
         spp = total
         noise = noise_of(*streams, EVAL_FACTOR) / math.sqrt(2.0)
     light = wide_sun(view.cloud, view.sun)
@@ -134,11 +189,13 @@ def render_view(view: WideView, grid, log: Callable[[str], None]) -> tuple[dict,
 
 
 def render_wide(out: Path, command: str, *, limit: int | None = None,
-                log: Callable[[str], None] = print) -> dict:
-    """Render every view of the set not yet in `out` (at most `limit`), committing each."""
+                log: Callable[[str], None] = print, work: Path | None = None) -> dict:
+    """Render every view of the set not yet in `out` (at most `limit`), committing each;
+    each view's finished chunks kept in `work` until the view is (None: nowhere)."""
     out.mkdir(parents=True, exist_ok=True)
-    for stale in out.glob("*.partial*"):
-        stale.unlink()  # a stage the last run was stopped in the middle of
+    for folder in (out, work):
+        for stale in folder.glob("*.partial*") if folder is not None and folder.is_dir() else ():
+            stale.unlink()  # a stage the last run was stopped in the middle of
     index = json.loads((out / INDEX).read_text("utf-8")) if (out / INDEX).exists() \
         else new_index(command)
     # A view dropped below the cap (by an older renderer that tried fewer increases) is tried
@@ -160,7 +217,8 @@ def render_wide(out: Path, command: str, *, limit: int | None = None,
             cloud = wide_cloud(view.cloud).build()
             grids = {view.cloud: voxelize(cloud, ModelParams(),
                                           index["clouds"][view.cloud]["resolution"])}
-        record, streams = render_view(view, grids[view.cloud], log)
+        chunks = Chunks(view, index["clouds"][view.cloud]["digest"], grids[view.cloud], work)
+        record, streams = render_view(view, grids[view.cloud], log, chunks)
         record["command"] = command
         if record["noise_rel_rms_eval"] > NOISE_LIMIT:
             record["why"] = (f"noise {record['noise_rel_rms_eval']} > {NOISE_LIMIT} at "
@@ -174,6 +232,7 @@ def render_wide(out: Path, command: str, *, limit: int | None = None,
                 _stage(out / name, image.astype(np.float32))
             index["views"].append(record)
         write_index(out, index)
+        chunks.clear()
         rendered += 1
         log(f"{view.label:<34} {record['seconds']:7.1f} s  spp {record['spp']:5d}  noise "
             f"{record['noise_rel_rms_eval']:.3f}  ({len(index['views'])} done, "
