@@ -85,8 +85,7 @@ def blended_views(ctx: moderngl.Context, atlas: np.ndarray, manifest: dict,
             program["view_basis"].write(
                 view_basis(direction, frame_up(direction)).astype("f4").tobytes())
             program.run(-(-n // _GROUP), -(-n // _GROUP))
-            ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT
-                               | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
+            ctx.memory_barrier(moderngl.TEXTURE_UPDATE_BARRIER_BIT)  # imageStore → read()
             image = np.frombuffer(result.read(), dtype=np.float32).reshape(n, len(modes), n, 4)
             views[:, v] = image.swapaxes(0, 1)
         check_error(ctx, "blending the views of the atlas on the GL")
