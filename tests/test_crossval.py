@@ -17,6 +17,8 @@ import pytest
 from cloudbake.bench.crossval import (
     WIDE,
     assign_folds,
+    contrast_breakdown,
+    contrast_slope,
     cv_set,
     fold_means,
     held_out_rows,
@@ -52,6 +54,26 @@ def test_the_pattern_measure_ignores_exposure_only():
     grid = np.linspace(0.3, 1.2, 90001)
     errors = [np.linalg.norm(k * box[0] - box[1]) / np.linalg.norm(box[1]) for k in grid[::90]]
     assert pattern_rms(wrong, reference) == pytest.approx(min(errors), abs=1e-4)
+
+
+def test_the_contrast_slope_is_the_power_of_the_light():
+    # A grey reference constant on the evaluation size's 2 × 2 blocks (so the box filter is
+    # exact); a model that is k · reference^p has log-luminance slope p, at any exposure k.
+    rng = np.random.default_rng(9)
+    grey = np.repeat(np.repeat(rng.uniform(0.01, 1.0, (24, 24)), 2, 0), 2, 1)
+    reference = np.stack([grey, grey, grey, np.ones_like(grey)], axis=-1)
+    for p, k in ((1.0, 1.0), (0.6, 3.0), (1.4, 0.2)):
+        model = reference.copy()
+        model[..., :3] = k * reference[..., :3] ** p
+        assert contrast_slope(model, reference) == pytest.approx(p, abs=1e-6)  # float32 boxes
+    # Only the lit pixels count: the faint ones (under 5 % of the brightest) may be anything.
+    dim = reference.copy()
+    dim[..., :3] = np.where(reference[..., :3] < 0.04, 7.0, reference[..., :3])
+    assert contrast_slope(dim, reference) == pytest.approx(1.0, abs=1e-6)
+    assert contrast_slope(np.zeros_like(reference), reference) is None
+    rows = [{"model": "m", "view": "side", "contrast": c} for c in (0.5, 0.6, 0.7, None)]
+    (entry,) = contrast_breakdown(rows, "view")
+    assert (entry["views"], entry["median"]) == (3, pytest.approx(0.6))
 
 
 def test_fold_means_pool_each_fold_then_average():

@@ -155,6 +155,28 @@ def pattern_rms(image: np.ndarray, reference: np.ndarray) -> float:
     return float(np.sqrt(max(0.0, 1.0 - cr * cr / (cc * rr))))
 
 
+#: The pixels contrast_slope fits: those whose reference luminance is above this share of the
+#: view's brightest (the cloud, not its faint fringe or the empty sky).
+LIT_SHARE = 0.05
+
+
+def contrast_slope(image: np.ndarray, reference: np.ndarray) -> float | None:
+    """The least-squares slope of log luminance of `image` on log luminance of `reference`
+    over the reference's lit pixels (LIT_SHARE) at the evaluation size: 1 where the model's
+    light falls from the cloud's bright parts to its dim ones as the reference's does (at any
+    exposure), below 1 where it falls too little (a flat light: dim parts too bright, bright
+    ones too dark), above 1 too much. None where fewer than 8 pixels are lit, or the model
+    leaves one of them black."""
+    c = downsample(np.asarray(image, np.float64)[..., :3], EVAL_DOWNSAMPLE).mean(axis=-1)
+    r = downsample(np.asarray(reference, np.float64)[..., :3], EVAL_DOWNSAMPLE).mean(axis=-1)
+    lit = r > LIT_SHARE * r.max() if r.max() > 0.0 else np.zeros(r.shape, bool)
+    if lit.sum() < 8 or np.any(c[lit] <= 0.0):
+        return None
+    x, y = np.log(r[lit]), np.log(c[lit])
+    x = x - x.mean()
+    return float(x @ (y - y.mean()) / (x @ x)) if x @ x > 0.0 else None
+
+
 def view_errors(image: np.ndarray, reference: np.ndarray, flip: bool = True) -> dict:
     """The three measures of one view (flip None unless `flip`)."""
     total = float(np.asarray(reference, np.float64)[..., :3].sum())
@@ -200,15 +222,30 @@ def breakdown(rows: list[dict], key: str) -> list[dict]:
     return out
 
 
+def contrast_breakdown(rows: list[dict], key: str) -> list[dict]:
+    """Per model and value of `key`: the median and quartiles of the rows' contrast_slope
+    (held_out_rows(…, contrast=True)), over the views that have one."""
+    out = []
+    for model in dict.fromkeys(r["model"] for r in rows):
+        for value in sorted({r[key] for r in rows if r["model"] == model}):
+            slopes = [r["contrast"] for r in rows if r["model"] == model and r[key] == value
+                      and r.get("contrast") is not None]
+            if slopes:
+                q1, median, q3 = np.percentile(slopes, [25, 50, 75])
+                out.append({"model": model, key: value, "views": len(slopes),
+                            "median": float(median), "q1": float(q1), "q3": float(q3)})
+    return out
+
+
 def fold_params(model: str, entry: dict) -> ModelParams:
     """The parameters of a fitted entry: `model`'s (harris, calibrated, octaves) with it."""
     return ModelParams.named(model, **entry)
 
 
 def held_out_rows(ctx, cvset: CVSet, fitted: dict[str, dict[int, dict]],
-                  flip: bool = True) -> list[dict]:
+                  flip: bool = True, contrast: bool = False) -> list[dict]:
     """One row per (model, view): each view rendered with its own fold's constants, and the
-    light-pass seconds of its (cloud, sun) group.
+    light-pass seconds of its (cloud, sun) group; with `contrast`, its contrast_slope too.
 
     fitted: {name: {fold: {"model": harris | calibrated | octaves, "params": entry}}}.
     """
@@ -226,5 +263,7 @@ def held_out_rows(ctx, cvset: CVSet, fitted: dict[str, dict[int, dict]],
                              "character": r["character"], "view": item.view.view,
                              "band": r["band"],
                              "group": (r["set"], item.view.cloud, item.view.sun),
-                             "light_seconds": seconds, **view_errors(image, item.image, flip)})
+                             "light_seconds": seconds, **view_errors(image, item.image, flip),
+                             **({"contrast": contrast_slope(image, item.image)}
+                                if contrast else {})})
     return rows
