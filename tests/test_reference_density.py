@@ -7,10 +7,12 @@ import pytest
 
 from cloudbake.reference.density import (
     VOXEL_ALPHA_COEFF,
+    optical_depth_along,
     radial_extinction_table,
     resolution_for,
     voxelize,
 )
+from cloudbake.reference.kernel import peak_opacity, splat_profile
 from cloudbake.reference.transmittance import alpha_image, optical_depth_image
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
@@ -81,6 +83,29 @@ def test_voxelisation_error_falls_as_the_square_of_the_voxel_size():
     coarse = voxel_alpha_error(cloud, ModelParams(), 3, direction)
     fine = voxel_alpha_error(cloud, ModelParams(), 6, direction)
     assert fine < coarse / 3.0  # second order: ideally a factor 4
+
+
+@pytest.mark.parametrize("peak", [0.4, 0.95])
+def test_optical_depth_from_a_point_is_the_splats_chord(peak):
+    # One particle: from outside through it, the whole chord's −ln(1 − α) at that impact; from
+    # its centre, half the centre's (symmetry) in any direction; leaving it, nothing.
+    params = ModelParams(splat_peak=peak)
+    cloud = Cloud.from_arrays("one", [[0.0, 0.0, 0.0]], [1.0])
+    grid = voxelize(cloud, params, 64)
+    a = float(peak_opacity(cloud, params)[0])
+    impact = 0.5
+    whole = -np.log1p(-a * splat_profile(np.array([0.0, impact])))
+    rng = np.random.default_rng(2)
+    d = rng.normal(size=3)
+    d /= np.linalg.norm(d)
+    side = np.cross(d, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    got = optical_depth_along(grid, np.array([[0.0, 0.0, 0.0], -2.0 * d, impact * side - 2.0 * d,
+                                              2.0 * d]), d)
+    voxel = 2.0 / 64  # the grid's voxel against a radius of 1: its trilinear tent's blur
+    np.testing.assert_allclose(got[:3], [0.5 * whole[0], whole[0], whole[1]],
+                               rtol=VOXEL_ALPHA_COEFF * voxel**2 * 4)
+    assert got[3] == 0.0
 
 
 def test_overlapping_particles_add_their_density():
