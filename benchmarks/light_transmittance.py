@@ -1,6 +1,7 @@
 """The octaves model with the light pass's transmittances against the same with the path
-tracer's medium's own (bench/light_oracle.py), on every committed reference view, every other
-constant as shipped; with --single, single scattering alone against a single-scattering path
+tracer's medium's own (bench/light_oracle.py: marched through its voxel grid, and summed by
+chord shares as a light pass could), on every committed reference view, every other constant as
+shipped; with --single, single scattering alone against a single-scattering path
 trace of each wide view (Mitsuba, the `reference` extra; 128 spp, seconds a view).
 
     PYTHONPATH=. python benchmarks/light_transmittance.py [--single]
@@ -41,13 +42,14 @@ def main() -> None:
                    _single_references if args.single else None)
     for key in ("view", "character"):
         table = summary(rows, key)
-        print(f"\n| {key} | views | light pass: pattern, slope | voxel: pattern, slope |")
-        print("|---|---|---|---|")
+        print(f"\n| {key} | views | light pass: pattern, slope | voxel: pattern, slope | "
+              "chords: pattern, slope |")
+        print("|---|---|---|---|---|")
         for value in dict.fromkeys(r[key] for r in table):
             cells = {r["light"]: r for r in table if r[key] == value}
             print(f"| {value} | {cells['voxel']['views']} | " + " | ".join(
                 f"{cells[light]['pattern']:.3f}, {cells[light]['contrast']:.2f}"
-                for light in ("light pass", "voxel")) + " |")
+                for light in ("light pass", "voxel", "chords")) + " |")
     everything = summary([dict(r, all="all") for r in rows], "all")
     print("\nall: " + ", ".join(f"{r['light']} {r['pattern']:.3f}" for r in everything))
 
