@@ -20,7 +20,13 @@ from pathlib import Path
 
 from cloudbake.bench.crossval import WIDE, cv_set, held_out_rows
 from cloudbake.bench.crossval_fit import Bank, fit_calibrated, fit_octaves
-from cloudbake.bench.crossval_report import breakdowns, figures_table, fill_readme, record
+from cloudbake.bench.crossval_report import (
+    CHORDS,
+    breakdowns,
+    figures_table,
+    fill_readme,
+    record,
+)
 from cloudbake.bench.octaves_fit import medium_constants
 from cloudbake.bench.radiance import SUITE
 from cloudbake.gl.context import shared_context
@@ -48,10 +54,14 @@ def main(argv: list[str] | None = None) -> None:
     calibrated = fit_calibrated(bank, folds, log)
     octaves = fit_octaves(bank, folds, medium_constants(read_suite(SUITE)[0]), args.rounds,
                           log)
+    # The same model lit by chords (shading/light/chords.py), its constants fitted afresh.
+    chords = fit_octaves(bank, folds, {**medium_constants(read_suite(SUITE)[0]),
+                                       "octave_light": "chords"}, args.rounds, log)
     fitted = {
         "harris": {f: {"model": "harris", "params": {}} for f in folds},
         "calibrated": {f: {"model": "calibrated", **calibrated[f]} for f in folds},
         "octaves": {f: {"model": "octaves", **octaves[f]} for f in folds},
+        CHORDS: {f: {"model": "octaves", **chords[f]} for f in folds},
         # Shipped constants, for comparison only: they were fitted on some of these clouds.
         "calibrated (shipped, not cross-validated)": {
             f: {"model": "calibrated", "params": MODELS["calibrated"]} for f in folds},

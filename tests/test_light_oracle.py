@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cloudbake.bench.light_oracle import chord_depths, single_scattering, voxel_rows
-from cloudbake.reference.density import optical_depth_along, voxelize
+from cloudbake.bench.light_oracle import single_scattering, voxel_rows
+from cloudbake.reference.density import voxelize
 from cloudbake.reference.kernel import peak_opacity
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
@@ -37,21 +37,3 @@ def test_an_isolated_puffs_rows_are_its_own_half_chord(peak):
     np.testing.assert_allclose(single[0], lit_colors(cloud, [light], np.array(
         [[np.sqrt(1.0 - a)]]), params)[0], rtol=0.01)
 
-
-def test_chord_sums_are_the_voxel_grids_optical_depths():
-    # Overlapping puffs of two peaks: the chord shares give every centre's optical depth to the
-    # light (and through the whole line) as the grid marched there does, within its blur.
-    rng = np.random.default_rng(4)
-    n = 40
-    cloud = Cloud.from_arrays("heap", rng.normal(size=(n, 3)) * 0.8, rng.uniform(0.5, 1.0, n),
-                              opacity=np.where(rng.uniform(size=n) < 0.5, 0.6, 1.0))
-    params = ModelParams.named("octaves", splat_peak=0.9)
-    towards = np.array([0.2, 0.9, -0.4]) / np.linalg.norm([0.2, 0.9, -0.4])
-    grid = voxelize(cloud, params, 160)  # ≥ 16 voxels a radius: a blur under 1 %
-    marched = optical_depth_along(grid, cloud.positions, towards)
-    line = marched + optical_depth_along(grid, cloud.positions, -towards)
-    summed, whole = chord_depths(cloud, params, towards)
-    assert len(np.unique(peak_opacity(cloud, params))) == 2 and summed.max() > 3.0
-    np.testing.assert_allclose(summed, marched, rtol=0.02, atol=0.01)
-    np.testing.assert_allclose(whole, line, rtol=0.02, atol=0.01)
-    assert np.all(summed <= whole + 1e-12)

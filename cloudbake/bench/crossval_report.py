@@ -26,6 +26,10 @@ BREAKDOWN_START, BREAKDOWN_END = "<!-- crossval-breakdown:start -->", \
     "<!-- crossval-breakdown:end -->"
 BREAKDOWNS = ("view", "character", "band")
 CROSS_VALIDATED = ("harris", "calibrated", "octaves")
+#: The octaves model lit by chords (shading/light/chords.py), cross-validated beside them.
+CHORDS = "octaves, lit by chords"
+#: The breakdowns' columns: those of CROSS_VALIDATED and CHORDS that the record has.
+BREAKDOWN_MODELS = (*CROSS_VALIDATED, CHORDS)
 #: What benchmarks/crossval.py recorded: the views, the folds, each fold's constants.
 RECORD = WIDE / "crossval.json"
 
@@ -56,8 +60,10 @@ def breakdown_table(cells: list[dict], key: str, models: list[str] | None = None
     return "\n".join(lines)
 
 
-def breakdowns(saved: dict, models: tuple[str, ...] = CROSS_VALIDATED) -> str:
-    """The README's three breakdown tables (view type, character, sun band)."""
+def breakdowns(saved: dict, models: tuple[str, ...] | None = None) -> str:
+    """The README's three breakdown tables (view type, character, sun band); `models`: the
+    columns (default: BREAKDOWN_MODELS that `saved` has)."""
+    models = models or tuple(m for m in BREAKDOWN_MODELS if m in saved["fitted"])
     return "\n\n".join([BREAKDOWN_START] + [breakdown_table(saved["breakdown"][k], k,
                                                              list(models))
                                              for k in BREAKDOWNS] + [BREAKDOWN_END])

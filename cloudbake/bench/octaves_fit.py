@@ -25,6 +25,7 @@ import numpy as np
 from cloudbake.atlas.images import downsample
 from cloudbake.bench.radiance import EVAL_DOWNSAMPLE, Group, render_rows, with_albedo
 from cloudbake.shading.colors import lit_colors
+from cloudbake.shading.light.chords import octave_transmittances
 from cloudbake.shading.light.dispatch import light_pass
 from cloudbake.shading.light.through import through_transmittance
 from cloudbake.shading.model import ModelParams
@@ -67,11 +68,17 @@ def group_basis(ctx, group: Group, params: ModelParams) -> np.ndarray:
     n = len(cloud)
     images = [render_rows(ctx, cloud, [], np.zeros((0, n, 3)),
                           dataclasses.replace(params, ambient=1.0), group.views)]
-    depth = depth_weights(through_transmittance(ctx, cloud, group.light, params), params)
+    if params.octave_light == "chords":
+        values, through = octave_transmittances(cloud, params, group.light.direction, K_MAX)
+    else:
+        values = None
+        through = through_transmittance(ctx, cloud, group.light, params)
+    depth = depth_weights(through, params)
     for octave in range(K_MAX):
-        result = light_pass(ctx, cloud, group.light, params, octave=octave)
+        transmittance = (values[octave] if values is not None else
+                         light_pass(ctx, cloud, group.light, params, octave=octave).transmittance)
         rows = np.zeros((K_MAX, n, 3))
-        rows[octave] = lit_colors(cloud, [group.light], result.transmittance[None], params)[0]
+        rows[octave] = lit_colors(cloud, [group.light], transmittance[None], params)[0]
         if octave:
             rows[octave] *= depth[:, None]
         images.append(render_rows(ctx, cloud, [group.light], rows, params, group.views))

@@ -35,7 +35,11 @@ MODELS: dict[str, dict] = {
 #: The octave model's fields: in a model's record (to_dict) only where the model is "octaves",
 #: so every other model's manifests and reference keys stay as they were.
 OCTAVE_FIELDS = ("octaves", "octave_contribution", "octave_extinction", "octave_eccentricity",
-                 "octave_forward", "octave_depth")
+                 "octave_forward", "octave_depth", "octave_light")
+#: How the octaves model lights its particles: "splats", Harris's light pass (one per octave);
+#: "chords", each centre's optical depth summed over the puffs its line to the light crosses
+#: (shading/light/chords.py).
+OCTAVE_LIGHTS = ("splats", "chords")
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,7 @@ class ModelParams:
     #: light through particle k (light/through.py), so it vanishes as the optical depth → 0;
     #: None: aⁱ alone
     octave_depth: float | None = None
+    octave_light: str = "splats"  #: one of OCTAVE_LIGHTS
 
     def __post_init__(self) -> None:
         if self.model == "octaves":
@@ -68,6 +73,9 @@ class ModelParams:
         elif self.octaves != 1:
             raise CloudbakeError(f"octaves = {self.octaves} is an option of the octaves model, "
                                  f"not of {self.model!r}")
+        elif self.octave_light != "splats":
+            raise CloudbakeError(f"octave light {self.octave_light!r} is an option of the "
+                                 f"octaves model, not of {self.model!r}")
 
     @property
     def scatter(self) -> float:
@@ -106,3 +114,6 @@ def check_octaves(params: ModelParams) -> None:
     depth = params.octave_depth
     if depth is not None and not (math.isfinite(depth) and depth > 0.0):
         raise CloudbakeError(f"octave depth scale β = {depth} must be a positive number")
+    if params.octave_light not in OCTAVE_LIGHTS:
+        raise CloudbakeError(f"octave light {params.octave_light!r} is not one of "
+                             f"{', '.join(OCTAVE_LIGHTS)}")

@@ -10,6 +10,7 @@ import numpy as np
 
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
+from cloudbake.shading.light.chords import octave_transmittances
 from cloudbake.shading.light.dispatch import light_pass, octave_light_passes
 from cloudbake.shading.light.upload import sorted_particles
 from cloudbake.shading.model import ModelParams
@@ -57,11 +58,17 @@ def _shade_octaves(ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
     lobes, first, round_trips, seconds = [], [], [], []
     for light in lights:
         started = time.perf_counter()
-        # Octaves i ≥ 1 and the through transmittance share one sort at their coarser buffer.
-        coarse = (sorted_particles(cloud, light, pass_params(params, 1))
-                  if k > 1 and len(cloud) else None)
-        values, trips, through = octave_light_passes(ctx, cloud, light, params, method, coarse,
-                                                     through=params.octave_depth is not None)
+        if params.octave_light == "chords":  # no light pass: the chords' sums on the host
+            values, through = octave_transmittances(cloud, params, light.direction, k)
+            trips, through = 0, None if params.octave_depth is None else through
+        else:
+            # Octaves i ≥ 1 and the through transmittance share one sort at their coarser
+            # buffer.
+            coarse = (sorted_particles(cloud, light, pass_params(params, 1))
+                      if k > 1 and len(cloud) else None)
+            values, trips, through = octave_light_passes(ctx, cloud, light, params, method,
+                                                         coarse,
+                                                         through=params.octave_depth is not None)
         depth = np.ones(len(cloud)) if through is None else depth_weights(through, params)
         for octave in range(k):
             lit = lit_colors(cloud, [light], values[octave][None], params)[0]

@@ -1,0 +1,109 @@
+"""The octaves model lit by chords (shading/light/chords.py), judged by the path tracer's own
+medium: the voxel grid of reference/density.py marched to the light (an independent oracle)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+
+from cloudbake.errors import CloudbakeError
+from cloudbake.reference.density import optical_depth_along, voxelize
+from cloudbake.reference.kernel import peak_opacity
+from cloudbake.scene import Cloud, Light
+from cloudbake.shading.colors import lit_colors
+from cloudbake.shading.light.chords import chord_depths, octave_transmittances
+from cloudbake.shading.model import ModelParams
+from cloudbake.shading.shade import shade
+
+SCHEMAS = Path(__file__).resolve().parents[1] / "schemas"
+
+
+def _heap(n: int = 40, seed: int = 4) -> Cloud:
+    rng = np.random.default_rng(seed)
+    return Cloud.from_arrays("heap", rng.normal(size=(n, 3)) * 0.8 + 5e4,
+                             rng.uniform(0.5, 1.0, n),
+                             opacity=np.where(rng.uniform(size=n) < 0.5, 0.6, 1.0))
+
+
+def test_an_isolated_puff_is_lit_through_half_its_chord():
+    params = ModelParams.named("octaves", splat_peak=0.9)
+    cloud = Cloud.from_arrays("one", [[1.0, 2.0, 3.0]], [2.0])
+    a = float(peak_opacity(cloud, params)[0])
+    to_light, line = chord_depths(cloud, params, np.array([0.0, 0.6, 0.8]))
+    np.testing.assert_allclose([to_light[0], line[0]], [-0.5 * np.log1p(-a), -np.log1p(-a)],
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("towards", [[0.2, 0.9, -0.4], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+def test_chords_give_the_medium_s_optical_depths(towards):
+    # Overlapping puffs of two peaks, 50 km from the origin: each centre's optical depth to the
+    # light and along its whole line, against the grid marched there (its blur under 1 %).
+    cloud = _heap()
+    params = ModelParams.named("octaves", splat_peak=0.9)
+    towards = np.asarray(towards) / np.linalg.norm(towards)
+    grid = voxelize(cloud, params, 160)
+    marched = optical_depth_along(grid, cloud.positions, towards)
+    line = marched + optical_depth_along(grid, cloud.positions, -towards)
+    summed, whole = chord_depths(cloud, params, towards)
+    assert summed.max() > 3.0 and summed.min() < 0.6 * summed.max()
+    np.testing.assert_allclose(whole, line, rtol=0.02, atol=0.01)
+    np.testing.assert_allclose(summed, marched, rtol=0.02, atol=0.01)
+    assert np.all(summed <= whole + 1e-12)
+
+
+def test_the_octaves_take_their_share_of_the_optical_depth(ctx):
+    cloud = _heap(seed=7)
+    params = ModelParams.named("octaves", octave_light="chords")
+    light = Light(name="sun", path="", direction=np.array([0.0, -1.0, 0.0]), color=np.ones(3))
+    to_light, _ = chord_depths(cloud, params, np.array([0.0, 1.0, 0.0]))
+    values, through = octave_transmittances(cloud, params, light.direction, params.octaves)
+    b, f = params.octave_extinction, params.octave_forward
+    for i in range(params.octaves):
+        np.testing.assert_allclose(values[i], np.exp(-(1.0 - f) * b**i * to_light), rtol=1e-12)
+    shaded = shade(ctx, cloud, [light], params)
+    np.testing.assert_allclose(shaded.transmittance[0], values[0])
+    np.testing.assert_allclose(shaded.eye_lit[0],
+                               lit_colors(cloud, [light], values[:1], params)[0])
+    assert shaded.eye_lit.shape == (params.octaves, len(cloud), 3)
+    assert np.isfinite(shaded.eye_lit).all() and through.max() <= 1.0
+    unlit = octave_transmittances(cloud, ModelParams.named("octaves", octave_light="chords",
+                                                           attenuation=False), light.direction, 3)
+    assert np.all(unlit[0] == 1.0) and np.all(unlit[1] == 1.0)
+
+
+def test_the_option_is_the_octaves_model_s_and_recorded():
+    assert ModelParams.named("octaves", octave_light="chords").to_dict()["octave_light"] == \
+        "chords"
+    assert ModelParams.named("octaves").to_dict()["octave_light"] == "splats"
+    assert "octave_light" not in ModelParams().to_dict()
+    with pytest.raises(CloudbakeError, match="octaves model"):
+        ModelParams(octave_light="chords")
+    with pytest.raises(CloudbakeError, match="not one of"):
+        ModelParams.named("octaves", octave_light="beams")
+    schema = json.loads((SCHEMAS / "config.schema.json").read_text(encoding="utf-8"))
+    model = schema["properties"]["model"] if "model" in schema["properties"] else None
+    assert model is not None
+    for value, ok in (("chords", True), ("beams", False)):
+        errors = list(jsonschema.Draft202012Validator(model).iter_errors(
+            {"octave_light": value}))
+        assert (not errors) == ok, value
+
+
+def test_a_cloud_of_many_peaks_shares_between_levels():
+    # 60 distinct peaks: more than PEAK_LEVELS, so each pair's share is interpolated between
+    # two tabulated peaks; still the medium's optical depths.
+    rng = np.random.default_rng(12)
+    n = 60
+    cloud = Cloud.from_arrays("varied", rng.normal(size=(n, 3)) * 0.9, rng.uniform(0.5, 1.0, n),
+                              opacity=rng.uniform(0.2, 1.0, n))
+    params = ModelParams.named("octaves", splat_peak=0.9)
+    assert len(np.unique(peak_opacity(cloud, params))) == n
+    towards = np.array([0.5, 0.5, 0.70710678])
+    grid = voxelize(cloud, params, 160)
+    summed, _ = chord_depths(cloud, params, towards)
+    np.testing.assert_allclose(summed, optical_depth_along(grid, cloud.positions, towards),
+                               rtol=0.02, atol=0.01)
