@@ -9,6 +9,8 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
+from click.testing import CliRunner
+from cloudbake.cli.main import cli
 
 from cloudbake.errors import CloudbakeError
 from cloudbake.reference.density import optical_depth_along, voxelize
@@ -107,3 +109,48 @@ def test_a_cloud_of_many_peaks_shares_between_levels():
     summed, _ = chord_depths(cloud, params, towards)
     np.testing.assert_allclose(summed, optical_depth_along(grid, cloud.positions, towards),
                                rtol=0.02, atol=0.01)
+
+
+@pytest.mark.parametrize("case", ["empty", "one", "stacked", "thin", "thick", "grazing"])
+def test_the_stability_cases_stay_finite(ctx, case):
+    rng = np.random.default_rng(3)
+    positions, radii, density = rng.normal(size=(300, 3)) * 0.5, np.full(300, 0.2), None
+    direction = np.array([0.3, -0.9, 0.2])
+    if case == "empty":
+        positions, radii = np.zeros((0, 3)), np.zeros(0)
+    elif case == "one":
+        positions, radii = positions[:1], radii[:1]
+    elif case == "stacked":  # one point, many puffs: every pair at impact 0, t = 0
+        positions = np.zeros((50, 3))
+        radii = np.full(50, 0.3)
+    elif case in ("thin", "thick"):
+        density = np.full(300, 1e-4 if case == "thin" else 1e4)
+    else:  # a sun at 5° over a flat sheet
+        positions[:, 1] *= 0.02
+        direction = np.array([np.cos(np.radians(5.0)), -np.sin(np.radians(5.0)), 0.0])
+    cloud = Cloud.from_arrays(case, positions, radii,
+                              **({} if density is None else {"density": density}))
+    light = Light(name="sun", path="", direction=direction / np.linalg.norm(direction),
+                  color=np.ones(3))
+    shaded = shade(ctx, cloud, [light], ModelParams.named("octaves", octave_light="chords"))
+    assert np.isfinite(shaded.eye_lit).all()
+    assert shaded.transmittance.size == 0 or (shaded.transmittance.min() >= 0.0
+                                              and shaded.transmittance.max() <= 1.0)
+
+
+def test_a_bake_lit_by_chords_says_so(tmp_path):
+    config = tmp_path / "bake.toml"
+    config.write_text('[model]\nmodel = "octaves"\noctave_light = "chords"\n')
+    out = tmp_path / "out"
+    result = CliRunner().invoke(cli, ["bake", "examples/cumulus.usda", "-o", str(out),
+                                      "--config", str(config), "--frames", "4", "--tile", "32",
+                                      "--maps", "none", "-q"])
+    assert result.exit_code == 0, result.output
+    manifest = json.loads(next(out.glob("*/atlas.json")).read_text(encoding="utf-8"))
+    assert manifest["cloudbake"]["model"]["octave_light"] == "chords"
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[model]\nmodel = "harris"\noctave_light = "chords"\n')
+    result = CliRunner().invoke(cli, ["bake", "examples/cumulus.usda", "-o",
+                                      str(tmp_path / "no"), "--config", str(bad)])
+    assert result.exit_code == 1 and "octaves model" in result.output
+    assert not (tmp_path / "no").exists()
