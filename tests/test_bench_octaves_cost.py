@@ -8,8 +8,8 @@ from cloudbake.shading.model import MODELS
 
 def test_a_tiny_run_has_harris_then_every_k_with_ratios_to_harris():
     rows = bench_octaves(particles=200, ks=(1, 2), repeats=2)
-    assert [(r["model"], r["octaves"]) for r in rows] == [("harris", 1), ("octaves", 1),
-                                                          ("octaves", 2)]
+    assert [(r["model"], r["octaves"]) for r in rows] == [
+        ("harris", 1), ("octaves", 1), ("octaves", 2), ("chords", MODELS["octaves"]["octaves"])]
     assert rows[0]["ratio"] == 1.0  # harris against itself, round by round
     for row in rows:
         assert 0.0 < row["best"] <= row["seconds"] and row["ratio"] > 0.0

@@ -26,12 +26,16 @@ def _seconds(ctx, cloud, light, params: ModelParams) -> float:
 
 
 def bench_octaves(particles: int = 2000, ks: tuple[int, ...] = (1, 2, 3, 4),
-                  repeats: int = 9, seed: int = 0) -> list[dict]:
-    """Rows: model, K, seconds (median), best, ratio to harris (median of per-round ratios)."""
+                  repeats: int = 9, seed: int = 0, chords: bool = True) -> list[dict]:
+    """Rows: model, K, seconds (median), best, ratio to harris (median of per-round ratios);
+    with `chords`, last, the octaves lit by chords at the default K (model "chords")."""
     ctx = shared_context()
     cloud, light = bench_scene(particles, seed)
     settings = [("harris", 1, ModelParams.named("harris"))]
     settings += [("octaves", k, ModelParams.named("octaves", octaves=k)) for k in ks]
+    if chords:
+        settings.append(("chords", MODELS["octaves"]["octaves"],
+                         ModelParams.named("octaves", octave_light="chords")))
     for _, _, params in settings:
         shade(ctx, cloud, [light], params)  # untimed: compiles the shaders
     times = np.empty((repeats, len(settings)))
