@@ -17,7 +17,11 @@ from cloudbake.reference.density import optical_depth_along, voxelize
 from cloudbake.reference.kernel import peak_opacity
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
-from cloudbake.shading.light.chords import chord_depths, octave_transmittances
+from cloudbake.shading.light.chords import (
+    chord_depths,
+    gl_chord_depths,
+    octave_transmittances,
+)
 from cloudbake.shading.model import ModelParams
 from cloudbake.shading.shade import shade
 
@@ -66,10 +70,10 @@ def test_the_octaves_take_their_share_of_the_optical_depth(ctx):
     b, f = params.octave_extinction, params.octave_forward
     for i in range(params.octaves):
         np.testing.assert_allclose(values[i], np.exp(-(1.0 - f) * b**i * to_light), rtol=1e-12)
-    shaded = shade(ctx, cloud, [light], params)
-    np.testing.assert_allclose(shaded.transmittance[0], values[0])
+    shaded = shade(ctx, cloud, [light], params)  # summed on the GL: float32
+    np.testing.assert_allclose(shaded.transmittance[0], values[0], rtol=1e-5)
     np.testing.assert_allclose(shaded.eye_lit[0],
-                               lit_colors(cloud, [light], values[:1], params)[0])
+                               lit_colors(cloud, [light], values[:1], params)[0], rtol=1e-5)
     assert shaded.eye_lit.shape == (params.octaves, len(cloud), 3)
     assert np.isfinite(shaded.eye_lit).all() and through.max() <= 1.0
     unlit = octave_transmittances(cloud, ModelParams.named("octaves", octave_light="chords",
@@ -111,7 +115,8 @@ def test_a_cloud_of_many_peaks_shares_between_levels():
                                rtol=0.02, atol=0.01)
 
 
-@pytest.mark.parametrize("case", ["empty", "one", "stacked", "thin", "thick", "grazing"])
+@pytest.mark.parametrize("case", ["empty", "one", "stacked", "points", "thin", "thick",
+                                  "grazing"])
 def test_the_stability_cases_stay_finite(ctx, case):
     rng = np.random.default_rng(3)
     positions, radii, density = rng.normal(size=(300, 3)) * 0.5, np.full(300, 0.2), None
@@ -123,6 +128,8 @@ def test_the_stability_cases_stay_finite(ctx, case):
     elif case == "stacked":  # one point, many puffs: every pair at impact 0, t = 0
         positions = np.zeros((50, 3))
         radii = np.full(50, 0.3)
+    elif case == "points":  # no puff has a radius: nothing is in anything's way
+        radii = np.zeros(300)
     elif case in ("thin", "thick"):
         density = np.full(300, 1e-4 if case == "thin" else 1e4)
     else:  # a sun at 5° over a flat sheet
@@ -154,3 +161,40 @@ def test_a_bake_lit_by_chords_says_so(tmp_path):
                                       str(tmp_path / "no"), "--config", str(bad)])
     assert result.exit_code == 1 and "octaves model" in result.output
     assert not (tmp_path / "no").exists()
+
+
+@pytest.mark.parametrize("case", ["heap", "varied", "far"])
+def test_the_gl_sums_are_the_hosts(ctx, case):
+    # chords.comp.glsl against chord_depths (float32 against float64), for a cloud of two peaks,
+    # one of more peaks than PEAK_LEVELS (interpolated between levels), and one 50 km out.
+    rng = np.random.default_rng(21)
+    if case == "varied":
+        cloud = Cloud.from_arrays("varied", rng.normal(size=(80, 3)), rng.uniform(0.3, 1.0, 80),
+                                  opacity=rng.uniform(0.1, 1.0, 80))
+    else:
+        cloud = _heap(n=120, seed=5)
+        if case == "far":
+            cloud = Cloud.from_arrays("far", cloud.positions + 5e4, cloud.radii,
+                                      opacity=cloud.opacity)
+    params = ModelParams.named("octaves", splat_peak=0.9, octave_light="chords")
+    towards = np.array([0.3, 0.8, -0.52])
+    host, host_line = chord_depths(cloud, params, towards)
+    gl, gl_line = gl_chord_depths(ctx, cloud, params, towards)
+    assert host.max() > 2.0
+    np.testing.assert_allclose(gl, host, rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(gl_line, host_line, rtol=1e-4, atol=1e-5)
+
+
+def test_a_cloud_too_crowded_for_one_invocation_is_summed_on_the_host(ctx, monkeypatch):
+    import cloudbake.shading.light.chords as chords
+
+    cloud = _heap(n=60, seed=6)
+    params = ModelParams.named("octaves", octave_light="chords")
+    towards = np.array([0.0, 1.0, 0.0])
+    calls = []
+    host = chords.chord_depths
+    monkeypatch.setattr(chords, "chord_depths", lambda *a: calls.append(a) or host(*a))
+    monkeypatch.setattr(chords, "GL_MAX_CANDIDATES", 10)
+    summed = chords.gl_chord_depths(ctx, cloud, params, towards)
+    assert len(calls) == 1
+    np.testing.assert_array_equal(summed[0], host(cloud, params, towards)[0])

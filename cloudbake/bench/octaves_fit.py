@@ -69,7 +69,8 @@ def group_basis(ctx, group: Group, params: ModelParams) -> np.ndarray:
     images = [render_rows(ctx, cloud, [], np.zeros((0, n, 3)),
                           dataclasses.replace(params, ambient=1.0), group.views)]
     if params.octave_light == "chords":
-        values, through = octave_transmittances(cloud, params, group.light.direction, K_MAX)
+        values, through = octave_transmittances(cloud, params, group.light.direction, K_MAX,
+                                                ctx)
     else:
         values = None
         through = through_transmittance(ctx, cloud, group.light, params)

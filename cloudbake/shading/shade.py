@@ -58,8 +58,8 @@ def _shade_octaves(ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
     lobes, first, round_trips, seconds = [], [], [], []
     for light in lights:
         started = time.perf_counter()
-        if params.octave_light == "chords":  # no light pass: the chords' sums on the host
-            values, through = octave_transmittances(cloud, params, light.direction, k)
+        if params.octave_light == "chords":  # no light pass: the chords' sums
+            values, through = octave_transmittances(cloud, params, light.direction, k, ctx)
             trips, through = 0, None if params.octave_depth is None else through
         else:
             # Octaves i ≥ 1 and the through transmittance share one sort at their coarser
