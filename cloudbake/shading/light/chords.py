@@ -36,6 +36,7 @@ the invocations side by side.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -110,13 +111,9 @@ def _shares(levels: np.ndarray, where: np.ndarray, f: np.ndarray, v: np.ndarray
     return out
 
 
-_TABLES: dict[float, np.ndarray] = {}
-
-
+@lru_cache(maxsize=4 * PEAK_LEVELS)  # 130 KiB a table: a few clouds' worth, not a farm's
 def _table(peak: float) -> np.ndarray:
-    if peak not in _TABLES:
-        _TABLES[peak] = share_table(peak)
-    return _TABLES[peak]
+    return share_table(peak)
 
 
 def _splat(f: np.ndarray) -> np.ndarray:
