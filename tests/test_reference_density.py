@@ -7,13 +7,12 @@ import pytest
 
 from cloudbake.reference.density import (
     VOXEL_ALPHA_COEFF,
-    optical_depth_along,
     radial_extinction_table,
     resolution_for,
     voxelize,
 )
 from cloudbake.reference.kernel import peak_opacity, splat_profile
-from cloudbake.reference.transmittance import alpha_image, optical_depth_image
+from cloudbake.reference.transmittance import alpha_image, optical_depth_along, optical_depth_image
 from cloudbake.scene import Cloud
 from cloudbake.shading.model import ModelParams
 from cloudbake.tolerances import TOL

@@ -13,8 +13,9 @@ from click.testing import CliRunner
 from cloudbake.cli.main import cli
 
 from cloudbake.errors import CloudbakeError
-from cloudbake.reference.density import optical_depth_along, voxelize
+from cloudbake.reference.density import voxelize
 from cloudbake.reference.kernel import peak_opacity
+from cloudbake.reference.transmittance import optical_depth_along
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.light.chords import (

@@ -23,7 +23,8 @@ import numpy as np
 
 from cloudbake.bench.crossval import CVSet, contrast_slope, view_errors
 from cloudbake.bench.radiance import model_images, render_rows, with_albedo
-from cloudbake.reference.density import DensityGrid, optical_depth_along, resolution_for, voxelize
+from cloudbake.reference.density import DensityGrid, resolution_for, voxelize
+from cloudbake.reference.transmittance import optical_depth_along
 from cloudbake.scene import Cloud, Light
 from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.light.chords import chord_depths

@@ -131,46 +131,6 @@ def voxelize(cloud: Cloud, params: ModelParams, resolution: int) -> DensityGrid:
                        centre=centre, radius=radius)
 
 
-def sample_grid(grid: DensityGrid, points: np.ndarray) -> np.ndarray:
-    """(m,) σ_t at (m, 3) baked-space `points`, trilinear between voxel centres as Mitsuba's
-    gridvolume reads it (clamped at the faces, where the padding keeps it 0)."""
-    sigma = grid.sigma_t
-    nx, ny, nz = grid.shape_xyz
-    q = (np.asarray(points, dtype=np.float64) - grid.lo) / grid.voxel_size - 0.5
-    q = np.clip(q, 0.0, np.array([nx, ny, nz], dtype=np.float64) - 1.0)
-    i = np.minimum(np.floor(q).astype(np.int64), np.array([nx, ny, nz]) - 2).clip(0)
-    f = q - i
-    out = np.zeros(len(q))
-    for dx in (0, 1):
-        for dy in (0, 1):
-            for dz in (0, 1):
-                w = ((f[:, 0] if dx else 1.0 - f[:, 0]) * (f[:, 1] if dy else 1.0 - f[:, 1])
-                     * (f[:, 2] if dz else 1.0 - f[:, 2]))
-                out += w * sigma[np.minimum(i[:, 2] + dz, nz - 1),
-                                 np.minimum(i[:, 1] + dy, ny - 1),
-                                 np.minimum(i[:, 0] + dx, nx - 1)]
-    return out
-
-
-def optical_depth_along(grid: DensityGrid, points: np.ndarray, direction: np.ndarray,
-                        steps_per_voxel: int = 4) -> np.ndarray:
-    """(m,) ∫ σ_t from each of (m, 3) `points` along the unit `direction` out of the grid (the
-    midpoint rule, `steps_per_voxel` steps a voxel): what the medium the path tracer renders
-    does to light between the points and the edge of the cloud that way."""
-    d = np.asarray(direction, dtype=np.float64)
-    d = d / np.linalg.norm(d)
-    step = grid.voxel_size / steps_per_voxel
-    points = np.asarray(points, dtype=np.float64)
-    depth = np.zeros(len(points))
-    for s in range(int(np.linalg.norm(grid.hi - grid.lo) / step) + 1):
-        p = points + ((s + 0.5) * step) * d
-        inside = np.all((p > grid.lo) & (p < grid.hi), axis=1)
-        if not inside.any():
-            break
-        depth[inside] += step * sample_grid(grid, p[inside])
-    return depth
-
-
 def resolution_for(cloud: Cloud, voxels_per_radius: float = 8.0, cap: int = 192) -> int:
     """A resolution giving the smallest particle `voxels_per_radius` voxels of radius (≤ cap)."""
     box = (cloud.positions + cloud.radii[:, None]).max(axis=0) - \

@@ -146,6 +146,22 @@ def optical_depth_image(
     return out
 
 
+def optical_depth_along(grid: DensityGrid, points: np.ndarray, direction: np.ndarray
+                        ) -> np.ndarray:
+    """(m,) ∫ σ_t from each of (m, 3) baked-space `points` along the unit `direction` out of
+    the grid, marched as optical_depth_image marches (MARCH_STEP_VOXELS, the midpoint rule on
+    the trilinear field): what the medium the path tracer renders does to light between the
+    points and the cloud's edge that way."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    step = MARCH_STEP_VOXELS * grid.voxel_size
+    start = np.asarray(points, dtype=np.float64) - grid.lo  # the grid frame, as trilinear's
+    depth = np.zeros(len(start))
+    for s in range(math.ceil(np.linalg.norm(grid.hi - grid.lo) / step) + 1):
+        depth += step * trilinear(grid, start + ((s + 0.5) * step) * d)
+    return depth
+
+
 def trilinear(grid: DensityGrid, points: np.ndarray) -> np.ndarray:
     """σ_t at `points` (..., 3), metres from grid.lo: cell-centred, zero outside the box."""
     nx, ny, nz = grid.shape_xyz
