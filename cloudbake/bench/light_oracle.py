@@ -26,10 +26,9 @@ from cloudbake.bench.radiance import model_images, render_rows, with_albedo
 from cloudbake.reference.density import DensityGrid, resolution_for, voxelize
 from cloudbake.reference.transmittance import optical_depth_along
 from cloudbake.scene import Cloud, Light
-from cloudbake.shading.colors import lit_colors
-from cloudbake.shading.light.chords import chord_depths
+from cloudbake.shading.light.chords import chord_depths, depth_transmittances
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.octaves import depth_weights, octave_exponent, octave_weight
+from cloudbake.shading.octaves import octave_lobes
 
 #: Single scattering only: octave 0 with no forward in-scatter, the light pass's T itself.
 SINGLE = {"octaves": 1, "octave_forward": 0.0}
@@ -51,15 +50,9 @@ def chord_rows(cloud: Cloud, light: Light, params: ModelParams) -> np.ndarray:
 def depth_rows(cloud: Cloud, light: Light, params: ModelParams, to_light: np.ndarray,
                line: np.ndarray) -> np.ndarray:
     """(K, n, 3): the eye-pass rows of optical depths `to_light` (each centre to the light)
-    and `line` (the whole line through it), octave i's transmittance exp(−(1 − f)·bⁱ·τ)."""
-    forward = 0.0 if params.octave_forward is None else float(params.octave_forward)
-    depth = depth_weights(np.exp(-line), params)
-    rows = []
-    for i in range(int(params.octaves)):
-        t = np.exp(-(1.0 - forward) * octave_exponent(params, i) * to_light)
-        lit = lit_colors(cloud, [light], t[None], params)[0]
-        rows.append(lit if i == 0 else (octave_weight(params, i) * depth)[:, None] * lit)
-    return np.stack(rows)
+    and `line` (the whole line through it), as the model makes them of its chords'."""
+    values, through = depth_transmittances(params, to_light, line, int(params.octaves))
+    return np.stack(octave_lobes(cloud, light, params, values, through))
 
 
 def compare(ctx, cvset: CVSet, params: ModelParams, references=None) -> list[dict]:

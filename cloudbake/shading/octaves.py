@@ -23,7 +23,8 @@ import dataclasses
 
 import numpy as np
 
-from cloudbake.scene import Cloud
+from cloudbake.scene import Cloud, Light
+from cloudbake.shading.colors import lit_colors
 from cloudbake.shading.light.buffer import splat_colors_factor
 from cloudbake.shading.light.upload import SortedParticles
 from cloudbake.shading.model import ModelParams
@@ -84,6 +85,19 @@ def depth_weights(through: np.ndarray, params: ModelParams) -> np.ndarray:
     if params.octave_depth is None:
         return np.ones_like(np.asarray(through, dtype=np.float64))
     return -np.expm1(params.octave_depth * np.log(np.clip(through, 1e-30, 1.0)))
+
+
+def octave_lobes(cloud: Cloud, light: Light, params: ModelParams, values: np.ndarray,
+                 through: np.ndarray | None) -> list[np.ndarray]:
+    """The eye pass's rows of one light, (n, 3) per octave: octave i's light L_k,i from its
+    transmittances `values[i]`, times aⁱ·depth_weights(`through`) for i ≥ 1 (no depth weight
+    where `through` is None)."""
+    depth = np.ones(len(cloud)) if through is None else depth_weights(through, params)
+    rows = []
+    for octave in range(len(values)):
+        lit = lit_colors(cloud, [light], values[octave][None], params)[0]
+        rows.append((octave_weight(params, octave) * depth)[:, None] * lit if octave else lit)
+    return rows
 
 
 def octave_exponent(params: ModelParams, octave: int) -> float:

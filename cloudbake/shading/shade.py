@@ -14,7 +14,7 @@ from cloudbake.shading.light.chords import octave_transmittances
 from cloudbake.shading.light.dispatch import light_pass, octave_light_passes
 from cloudbake.shading.light.upload import sorted_particles
 from cloudbake.shading.model import ModelParams
-from cloudbake.shading.octaves import depth_weights, octave_count, octave_weight, pass_params
+from cloudbake.shading.octaves import octave_count, octave_lobes, pass_params
 
 
 @dataclass(frozen=True)
@@ -69,12 +69,7 @@ def _shade_octaves(ctx: moderngl.Context, cloud: Cloud, lights: list[Light],
             values, trips, through = octave_light_passes(ctx, cloud, light, params, method,
                                                          coarse,
                                                          through=params.octave_depth is not None)
-        depth = np.ones(len(cloud)) if through is None else depth_weights(through, params)
-        for octave in range(k):
-            lit = lit_colors(cloud, [light], values[octave][None], params)[0]
-            if octave:
-                lit = (octave_weight(params, octave) * depth)[:, None] * lit
-            lobes.append(lit)
+        lobes += octave_lobes(cloud, light, params, values[:k], through)
         first.append(values[0])
         seconds.append(time.perf_counter() - started)
         round_trips.append(trips)

@@ -281,6 +281,13 @@ def octave_transmittances(cloud: Cloud, params: ModelParams, light_direction: np
     towards = -np.asarray(light_direction, np.float64)
     to_light, line = (chord_depths(cloud, params, towards) if ctx is None else
                       gl_chord_depths(ctx, cloud, params, towards))
+    return depth_transmittances(params, to_light, line, octaves)
+
+
+def depth_transmittances(params: ModelParams, to_light: np.ndarray, line: np.ndarray,
+                         octaves: int) -> tuple[np.ndarray, np.ndarray]:
+    """octave_transmittances of given optical depths: octave i's exp(−(1 − f)·bⁱ·to_light)
+    (f 0 where the model has none), and exp(−line)."""
     forward = 0.0 if params.octave_forward is None else float(params.octave_forward)
     b = float(params.octave_extinction)
     values = np.stack([np.exp(-(1.0 - forward) * b**i * to_light) for i in range(octaves)])
