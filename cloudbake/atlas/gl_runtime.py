@@ -11,18 +11,15 @@ The numpy runtime stays the reference: the two agree to float32's rounding
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import moderngl
 import numpy as np
 
+from cloudbake.atlas.parallax import with_parallax_glsl
 from cloudbake.atlas.runtime import frame_bases, frame_image, frame_rects, layout_from_manifest
 from cloudbake.gl.context import check_error
 from cloudbake.gl.shaders import build_compute_shader, load_shader
 from cloudbake.views.camera import frame_up, view_basis
 
-#: The page's parallax steps (cloudbake/view/static/parallax.glsl), one twin for every runtime.
-PARALLAX_GLSL = Path(__file__).resolve().parent.parent / "view" / "static" / "parallax.glsl"
 _GROUP = 8  #: gl_runtime.glsl's local size
 
 
@@ -31,9 +28,8 @@ def _program(ctx: moderngl.Context) -> moderngl.ComputeShader:
     extra = ctx.extra if isinstance(ctx.extra, dict) else {}
     program = extra.get("cloudbake_gl_runtime")
     if program is None:
-        version, _, rest = load_shader(__file__, "gl_runtime.glsl").partition("\n")
-        program = build_compute_shader(ctx, "\n".join(
-            [version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest]))
+        program = build_compute_shader(ctx, with_parallax_glsl(
+            load_shader(__file__, "gl_runtime.glsl")))
         program["depthCode"].value = (1.0, 0.0)  # radii as stored (depth.exr's values)
         ctx.extra = {**extra, "cloudbake_gl_runtime": program}
     return program

@@ -21,9 +21,22 @@ rect, so no step reads another frame. The same steps are in view/static/impostor
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from cloudbake.views.camera import frame_up, view_basis
+
+#: This module's GLSL twin, the page's (cloudbake/view/static/parallax.glsl): every GL runtime
+#: puts it into its shader with with_parallax_glsl.
+PARALLAX_GLSL = Path(__file__).resolve().parent.parent / "view" / "static" / "parallax.glsl"
+
+
+def with_parallax_glsl(source: str) -> str:
+    """A GLSL `source` with parallax.glsl after its #version line, then `#line 2` (so the
+    compiler's messages give the source's own line numbers)."""
+    version, _, rest = source.partition("\n")
+    return "\n".join([version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest])
 
 #: Depth reads per frame before the colour is read (z_1 … z_K).
 PARALLAX_STEPS = 2

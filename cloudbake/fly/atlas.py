@@ -11,15 +11,13 @@ import numpy as np
 
 from cloudbake.atlas.depth import check_depth_file
 from cloudbake.atlas.images import read_image
+from cloudbake.atlas.parallax import with_parallax_glsl
 from cloudbake.atlas.runtime import frame_bases, frame_rects, layout_from_manifest
 from cloudbake.errors import CloudbakeError
 from cloudbake.fly.quads import QuadDrawer, square_corners
 from cloudbake.gl.shaders import load_shader
 from cloudbake.scene import Cloud
 from cloudbake.views.camera import frame_up, view_basis
-
-#: The parallax steps' GLSL, shared with the page (cloudbake/view/static/parallax.glsl).
-PARALLAX_GLSL = Path(__file__).resolve().parent.parent / "view" / "static" / "parallax.glsl"
 
 
 def check_baked(bake_dir: str | Path, clouds: list[Cloud]) -> None:
@@ -78,8 +76,7 @@ def _depth_texture(ctx: moderngl.Context, folder: Path, manifest: dict, kind: st
 
 def fragment_shader() -> str:
     """atlas.frag.glsl with the page's parallax.glsl after its #version line (one twin)."""
-    version, _, rest = load_shader(__file__, "atlas.frag.glsl").partition("\n")
-    return "\n".join([version, PARALLAX_GLSL.read_text(encoding="utf-8"), "#line 2", rest])
+    return with_parallax_glsl(load_shader(__file__, "atlas.frag.glsl"))
 
 
 class AtlasDrawer:
