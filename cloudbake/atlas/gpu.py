@@ -40,7 +40,6 @@ MIP_RULE = ("per frame tile: 2×2 box filter in linear premultiplied light, leve
             "inside a content rect finds another frame's texels")
 SAMPLER = ("bilinear (or trilinear) with clamp-to-edge, max LOD clean_levels − 1: a read anywhere "
            "inside a frame's content rect then touches no other frame's texels")
-DEPTH_BLOCK = "BC4_UNORM"
 DEPTH_ENCODING = "value = (depth + 1) / 2 (as depth.png), depth = value × 2 − 1"
 SPREAD_ENCODING = "value = spread (radii, as spread.png)"
 #: The one-channel maps: BC4 in the BC7 formats' containers, no alpha.
@@ -81,8 +80,8 @@ def _file_entry(stem: str, name: str, colour: str, atlas: AtlasLayout, blocks: d
     fmt = stem_format(stem, name, blocks)
     entry = {"format": name, "color_space": "sRGB" if colour == "srgb" else "linear",
              "gpu_bytes": texture_bytes(fmt, atlas.width, atlas.height)}
-    if stem in ONE_CHANNEL_STEMS:
-        entry.update(block=DEPTH_BLOCK,
+    if stem in ONE_CHANNEL_STEMS:  # BC4_UNORM
+        entry.update(block=block_label(fmt),
                      encoding=DEPTH_ENCODING if stem == DEPTH else SPREAD_ENCODING)
     elif fmt.codec == "astc":
         entry["block"] = block_label(fmt)  # the footprint: the budget may choose it
