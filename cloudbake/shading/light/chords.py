@@ -57,7 +57,9 @@ _GAUSS = np.polynomial.legendre.leggauss(48)
 
 
 def _density(peak: float, u: np.ndarray) -> np.ndarray:
-    """R·σ(u·R) of a puff of peak opacity `peak` (the inverse Abel transform, docstring)."""
+    """R·σ(u·R) of a puff of peak opacity `peak` (the inverse Abel transform, docstring).
+    Written here again, not taken from reference/density.py: the references share nothing
+    with the code they judge (reference/kernel.py)."""
     x, w = _GAUSS
     span = np.sqrt(np.maximum(1.0 - u * u, 0.0))
     t = 0.5 * (x + 1.0) * span[..., None]
